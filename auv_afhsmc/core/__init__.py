@@ -1,0 +1,2 @@
+"""The pure core: dynamics, integrators, environment, guidance, control laws, trajectories,
+metrics and bag I/O. Nothing here imports rclpy."""

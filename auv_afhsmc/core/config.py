@@ -1,0 +1,140 @@
+"""Run configuration: ROS 2 parameters files merged into one set per node.
+
+Layers, later ones winning: the schema defaults, ``config/vehicle.yaml`` (Table 3 for the
+plant's vehicle and the controller's nominal model), the case file (``config/<case>.yaml`` or a
+path), then each ``--params-file``. A parameters file is the standard ROS 2 form
+``node_name: {ros__parameters: {...}}`` (``/**`` applies to every node); nested keys are
+flattened to dotted names. ``auv-afhsmc sim`` and ``bringup`` both use :func:`run_config`, so
+the two run the same numbers.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+import sys
+from typing import Any, Dict, Iterable, Mapping, Optional
+
+import yaml
+
+from . import schema
+from .control import controller_schema
+from .trajectory import TRAJECTORY
+
+NODES = ('plant', 'controller', 'trajectory', 'recorder', 'player')
+CASES = ('case1', 'case2')
+
+
+def node_schemas() -> Dict[str, Dict[str, schema.Param]]:
+    """The parameter schema of each node that the run configuration fills in."""
+    return {'plant': schema.PLANT, 'controller': controller_schema(),
+            'trajectory': TRAJECTORY}
+
+
+def config_dir() -> Path:
+    """The package's ``config`` folder: installed share (ament or prefix) or the source tree."""
+    candidates = []
+    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
+        if prefix:
+            candidates.append(Path(prefix) / 'share' / 'auv_afhsmc' / 'config')
+    candidates.append(Path(sys.prefix) / 'share' / 'auv_afhsmc' / 'config')
+    candidates.append(Path(__file__).resolve().parents[2] / 'config')
+    for c in candidates:
+        if (c / 'vehicle.yaml').is_file():
+            return c
+    raise FileNotFoundError('auv_afhsmc config folder (vehicle.yaml) not found in '
+                            + ', '.join(map(str, candidates)))
+
+
+def load_params_file(path: str) -> Dict[str, Dict[str, Any]]:
+    """Parse a ROS 2 parameters file into ``{node: {dotted_name: value}}``.
+
+    :raises ValueError: when the file is not a parameters file.
+    """
+    try:
+        tree = yaml.safe_load(Path(path).read_text())
+    except OSError as exc:
+        raise ValueError(f'{path}: cannot read ({exc.strerror})') from None
+    except yaml.YAMLError as exc:
+        raise ValueError(f'{path}: not valid YAML ({exc})') from None
+    if tree is None:
+        return {}
+    if not isinstance(tree, dict):
+        raise ValueError(f'{path}: not a ROS 2 parameters file (top level is not a mapping)')
+    out: Dict[str, Dict[str, Any]] = {}
+    for node, body in tree.items():
+        name = str(node).strip('/').split('/')[-1]
+        if not isinstance(body, dict) or 'ros__parameters' not in body:
+            raise ValueError(f'{path}: node {node!r} has no ros__parameters')
+        out.setdefault(name, {}).update(schema.flatten(body['ros__parameters'] or {}))
+    return out
+
+
+def merge(layers: Iterable[Mapping[str, Mapping[str, Any]]]) -> Dict[str, Dict[str, Any]]:
+    """Merge node parameter layers; ``**`` entries apply to every node."""
+    out: Dict[str, Dict[str, Any]] = {n: {} for n in NODES}
+    for layer in layers:
+        for node, values in layer.items():
+            targets = NODES if node == '**' else (node,)
+            for t in targets:
+                out.setdefault(t, {}).update(values)
+    return out
+
+
+def case_file(case: str) -> Path:
+    """``case1``/``case2`` -> the shipped case file; anything else is a path."""
+    if case in CASES:
+        return config_dir() / f'{case}.yaml'
+    return Path(case)
+
+
+def run_config(case: Optional[str] = 'case1', params_files: Iterable[str] = (),
+               overrides: Optional[Mapping[str, Mapping[str, Any]]] = None
+               ) -> Dict[str, Dict[str, Any]]:
+    """The merged, validated parameters of every node for one run.
+
+    :raises ValueError: naming the node and parameter of the first bad value.
+    """
+    layers = [load_params_file(str(config_dir() / 'vehicle.yaml'))]
+    if case:
+        f = case_file(case)
+        if not f.is_file():
+            raise ValueError(f'case {case!r}: no such case or file')
+        layers.append(load_params_file(str(f)))
+    layers.extend(load_params_file(p) for p in params_files)
+    if overrides:
+        layers.append(overrides)
+    merged = merge(layers)
+    schemas = node_schemas()
+    for node, values in merged.items():
+        if node in schemas:
+            try:
+                merged[node] = schema.resolve(schemas[node], values, strict=False)
+            except ValueError as exc:
+                raise ValueError(f'{node}: {exc}') from None
+            unknown = sorted(set(values) - set(schemas[node]) - {'use_sim_time'})
+            if unknown:
+                raise ValueError(f'{node}: unknown parameter {unknown[0]!r}')
+    return merged
+
+
+def unflatten(values: Mapping[str, Any]) -> Dict[str, Any]:
+    """Dotted names back to nested mappings (the layout rcl's YAML parser reads)."""
+    tree: Dict[str, Any] = {}
+    for name, v in values.items():
+        *head, last = name.split('.')
+        node = tree
+        for h in head:
+            node = node.setdefault(h, {})
+        node[last] = v
+    return tree
+
+
+def to_params_yaml(config: Mapping[str, Mapping[str, Any]]) -> str:
+    """Serialize a run configuration as one ROS 2 parameters file.
+
+    Empty lists are left out: their type cannot be told from the YAML.
+    """
+    tree = {node: {'ros__parameters': unflatten(
+        {k: v for k, v in values.items() if not (isinstance(v, list) and not v)})}
+        for node, values in config.items() if values}
+    return yaml.safe_dump(tree, sort_keys=False)

@@ -1,0 +1,177 @@
+"""The controller interface, the diagnostics layout and the PID baseline.
+
+A control law is an object with ``step(t, eta, nu, eta_d, eta_d_dot) -> ControlOutput`` and
+``reset()``. Its output is the commanded generalized force [X, Y, Z, N] (body frame) and a fixed
+vector of diagnostics (:data:`STATE_FIELDS`), which the controller node publishes on
+``/auv/controller/state`` and the simulator records.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import Any, Dict, Mapping, Optional
+
+import numpy as np
+
+from . import schema
+from .dynamics import wrap_angle
+from .guidance import GuidanceParams, PolarGuidance
+from .vehicle import VehicleParams
+
+#: Layout of ``/auv/controller/state`` (std_msgs/Float64MultiArray, one dimension labelled with
+#: these names joined by commas). Entries a law does not have are 0.
+STATE_FIELDS = (
+    's_u', 's_z', 's_r', 's_v',          # first-layer sliding surfaces (eq. 7)
+    'S_X', 'S_Z', 'S_N',                 # second-layer surfaces, one per input (eq. 7, 14)
+    'fuzzy_k',                           # fuzzy layer weight k, beta = k * lambda (eq. 14)
+    'adaptive_norm',                     # norm of the adaptive weight vector
+    'sat_X', 'sat_Z', 'sat_N',           # 1 when that input was limited this period
+    'u_ref', 'r_ref',                    # guidance references [m/s, rad/s]
+    'dist', 'alpha', 'theta', 'reverse',  # polar guidance errors [m, rad, rad, 0/1]
+    'status',                            # 0 ok, 1 no set-point, 2 bad state, 3 stale state
+)
+FIELD_INDEX = {n: i for i, n in enumerate(STATE_FIELDS)}
+STATUS_OK, STATUS_NO_SETPOINT, STATUS_BAD_STATE, STATUS_STALE = 0, 1, 2, 3
+
+
+@dataclass(frozen=True)
+class ControlOutput:
+    """One control period's result."""
+
+    wrench: np.ndarray        # commanded [X, Y, Z, N] [N, N m]
+    diagnostics: np.ndarray   # values in STATE_FIELDS order
+
+
+def diagnostics(**values: float) -> np.ndarray:
+    """A diagnostics vector with the given named entries set."""
+    d = np.zeros(len(STATE_FIELDS))
+    for k, v in values.items():
+        d[FIELD_INDEX[k]] = v
+    return d
+
+
+def safe_output(status: int) -> ControlOutput:
+    """Zero wrench with a status: what the controller sends when it cannot control."""
+    return ControlOutput(np.zeros(4), diagnostics(status=float(status)))
+
+
+class ControlLaw:
+    """Base class of the laws: holds the nominal model, the guidance and the period."""
+
+    name = 'base'
+
+    def __init__(self, model: VehicleParams, gains: Mapping[str, Any], dt: float) -> None:
+        self.model = model
+        self.gains = dict(gains)
+        self.dt = float(dt)
+        self.guidance = PolarGuidance(GuidanceParams(
+            **{k: float(gains[f'guidance.{k}']) for k in GUIDANCE_KEYS}))
+        self.limits = model.B @ model.limits  # per-DOF force limit of the layout [N, N m]
+
+    def reset(self) -> None:
+        """Forget integrator, adaptation and guidance state."""
+        self.guidance.reset()
+
+    def step(self, t: float, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
+             eta_d_dot: np.ndarray) -> ControlOutput:
+        """The command for the state (eta, nu) and the reference (eta_d, eta_d_dot)."""
+        raise NotImplementedError
+
+    def guide(self, eta: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray):
+        """Polar guidance with the set-point's planar velocity as feed-forward."""
+        psi = eta[3]
+        ff = math.cos(psi) * eta_d_dot[0] + math.sin(psi) * eta_d_dot[1]
+        return self.guidance.step(eta[0], eta[1], psi, eta_d[0], eta_d[1], eta_d[3],
+                                  ff_speed=ff, ff_rate=eta_d_dot[3])
+
+
+class PidLaw(ControlLaw):
+    """PID baseline: surge speed and yaw rate follow the guidance, depth by a position PID.
+
+    No model: the surge-yaw coupling through the CG offset is left to the yaw loop.
+    """
+
+    name = 'pid'
+
+    def __init__(self, model: VehicleParams, gains: Mapping[str, Any], dt: float) -> None:
+        super().__init__(model, gains, dt)
+        g = self.gains
+        self.kp = np.array([g['pid.kp_u'], g['pid.kp_z'], g['pid.kp_r']], dtype=float)
+        self.ki = np.array([g['pid.ki_u'], g['pid.ki_z'], g['pid.ki_r']], dtype=float)
+        self.kd = float(g['pid.kd_z'])
+        self.reset()
+
+    def reset(self) -> None:
+        super().reset()
+        self.integral = np.zeros(3)
+
+    def step(self, t, eta, nu, eta_d, eta_d_dot) -> ControlOutput:
+        g = self.guide(eta, eta_d, eta_d_dot)
+        err = np.array([g.u_ref - nu[0], eta_d[2] - eta[2], g.r_ref - nu[3]])
+        derr_z = eta_d_dot[2] - nu[2]
+        raw = self.kp * err + self.ki * self.integral + np.array([0.0, self.kd * derr_z, 0.0])
+        lim = self.limits[[0, 2, 3]]
+        out = np.clip(raw, -lim, lim)
+        sat = np.abs(raw) > lim
+        # conditional integration: no wind-up while an input is saturated
+        self.integral = np.where(sat, self.integral, self.integral + err * self.dt)
+        wrench = np.array([out[0], 0.0, out[1], out[2]])
+        d = diagnostics(u_ref=g.u_ref, r_ref=g.r_ref, dist=g.e, alpha=g.alpha, theta=g.theta,
+                        reverse=float(g.reverse), sat_X=float(sat[0]), sat_Z=float(sat[1]),
+                        sat_N=float(sat[2]))
+        return ControlOutput(wrench, d)
+
+
+GUIDANCE_KEYS = ('gamma', 'k_alpha', 'h', 'u_max', 'r_max', 'e_align', 'hysteresis')
+
+#: Controller parameters (besides ``model.*``). Gains in the units of the channel they act on.
+CONTROLLER: Dict[str, schema.Param] = {
+    'law': schema.Param('afhsmc', 'control law: afhsmc, hsmc, smc or pid',
+                        schema.one_of('afhsmc', 'hsmc', 'smc', 'pid')),
+    'rate': schema.Param(100.0, 'control rate on the node clock [Hz]', schema.positive),
+    'state_timeout': schema.Param(0.5, 'state older than this is stale: safe wrench [s]',
+                                  schema.positive),
+    'guidance.gamma': schema.Param(0.25, 'guidance position gain [1/s]', schema.positive),
+    'guidance.k_alpha': schema.Param(1.2, 'guidance bearing gain [1/s]', schema.positive),
+    'guidance.h': schema.Param(1.5, 'guidance weight of the approach angle [-]',
+                               schema.positive),
+    'guidance.u_max': schema.Param(1.5, 'surge speed limit [m/s]', schema.positive),
+    'guidance.r_max': schema.Param(0.5, 'yaw-rate limit [rad/s]', schema.positive),
+    'guidance.e_align': schema.Param(0.02, 'closer than this only the heading is aligned [m]',
+                                     schema.positive),
+    'guidance.hysteresis': schema.Param(0.35, 'forward/reverse switching margin [rad]',
+                                        schema.non_negative),
+    'pid.kp_u': schema.Param(40.0, 'PID surge-speed gain [N s/m]', schema.non_negative),
+    'pid.ki_u': schema.Param(4.0, 'PID surge-speed integral gain [N/m]', schema.non_negative),
+    'pid.kp_z': schema.Param(30.0, 'PID depth gain [N/m]', schema.non_negative),
+    'pid.ki_z': schema.Param(1.0, 'PID depth integral gain [N/(m s)]', schema.non_negative),
+    'pid.kd_z': schema.Param(40.0, 'PID depth derivative gain [N s/m]', schema.non_negative),
+    'pid.kp_r': schema.Param(20.0, 'PID yaw-rate gain [N m s/rad]', schema.non_negative),
+    'pid.ki_r': schema.Param(10.0, 'PID yaw-rate integral gain [N m/rad]', schema.non_negative),
+}
+
+LAWS: Dict[str, type] = {'pid': PidLaw}
+
+
+def controller_schema() -> Dict[str, schema.Param]:
+    """All controller parameters: the gains above and the nominal model ``model.*``."""
+    out = dict(CONTROLLER)
+    out.update({f'model.{k}': v for k, v in schema.VEHICLE.items()})
+    return out
+
+
+def make_law(params: Optional[Mapping[str, Any]] = None) -> ControlLaw:
+    """Build the law named by ``law`` from controller parameters (defaults for the rest).
+
+    :raises ValueError: on a bad or unknown parameter.
+    """
+    p = schema.resolve(controller_schema(), params or {})
+    model = VehicleParams.from_dict(schema.section(p, 'model'))
+    if p['law'] not in LAWS:
+        raise ValueError(f"parameter law: {p['law']!r} is not available")
+    return LAWS[p['law']](model, p, 1.0 / p['rate'])
+
+
+def heading_error(psi: float, psi_d: float) -> float:
+    """psi - psi_d wrapped to (-pi, pi] [rad]."""
+    return wrap_angle(psi - psi_d)

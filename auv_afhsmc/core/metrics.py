@@ -1,0 +1,89 @@
+"""Step-response and tracking metrics per DOF (docs/interfaces.md, "Metrics").
+
+Settling time: the first time after which the error to the final set-point stays inside 5 % of
+the set-point's magnitude (5 % of 1 rad for a zero yaw set-point, 0.25 m for a zero position
+set-point). Overshoot: the largest excursion past the final set-point in % of the step.
+"""
+from __future__ import annotations
+
+from typing import Any, Dict, Optional, Sequence
+
+import numpy as np
+
+from .dynamics import wrap_angle
+
+DOFS = ('x', 'y', 'z', 'psi')
+
+
+def hold(t_ref: np.ndarray, ref: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Zero-order hold of reference rows at times t (the first row before its time)."""
+    idx = np.searchsorted(t_ref, t, side='right') - 1
+    return ref[np.clip(idx, 0, len(ref) - 1)]
+
+
+def band(final: float, is_angle: bool) -> float:
+    """The 5 % settling band of a set-point [m or rad]."""
+    if abs(final) > 1e-9:
+        return 0.05 * abs(final)
+    return 0.05 if is_angle else 0.25
+
+
+def dof_metrics(t: np.ndarray, y: np.ndarray, r: np.ndarray, is_angle: bool,
+                window: Optional[Sequence[float]] = None) -> Dict[str, Any]:
+    """Metrics of one DOF: response y against the (held) reference r at times t."""
+    e = wrap_angle(y - r) if is_angle else y - r
+    r_f = float(r[-1])
+    step = float(wrap_angle(r_f - y[0]) if is_angle else r_f - y[0])
+    e_f = wrap_angle(y - r_f) if is_angle else y - r_f
+    b = band(r_f, is_angle)
+    outside = np.nonzero(np.abs(e_f) > b)[0]
+    if len(outside) == 0:
+        settle: Optional[float] = 0.0
+    elif outside[-1] == len(t) - 1:
+        settle = None
+    else:
+        settle = float(t[outside[-1] + 1] - t[0])
+    over = float(max(0.0, np.max(np.sign(step) * e_f)) / abs(step) * 100.0) \
+        if abs(step) > 1e-9 else 0.0
+    dt = np.diff(t, prepend=t[0])
+    out = {'settling_s': settle, 'overshoot_pct': over, 'final_error': float(e_f[-1]),
+           'iae': float(np.sum(np.abs(e) * dt)),
+           'itae': float(np.sum((t - t[0]) * np.abs(e) * dt)),
+           'rms': float(np.sqrt(np.mean(e ** 2))), 'step': step, 'band': b}
+    if window is not None:
+        m = (t >= window[0]) & (t <= window[1])
+        out['window_rms'] = float(np.sqrt(np.mean(e[m] ** 2))) if np.any(m) else None
+    return out
+
+
+def run_metrics(t: np.ndarray, eta: np.ndarray, t_ref: np.ndarray, eta_d: np.ndarray,
+                t_cmd: Optional[np.ndarray] = None, wrench: Optional[np.ndarray] = None,
+                window: Optional[Sequence[float]] = None) -> Dict[str, Any]:
+    """All metrics of a run: per DOF, then control effort and chattering of the command."""
+    r = hold(t_ref, eta_d, t)
+    res: Dict[str, Any] = {'duration_s': float(t[-1] - t[0]), 'samples': int(len(t))}
+    for i, name in enumerate(DOFS):
+        res[name] = dof_metrics(t, eta[:, i], r[:, i], name == 'psi', window)
+    if t_cmd is not None and wrench is not None and len(t_cmd) > 1:
+        dur = max(float(t_cmd[-1] - t_cmd[0]), 1e-9)
+        tv = np.sum(np.abs(np.diff(wrench, axis=0)), axis=0) / dur
+        res['effort'] = float(np.sum(np.sum(wrench[1:] ** 2, axis=1) * np.diff(t_cmd)))
+        res['chattering_per_s'] = dict(zip(('X', 'Y', 'Z', 'N'), map(float, tv)))
+        res['chattering_total_per_s'] = float(np.sum(tv))
+    return res
+
+
+def table(res: Dict[str, Any]) -> str:
+    """A plain-text table of :func:`run_metrics`."""
+    lines = [f"{'dof':4} {'settle s':>9} {'overshoot %':>11} {'final err':>10} {'IAE':>9} "
+             f"{'ITAE':>10} {'RMS':>8}"]
+    for n in DOFS:
+        m = res[n]
+        s = 'never' if m['settling_s'] is None else f"{m['settling_s']:.2f}"
+        lines.append(f"{n:4} {s:>9} {m['overshoot_pct']:>11.2f} {m['final_error']:>10.4f} "
+                     f"{m['iae']:>9.3f} {m['itae']:>10.1f} {m['rms']:>8.4f}")
+    if 'effort' in res:
+        ch = res['chattering_per_s']
+        lines.append(f"effort {res['effort']:.1f} N^2 s; chattering [N/s]: "
+                     + ', '.join(f'{k} {v:.2f}' for k, v in ch.items()))
+    return '\n'.join(lines)

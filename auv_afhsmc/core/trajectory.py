@@ -1,0 +1,68 @@
+"""Set-point and trajectory generators: the paper's cases, a fixed set-point and waypoints.
+
+A generator returns (eta_d, eta_d_dot) at time t: eta_d = [x, y, z, psi] in ``odom`` [m, rad]
+and its world-frame rate [m/s, rad/s] (the feed-forward; zero for set-points).
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Dict, Mapping, Optional, Tuple
+
+import numpy as np
+
+from . import schema
+
+TRAJECTORY: Dict[str, schema.Param] = {
+    'case': schema.Param('case1', 'reference: case1 (paper case 1), case2 (paper case 2), '
+                         'setpoint or waypoints',
+                         schema.one_of('case1', 'case2', 'setpoint', 'waypoints')),
+    'setpoint': schema.Param([0.0, 0.0, 0.0, 0.0], 'set-point x, y, z [m] (z up), psi [rad] '
+                             'for case setpoint', schema.vector(4)),
+    'waypoints': schema.Param([0.0, 0.0, 0.0, 0.0], 'waypoints x, y, z, psi, ... (4 per '
+                              'waypoint) for case waypoints [m, rad]', schema.vector()),
+    'waypoint_radius': schema.Param(0.5, 'distance at which the next waypoint is taken [m]',
+                                    schema.positive),
+    'rate': schema.Param(20.0, 'publication rate [Hz]', schema.positive),
+}
+
+#: The paper's case 1: eta_1d = [11, 8], eta_2d = [-5, 0.6] (z up: -5 m is 5 m deep)
+CASE1 = (11.0, 8.0, -5.0, 0.6)
+#: The paper's case 2 angular frequency of eta_1d = [3 sin(wt), 2 cos(wt)] [rad/s]
+CASE2_OMEGA = 0.01
+
+Reference = Tuple[np.ndarray, np.ndarray]
+
+
+class Trajectory:
+    """The reference of one run (see the module docstring).
+
+    :raises ValueError: on bad parameters (for example waypoints not a multiple of 4).
+    """
+
+    def __init__(self, params: Optional[Mapping[str, Any]] = None) -> None:
+        p = schema.resolve(TRAJECTORY, params or {})
+        self.params = p
+        self.case = p['case']
+        wp = np.asarray(p['waypoints'], dtype=float)
+        if self.case == 'waypoints' and (wp.size == 0 or wp.size % 4):
+            raise ValueError(f'parameter waypoints: needs 4 values per waypoint, got {wp.size}')
+        self.waypoints = wp.reshape(-1, 4) if wp.size % 4 == 0 else wp.reshape(1, -1)
+        self.index = 0
+
+    def reference(self, t: float, eta: Optional[np.ndarray] = None) -> Reference:
+        """eta_d and eta_d_dot at time ``t`` [s]; waypoints advance when ``eta`` is near."""
+        zero = np.zeros(4)
+        if self.case == 'case1':
+            return np.array(CASE1), zero
+        if self.case == 'case2':
+            w = CASE2_OMEGA
+            return (np.array([3.0 * math.sin(w * t), 2.0 * math.cos(w * t), -10.0, 0.0]),
+                    np.array([3.0 * w * math.cos(w * t), -2.0 * w * math.sin(w * t), 0.0, 0.0]))
+        if self.case == 'setpoint':
+            return np.array(self.params['setpoint'], dtype=float), zero
+        target = self.waypoints[self.index]
+        if eta is not None and self.index < len(self.waypoints) - 1 and \
+                np.linalg.norm(np.asarray(eta[:3]) - target[:3]) < self.params['waypoint_radius']:
+            self.index += 1
+            target = self.waypoints[self.index]
+        return target.copy(), zero

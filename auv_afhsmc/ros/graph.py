@@ -1,0 +1,40 @@
+"""The topics of one vehicle's graph: relative names, types and QoS (docs/interfaces.md)."""
+from __future__ import annotations
+
+from typing import Dict, Tuple
+
+from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray
+
+from .qos import CLOCK_QOS, SETPOINT_QOS, STATE_QOS
+
+#: relative topic -> (message class, QoS); '/clock' is absolute
+TOPICS: Dict[str, Tuple[type, QoSProfile]] = {
+    'pose': (PoseStamped, STATE_QOS),
+    'twist': (TwistStamped, STATE_QOS),
+    'odom': (Odometry, STATE_QOS),
+    'applied_wrench': (WrenchStamped, STATE_QOS),
+    'disturbance': (WrenchStamped, STATE_QOS),
+    'setpoint': (PoseStamped, SETPOINT_QOS),
+    'setpoint_twist': (TwistStamped, SETPOINT_QOS),
+    'cmd_wrench': (WrenchStamped, STATE_QOS),
+    'controller/state': (Float64MultiArray, STATE_QOS),
+    '/clock': (Clock, CLOCK_QOS),
+}
+
+
+def type_name(cls: type) -> str:
+    """The ROS type name of a message class, e.g. geometry_msgs/msg/PoseStamped."""
+    mod = cls.__module__.split('.')
+    return f'{mod[0]}/msg/{cls.__name__}'
+
+
+def full_name(namespace: str, relative: str) -> str:
+    """Resolve a topic against a namespace ('/auv' + 'pose' -> '/auv/pose')."""
+    if relative.startswith('/'):
+        return relative
+    ns = '/' + namespace.strip('/') if namespace.strip('/') else ''
+    return f'{ns}/{relative}'

@@ -1,0 +1,55 @@
+"""Writes a headless run to MCAP with exactly the topics, types and QoS of the ROS graph."""
+from __future__ import annotations
+
+import json
+from typing import Any, Dict, Mapping
+
+from rclpy.serialization import serialize_message
+
+from . import convert
+from .graph import full_name, TOPICS, type_name
+from .qos import offered
+from .. import __version__
+from ..core.bag import BagWriter
+from ..core.config import to_params_yaml
+from ..core.simulation import StepRecord
+
+
+def store_config(writer: BagWriter, config: Mapping[str, Mapping[str, Any]],
+                 extra: Mapping[str, Any]) -> None:
+    """Put a run's configuration in the file: metadata ``auv_afhsmc`` and a params attachment."""
+    params = to_params_yaml(config)
+    writer.add_metadata('auv_afhsmc', {'version': __version__, 'params_yaml': params,
+                                       'run': json.dumps(dict(extra), sort_keys=True)})
+    writer.add_attachment('params.yaml', params.encode(), 'application/yaml')
+
+
+class SimRecorder:
+    """A :class:`~auv_afhsmc.core.simulation.StepRecord` hook that records each period."""
+
+    def __init__(self, writer: BagWriter, namespace: str = '/auv') -> None:
+        self.writer = writer
+        self.names: Dict[str, str] = {}
+        for rel, (cls, qos) in TOPICS.items():
+            name = full_name(namespace, rel)
+            self.names[rel] = name
+            writer.add_topic(name, type_name(cls), [offered(qos)])
+
+    def _put(self, rel: str, msg: Any, t_ns: int) -> None:
+        self.writer.write(self.names[rel], serialize_message(msg), t_ns, t_ns)
+
+    def __call__(self, rec: StepRecord) -> None:
+        t, out, ns = rec.t, rec.plant, convert.to_ns(rec.t)
+        self._put('/clock', convert.clock_msg(t), ns)
+        self._put('pose', convert.pose_msg(t, out.eta), ns)
+        self._put('twist', convert.twist_msg(t, out.nu), ns)
+        self._put('odom', convert.odom_msg(t, out.eta, out.nu), ns)
+        self._put('applied_wrench', convert.wrench_msg(t, out.applied), ns)
+        self._put('disturbance', convert.wrench_msg(t, out.disturbance), ns)
+        if rec.reference is not None:
+            eta_d, eta_d_dot = rec.reference
+            self._put('setpoint', convert.pose_msg(t, eta_d), ns)
+            self._put('setpoint_twist', convert.twist_msg(t, eta_d_dot, convert.WORLD_FRAME),
+                      ns)
+        self._put('cmd_wrench', convert.wrench_msg(t, rec.control.wrench), ns)
+        self._put('controller/state', convert.state_msg(rec.control.diagnostics), ns)

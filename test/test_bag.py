@@ -1,0 +1,135 @@
+"""MCAP recordings: rosbag2 layout, and round trips checked by independent readers."""
+from pathlib import Path
+import shutil
+
+import numpy as np
+import pytest
+from rclpy.serialization import deserialize_message
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import get_typestore, Stores
+import yaml
+
+from auv_afhsmc.core.bag import BagError, read_bag, schema_text, type_hash
+from auv_afhsmc.ros.messages import message_class
+
+TOPICS = {'/auv/pose', '/auv/twist', '/auv/odom', '/auv/setpoint', '/auv/setpoint_twist',
+          '/auv/cmd_wrench', '/auv/applied_wrench', '/auv/disturbance',
+          '/auv/controller/state', '/clock'}
+PEER = Path(__file__).resolve().parents[1].parent / 'shared' / 'data' / 'rosbag2'
+
+
+def _flat(obj, prefix=''):
+    """Flatten a decoded message (rclpy or rosbags) to {field path: value}."""
+    out = {}
+    if hasattr(obj, 'get_fields_and_field_types'):
+        names = obj.get_fields_and_field_types().keys()
+    elif hasattr(obj, '__dataclass_fields__'):
+        names = [n for n in obj.__dataclass_fields__ if n != '__msgtype__']
+    else:
+        return {prefix: obj.tolist() if isinstance(obj, np.ndarray) else obj}
+    for n in names:
+        v = getattr(obj, n)
+        if isinstance(v, (list, tuple)) or (hasattr(v, 'tolist') and not hasattr(
+                v, 'get_fields_and_field_types')):
+            v = list(v) if not hasattr(v, 'tolist') else v.tolist()
+            if v and hasattr(v[0], '__dataclass_fields__') or v and hasattr(
+                    v[0], 'get_fields_and_field_types'):
+                for i, item in enumerate(v):
+                    out.update(_flat(item, f'{prefix}{n}[{i}].'))
+                continue
+            out[prefix + n] = v
+        else:
+            out.update(_flat(v, prefix + n + '.'))
+    return out
+
+
+def test_recording_has_the_graph_topics_in_rosbag2_form(short_run):
+    from mcap.reader import make_reader
+    with open(short_run, 'rb') as f:
+        r = make_reader(f)
+        assert r.get_header().profile == 'ros2'
+        s = r.get_summary()
+        topics = {c.topic: c for c in s.channels.values()}
+        assert set(topics) == TOPICS
+        for ch in s.channels.values():
+            sc = s.schemas[ch.schema_id]
+            assert ch.message_encoding == 'cdr' and sc.encoding == 'ros2msg'
+            assert sc.data.decode() == schema_text(sc.name)
+            assert ch.metadata['topic_type_hash'] == type_hash(sc.name)
+            qos = yaml.safe_load(ch.metadata['offered_qos_profiles'])
+            assert qos[0]['reliability'] == 'reliable'
+            assert qos[0]['deadline'] == {'sec': 9223372036, 'nsec': 854775807}
+        assert {c.compression for c in s.chunk_indexes} == {'zstd'}
+        meta = {m.name: m.metadata for m in r.iter_metadata()}
+    assert 'rosbag2' in meta and 'auv_afhsmc' in meta
+    info = yaml.safe_load(meta['rosbag2']['serialized_metadata'])['rosbag2_bagfile_information']
+    assert info['version'] == 9 and info['storage_identifier'] == 'mcap'
+    counts = {t['topic_metadata']['name']: t['message_count']
+              for t in info['topics_with_message_count']}
+    assert counts['/auv/pose'] == 601
+    params = yaml.safe_load(meta['auv_afhsmc']['params_yaml'])
+    assert params['plant']['ros__parameters']['vehicle']['m'] == 18.5
+
+
+def test_schema_text_matches_rosbag2_for_a_peer_bag():
+    from mcap.reader import make_reader
+    with open(PEER / 'talker.mcap', 'rb') as f:
+        s = make_reader(f).get_summary()
+    string = next(sc for sc in s.schemas.values() if sc.name == 'std_msgs/msg/String')
+    assert schema_text('std_msgs/msg/String').encode() == string.data
+    odom = schema_text('nav_msgs/msg/Odometry')
+    deps = [line[5:] for line in odom.splitlines() if line.startswith('MSG: ')]
+    assert deps[:2] == ['geometry_msgs/PoseWithCovariance', 'geometry_msgs/Pose']
+    assert len(deps) == len(set(deps))
+
+
+def test_rosbags_and_rclpy_decode_equal_values(short_run):
+    """Every message decoded by rosbags (its own CDR parser) equals rclpy's decoding."""
+    ours = read_bag(str(short_run))
+    assert ours.truncated is None
+    store = get_typestore(Stores.ROS2_JAZZY)
+    n = 0
+    with AnyReader([Path(short_run)], default_typestore=store) as reader:
+        for (conn, _t, raw), mine in zip(reader.messages(), ours.messages):
+            assert conn.topic == mine.topic
+            theirs = reader.deserialize(raw, conn.msgtype)
+            rc = deserialize_message(mine.data, message_class(mine.type_name))
+            a, b = _flat(theirs), _flat(rc)
+            assert a.keys() == b.keys(), conn.topic
+            for k in a:
+                assert a[k] == pytest.approx(b[k]) if not isinstance(a[k], str) \
+                    else a[k] == b[k], (conn.topic, k)
+            n += 1
+    assert n == len(ours.messages) > 5000
+
+
+def test_truncated_file_keeps_its_prefix(short_run, tmp_path):
+    data = Path(short_run).read_bytes()
+    cut = tmp_path / 'cut.mcap'
+    cut.write_bytes(data[:len(data) // 2])
+    got = read_bag(str(cut))
+    assert got.truncated
+    assert 0 < len(got.messages) < len(read_bag(str(short_run)).messages)
+
+
+def test_corrupt_or_missing_files_give_one_clear_error(short_run, tmp_path):
+    with pytest.raises(BagError, match='no such file'):
+        read_bag(str(tmp_path / 'nope.mcap'))
+    junk = tmp_path / 'junk.mcap'
+    junk.write_bytes(b'not an mcap file at all')
+    with pytest.raises(BagError, match='not an MCAP'):
+        read_bag(str(junk))
+    data = bytearray(Path(short_run).read_bytes())
+    data[len(data) // 3] ^= 0xFF
+    flipped = tmp_path / 'flipped.mcap'
+    flipped.write_bytes(bytes(data))
+    got = read_bag(str(flipped))
+    assert got.truncated and 'crc' in got.truncated.lower()
+
+
+def test_reads_peer_bags_written_by_rosbag2(tmp_path):
+    got = read_bag(str(PEER / 'talker.mcap'))
+    assert sum(1 for m in got.messages if m.topic == '/topic') == 10
+    bag_dir = tmp_path / 'bag'
+    shutil.copytree(PEER / 'talker_bag', bag_dir)
+    assert len(read_bag(str(bag_dir)).messages) == 20
