@@ -12,5 +12,6 @@ def short_run(tmp_path_factory):
     """A 6 s case 1 run of the default law, recorded."""
     from auv_afhsmc.cli import main
     path = tmp_path_factory.mktemp('runs') / 'short.mcap'
-    assert main(['sim', '--case', 'case1', '--duration', '6', '--law', 'pid', '--output', str(path)]) == 0
+    args = ['sim', '--case', 'case1', '--duration', '6', '--law', 'pid', '--output', str(path)]
+    assert main(args) == 0
     return path

@@ -126,7 +126,7 @@ GUIDANCE_KEYS = ('gamma', 'k_alpha', 'h', 'u_max', 'r_max', 'e_align', 'hysteres
 
 #: Controller parameters (besides ``model.*``). Gains in the units of the channel they act on.
 CONTROLLER: Dict[str, schema.Param] = {
-    'law': schema.Param('afhsmc', 'control law: afhsmc, hsmc, smc or pid',
+    'law': schema.Param('pid', 'control law: afhsmc, hsmc, smc or pid',
                         schema.one_of('afhsmc', 'hsmc', 'smc', 'pid')),
     'rate': schema.Param(100.0, 'control rate on the node clock [Hz]', schema.positive),
     'state_timeout': schema.Param(0.5, 'state older than this is stale: safe wrench [s]',
@@ -150,7 +150,42 @@ CONTROLLER: Dict[str, schema.Param] = {
     'pid.ki_r': schema.Param(10.0, 'PID yaw-rate integral gain [N m/rad]', schema.non_negative),
 }
 
+CONTROLLER.update({
+    'sliding.k': schema.Param(100.0, 'reaching gain k of Table 3 in force units [N per unit '
+                              'of S]', schema.positive),
+    'sliding.delta': schema.Param(5.0, 'switching gain delta of Table 3 [N]',
+                                  schema.non_negative),
+    'sliding.phi': schema.Param(0.05, 'boundary-layer width of sat(S/phi) [unit of S]',
+                                schema.positive),
+    'sliding.k1': schema.Param(0.05, 'first-layer gain k1 (Table 3) of surge and yaw [1/s]',
+                               schema.non_negative),
+    'sliding.k2': schema.Param(5.0, 'first-layer gain k2 (Table 3) of depth [1/s]',
+                               schema.positive),
+    'sliding.lambda': schema.Param(1.0, 'second-layer weight lambda of the yaw surface [-]',
+                                   schema.positive),
+    'sliding.c_v': schema.Param(0.4, 'scale of beta = k * lambda * c_v, the sway weight in '
+                                'the yaw surface [s]', schema.non_negative),
+    'sliding.k_fixed': schema.Param(2.5, 'hsmc: fixed layer weight k [-]', schema.positive),
+    'sliding.w_max': schema.Param(1.5, 'depth approach speed limit W of s_z [m/s]',
+                                  schema.positive),
+    'fuzzy.e_scale': schema.Param(0.5, 'normalization of the fuzzy input e (bearing) [rad]',
+                                  schema.positive),
+    'fuzzy.edot_scale': schema.Param(0.5, 'normalization of the fuzzy input e_dot [rad/s]',
+                                     schema.positive),
+    'adaptive.gamma': schema.Param(2.0, 'adaptation rate gamma [1/s^2 per unit of S]',
+                                   schema.non_negative),
+    'adaptive.sigma': schema.Param(0.05, 'leakage (sigma-modification) [1/s]',
+                                   schema.non_negative),
+    'adaptive.scale': schema.Param(0.2, 'normalization of S for the fuzzy basis [unit of S]',
+                                   schema.positive),
+})
+
 LAWS: Dict[str, type] = {'pid': PidLaw}
+
+
+def _register_sliding() -> None:
+    from .sliding import HsmcLaw, SlidingLaw, SmcLaw
+    LAWS.update({'afhsmc': SlidingLaw, 'hsmc': HsmcLaw, 'smc': SmcLaw})
 
 
 def controller_schema() -> Dict[str, schema.Param]:
@@ -166,6 +201,8 @@ def make_law(params: Optional[Mapping[str, Any]] = None) -> ControlLaw:
     :raises ValueError: on a bad or unknown parameter.
     """
     p = schema.resolve(controller_schema(), params or {})
+    if len(LAWS) == 1:
+        _register_sliding()
     model = VehicleParams.from_dict(schema.section(p, 'model'))
     if p['law'] not in LAWS:
         raise ValueError(f"parameter law: {p['law']!r} is not available")

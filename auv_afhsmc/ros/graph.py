@@ -11,6 +11,9 @@ from std_msgs.msg import Float64MultiArray
 
 from .qos import CLOCK_QOS, SETPOINT_QOS, STATE_QOS
 
+#: the namespace of one vehicle when none is given (`-r __ns:=/auv2` overrides it)
+DEFAULT_NAMESPACE = '/auv'
+
 #: relative topic -> (message class, QoS); '/clock' is absolute
 TOPICS: Dict[str, Tuple[type, QoSProfile]] = {
     'pose': (PoseStamped, STATE_QOS),

@@ -1,0 +1,96 @@
+"""Helpers every node uses: schema-driven parameter declaration and validation, and main()."""
+from __future__ import annotations
+
+from typing import Any, Callable, Dict, List, Mapping, Optional
+
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from ..core import schema
+
+
+def _ros_value(v: Any) -> Any:
+    """ROS parameter values (array.array, tuples) as plain Python values."""
+    if hasattr(v, 'tolist'):
+        return v.tolist()
+    if isinstance(v, tuple):
+        return list(v)
+    return v
+
+
+def declare_schema(node: Node, params: Mapping[str, schema.Param],
+                   on_change: Optional[Callable[[Dict[str, Any]], Optional[str]]] = None
+                   ) -> Dict[str, Any]:
+    """Declare every parameter of a schema at once with its description, validate the start
+    values, and install an on-set-parameters callback that refuses bad values with a reason.
+
+    ``on_change(new_values)`` may refuse a change that passes the per-value checks (return a
+    reason) or apply it (return None). Returns the validated start values.
+
+    :raises ValueError: when a start value (from ``--params-file`` or ``-p``) is refused.
+    """
+    decls = []
+    for name, p in params.items():
+        desc = ParameterDescriptor(description=p.description)
+        default = p.default
+        if isinstance(default, list) and not default:
+            decls.append((name, Parameter.Type.STRING_ARRAY, desc))
+        else:
+            decls.append((name, default, desc))
+    node.declare_parameters('', decls)
+    values = {name: _ros_value(node.get_parameter(name).value) for name in params}
+    for name, v in values.items():
+        why = schema.check(params, name, v)
+        if why:
+            raise ValueError(f'parameter {name}: {why}')
+        values[name] = schema.to_default_type(params[name].default, v)
+
+    def callback(changes: List[Parameter]) -> SetParametersResult:
+        new = dict(values)
+        for c in changes:
+            if c.name not in params:
+                continue
+            v = _ros_value(c.value)
+            why = schema.check(params, c.name, v)
+            if why:
+                return SetParametersResult(successful=False, reason=f'{c.name}: {why}')
+            new[c.name] = schema.to_default_type(params[c.name].default, v)
+        if on_change is not None:
+            why = on_change(new)
+            if why:
+                return SetParametersResult(successful=False, reason=why)
+        values.update(new)
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(callback)
+    return values
+
+
+def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> int:
+    """Jazzy-safe main: init, spin, clean shutdown on Ctrl-C or external shutdown.
+
+    A node that refuses its start parameters logs one line and exits with status 2.
+    """
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = factory()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as exc:
+        import sys
+        sys.stderr.write(f'error: {exc}\n')
+        code = 2
+    finally:
+        if node is not None:
+            shutdown = getattr(node, 'on_shutdown', None)
+            if shutdown is not None:
+                shutdown()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

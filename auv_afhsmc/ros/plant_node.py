@@ -1,0 +1,142 @@
+"""``plant``: the simulated vehicle as a ROS node (a thin shell around core.plant.Plant).
+
+Subscribes ``cmd_wrench``; publishes ``pose``, ``twist``, ``odom``, ``applied_wrench``,
+``disturbance`` and ``/clock`` (docs/interfaces.md).
+
+Timing modes:
+- ``lockstep``: publishes the state at t_k and /clock = t_k, then waits for the command stamped
+  t_k before integrating one control period. Deterministic and faster than real time; if no
+  command comes within ``lockstep_timeout`` wall seconds the state is published again.
+- ``realtime``: integrates on a wall timer (``rate_factor`` simulated seconds per wall second).
+Watchdog: a command older than ``watchdog_timeout`` (sim time) is replaced by zero force.
+"""
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any, Dict, Optional
+
+from geometry_msgs.msg import WrenchStamped
+import numpy as np
+from rclpy.node import Node
+
+from . import convert
+from .graph import DEFAULT_NAMESPACE, TOPICS
+from .node_util import declare_schema, run_node
+from ..core import schema
+from ..core.plant import Plant
+
+#: parameters the node adds to the core's plant schema
+NODE_PARAMS: Dict[str, schema.Param] = {
+    'namespace_hint': schema.Param('', 'informational: the namespace the bring-up used',
+                                   schema.text),
+}
+#: parameters that can change while running (the rest need a restart)
+RUNTIME = ('watchdog_timeout', 'rate_factor', 'lockstep_timeout', 'current.speed',
+           'current.direction')
+
+
+class PlantNode(Node):
+    """The plant simulator node."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        kwargs.setdefault('namespace', DEFAULT_NAMESPACE)
+        super().__init__('plant', **kwargs)
+        params = dict(schema.PLANT)
+        params.update(NODE_PARAMS)
+        self.values = declare_schema(self, params, self._on_change)
+        core_values = {k: v for k, v in self.values.items() if k in schema.PLANT}
+        self.plant = Plant(core_values)
+        self.period = float(self.values['control_period'])
+        self.lockstep = self.values['mode'] == 'lockstep'
+        self.pubs = {name: self.create_publisher(cls, name, qos)
+                     for name, (cls, qos) in TOPICS.items() if name in (
+                         'pose', 'twist', 'odom', 'applied_wrench', 'disturbance', '/clock')}
+        cls, qos = TOPICS['cmd_wrench']
+        self.create_subscription(cls, 'cmd_wrench', self._on_cmd, qos)
+        self.cmd_time: Optional[float] = None     # stamp of the last accepted command [s]
+        self.cmd = np.zeros(4)
+        self.warned = False
+        self.last_pub_wall = 0.0
+        self.steps = 0
+        if self.lockstep:
+            self.create_timer(0.05, self._lockstep_tick)   # re-publish if nothing came
+        else:
+            self.create_timer(self.period / self.values['rate_factor'], self._realtime_tick)
+        self.get_logger().info(
+            f"plant: {self.values['mode']} mode, period {self.period} s, physics dt "
+            f"{self.plant.dt} s")
+        self._publish()
+
+    def _on_change(self, new: Dict[str, Any]) -> Optional[str]:
+        for k, v in new.items():
+            if v != self.values.get(k) and k not in RUNTIME and hasattr(self, 'plant'):
+                return f'{k} cannot change while running (restart the plant)'
+        if hasattr(self, 'plant'):
+            env = self.plant.env
+            env.params = type(env.params)(**{**env.params.__dict__,
+                                             'current_speed': new['current.speed'],
+                                             'current_direction': new['current.direction']})
+        return None
+
+    # -- state out -------------------------------------------------------------------------
+    def _publish(self) -> None:
+        out = self.plant.output()
+        t = out.t
+        self.pubs['pose'].publish(convert.pose_msg(t, out.eta))
+        self.pubs['twist'].publish(convert.twist_msg(t, out.nu))
+        self.pubs['odom'].publish(convert.odom_msg(t, out.eta, out.nu))
+        self.pubs['applied_wrench'].publish(convert.wrench_msg(t, out.applied))
+        self.pubs['disturbance'].publish(convert.wrench_msg(t, out.disturbance))
+        self.pubs['/clock'].publish(convert.clock_msg(t))
+        self.last_pub_wall = time.monotonic()
+
+    # -- commands in -----------------------------------------------------------------------
+    def _on_cmd(self, msg: WrenchStamped) -> None:
+        w = convert.wrench_from_msg(msg)
+        if not convert.finite(w):
+            self.get_logger().warning('cmd_wrench with NaN/Inf ignored')
+            return
+        stamp = convert.from_time(msg.header.stamp)
+        self.cmd, self.cmd_time = w, stamp
+        if self.lockstep and abs(stamp - self.plant.t) < 0.5 * self.period:
+            self._advance()
+
+    def _watchdog(self) -> np.ndarray:
+        """The command to hold, or zeros when it is older than the watchdog allows."""
+        age = None if self.cmd_time is None else self.plant.t - self.cmd_time
+        if age is None or age > self.values['watchdog_timeout']:
+            if not self.warned and self.cmd_time is not None:
+                self.get_logger().warning(
+                    f'no command for {age:.2f} s (sim time): actuators zeroed')
+                self.warned = True
+            return np.zeros(4)
+        self.warned = False
+        return self.cmd
+
+    def _advance(self) -> None:
+        self.plant.set_command(self._watchdog())
+        self.plant.advance(self.period)
+        self.steps += 1
+        self._publish()
+
+    def _lockstep_tick(self) -> None:
+        # until the first command, offer the initial state often (a controller may start late)
+        wait = 0.2 if self.cmd_time is None else self.values['lockstep_timeout']
+        if time.monotonic() - self.last_pub_wall > wait:
+            if self.cmd_time is not None:
+                self.get_logger().warning(
+                    f'lockstep: no command for t = {self.plant.t:.2f} s; state re-published')
+            self._publish()
+
+    def _realtime_tick(self) -> None:
+        self._advance()
+
+
+def main(args: Optional[list] = None) -> int:
+    """Run the plant node (``ros2 run auv_afhsmc plant``)."""
+    return run_node(PlantNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

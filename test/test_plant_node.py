@@ -1,0 +1,129 @@
+"""The plant node over real DDS: lockstep determinism against the core, watchdog, parameters."""
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from rclpy.parameter import Parameter
+from rcl_interfaces.srv import SetParameters
+
+from auv_afhsmc.core.plant import Plant
+from auv_afhsmc.ros import convert
+from auv_afhsmc.ros.graph import TOPICS
+
+
+def _start(*ros_args, domain):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+    cmd = [sys.executable, '-m', 'auv_afhsmc.ros.plant_node', '--ros-args', *ros_args]
+    return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+
+
+@pytest.fixture
+def domain():
+    d = 100 + os.getpid() % 100
+    old = os.environ.get('ROS_DOMAIN_ID')
+    os.environ['ROS_DOMAIN_ID'] = str(d)
+    rclpy.init()
+    yield d
+    rclpy.try_shutdown()
+    if old is not None:
+        os.environ['ROS_DOMAIN_ID'] = old
+
+
+def _cmd(t):
+    return np.array([20.0 * np.sin(0.5 * t), 0.0, -15.0, 3.0 * np.cos(0.3 * t)])
+
+
+def test_lockstep_plant_matches_the_core_exactly(domain):
+    proc = _start('-p', 'mode:=lockstep', '-p', 'initial_pose:=[0.0, 0.0, 0.0, 0.2]',
+                  domain=domain)
+    node = rclpy.create_node('tester')
+    poses = {}
+    cls, qos = TOPICS['cmd_wrench']
+    pub = node.create_publisher(cls, '/auv/cmd_wrench', qos)
+
+    def on_pose(msg):
+        t = round(convert.from_time(msg.header.stamp), 6)
+        if t not in poses:
+            poses[t] = convert.pose_from_msg(msg)
+            if t < 2.0 - 1e-9:
+                pub.publish(convert.wrench_msg(t, _cmd(t)))
+    pcls, pqos = TOPICS['pose']
+    node.create_subscription(pcls, '/auv/pose', on_pose, pqos)
+    try:
+        deadline = time.monotonic() + 60
+        while len(poses) < 201 and time.monotonic() < deadline and proc.poll() is None:
+            rclpy.spin_once(node, timeout_sec=0.1)
+        assert len(poses) == 201, f'only {len(poses)} lockstep periods; plant said: ' + \
+            (proc.stdout.read() if proc.poll() is not None else '')
+    finally:
+        proc.terminate()
+        proc.wait(10)
+        node.destroy_node()
+    ref = Plant({'initial_pose': [0.0, 0.0, 0.0, 0.2]})
+    for k in range(200):
+        t = round(k * 0.01, 6)
+        assert np.allclose(poses[t], ref.output().eta, atol=1e-9), t
+        ref.set_command(_cmd(t))
+        ref.advance(0.01)
+    assert np.allclose(poses[2.0], ref.output().eta, atol=1e-9)
+    assert abs(poses[2.0][2]) > 0.1     # it really dived
+
+
+def test_realtime_watchdog_zeroes_and_parameters_are_validated(domain):
+    proc = _start('-p', 'mode:=realtime', '-p', 'vehicle.actuator_lag:=[0.0, 0.0, 0.0]',
+                  domain=domain)
+    node = rclpy.create_node('tester2')
+    applied = []
+    cls, qos = TOPICS['applied_wrench']
+    node.create_subscription(cls, '/auv/applied_wrench',
+                             lambda m: applied.append((convert.from_time(m.header.stamp),
+                                                       convert.wrench_from_msg(m))), qos)
+    ccls, cqos = TOPICS['cmd_wrench']
+    pub = node.create_publisher(ccls, '/auv/cmd_wrench', cqos)
+    try:
+        deadline = time.monotonic() + 30
+        while not applied and time.monotonic() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.1)
+        assert applied, 'no state from the plant'
+        # one command, then silence: applied force must be zero within 0.5 s (sim time)
+        t_cmd = applied[-1][0]
+        pub.publish(convert.wrench_msg(t_cmd, [10.0, 0.0, 5.0, 1.0]))
+        end = time.monotonic() + 3.0
+        while time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        got = [(t, w) for t, w in applied if t > t_cmd]
+        assert any(np.allclose(w, [10, 0, 5, 1]) for _t, w in got), 'command never applied'
+        late = [w for t, w in got if t > t_cmd + 0.5 + 0.02]
+        assert late and all(np.allclose(w, 0) for w in late)
+        # run-time parameter validation: refused with a reason, accepted when valid
+        cli = node.create_client(SetParameters, '/auv/plant/set_parameters')
+        assert cli.wait_for_service(timeout_sec=10)
+
+        def set_param(p):
+            fut = cli.call_async(SetParameters.Request(parameters=[p.to_parameter_msg()]))
+            rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
+            return fut.result().results[0]
+        bad = set_param(Parameter('watchdog_timeout', Parameter.Type.DOUBLE, -1.0))
+        assert not bad.successful and 'watchdog_timeout' in bad.reason
+        wrong_type = set_param(Parameter('watchdog_timeout', Parameter.Type.STRING, 'x'))
+        assert not wrong_type.successful
+        fixed = set_param(Parameter('vehicle.m', Parameter.Type.DOUBLE, 20.0))
+        assert not fixed.successful and 'restart' in fixed.reason
+        good = set_param(Parameter('watchdog_timeout', Parameter.Type.DOUBLE, 0.3))
+        assert good.successful
+    finally:
+        proc.terminate()
+        proc.wait(10)
+        node.destroy_node()
+
+
+def test_bad_start_parameter_exits_with_one_line(domain):
+    proc = _start('-p', 'vehicle.m:=-3.0', domain=domain)
+    out, _ = proc.communicate(timeout=30)
+    assert proc.returncode == 2
+    assert 'parameter vehicle.m' in out and 'Traceback' not in out
