@@ -4,7 +4,8 @@ from glob import glob
 from setuptools import find_packages, setup
 
 PACKAGE = 'auv_afhsmc'
-NODES = ('plant', 'controller', 'trajectory', 'recorder', 'player')
+# nodes shipped so far; controller, trajectory, recorder and player join as they land
+NODES = ('plant',)
 
 console_scripts = [f'auv-afhsmc = {PACKAGE}.cli:main']
 for _node in NODES:
