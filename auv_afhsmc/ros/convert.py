@@ -43,12 +43,22 @@ def quaternion_to_yaw(x: float, y: float, z: float, w: float) -> float:
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
-def pose_msg(t: float, eta: Sequence[float], frame: str = WORLD_FRAME) -> PoseStamped:
-    """eta = [x, y, z, psi] -> PoseStamped."""
-    m = PoseStamped()
+def stamped(cls: type, t: float, frame: str):
+    """A new message of a stamped type with its header filled in."""
+    m = cls()
     m.header.stamp = to_time(t)
     m.header.frame_id = frame
-    m.pose.position.x, m.pose.position.y, m.pose.position.z = (float(v) for v in eta[:3])
+    return m
+
+
+def _xyz(vec, values: Sequence[float]) -> None:
+    vec.x, vec.y, vec.z = (float(v) for v in values[:3])
+
+
+def pose_msg(t: float, eta: Sequence[float], frame: str = WORLD_FRAME) -> PoseStamped:
+    """eta = [x, y, z, psi] -> PoseStamped."""
+    m = stamped(PoseStamped, t, frame)
+    _xyz(m.pose.position, eta)
     q = m.pose.orientation
     q.x, q.y, q.z, q.w = yaw_to_quaternion(float(eta[3]))
     return m
@@ -62,10 +72,8 @@ def pose_from_msg(m: PoseStamped) -> np.ndarray:
 
 def twist_msg(t: float, nu: Sequence[float], frame: str = BODY_FRAME) -> TwistStamped:
     """[u, v, w, r] (or eta_dot for the set-point twist) -> TwistStamped."""
-    m = TwistStamped()
-    m.header.stamp = to_time(t)
-    m.header.frame_id = frame
-    m.twist.linear.x, m.twist.linear.y, m.twist.linear.z = (float(v) for v in nu[:3])
+    m = stamped(TwistStamped, t, frame)
+    _xyz(m.twist.linear, nu)
     m.twist.angular.z = float(nu[3])
     return m
 
@@ -78,10 +86,8 @@ def twist_from_msg(m: TwistStamped) -> np.ndarray:
 
 def wrench_msg(t: float, w: Sequence[float], frame: str = BODY_FRAME) -> WrenchStamped:
     """[X, Y, Z, N] -> WrenchStamped (force.x, force.y, force.z, torque.z)."""
-    m = WrenchStamped()
-    m.header.stamp = to_time(t)
-    m.header.frame_id = frame
-    m.wrench.force.x, m.wrench.force.y, m.wrench.force.z = (float(v) for v in w[:3])
+    m = stamped(WrenchStamped, t, frame)
+    _xyz(m.wrench.force, w)
     m.wrench.torque.z = float(w[3])
     return m
 
@@ -94,9 +100,7 @@ def wrench_from_msg(m: WrenchStamped) -> np.ndarray:
 
 def odom_msg(t: float, eta: Sequence[float], nu: Sequence[float]) -> Odometry:
     """The state in one nav_msgs/Odometry (frame odom, child base_link, twist in the body)."""
-    m = Odometry()
-    m.header.stamp = to_time(t)
-    m.header.frame_id = WORLD_FRAME
+    m = stamped(Odometry, t, WORLD_FRAME)
     m.child_frame_id = BODY_FRAME
     ps = pose_msg(t, eta)
     m.pose.pose = ps.pose
