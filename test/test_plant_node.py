@@ -114,6 +114,8 @@ def test_realtime_watchdog_zeroes_and_parameters_are_validated(domain):
         assert not wrong_type.successful
         fixed = set_param(Parameter('vehicle.m', Parameter.Type.DOUBLE, 20.0))
         assert not fixed.successful and 'restart' in fixed.reason
+        rate = set_param(Parameter('rate_factor', Parameter.Type.DOUBLE, 2.0))
+        assert not rate.successful and 'restart' in rate.reason   # the timer is fixed at start
         good = set_param(Parameter('watchdog_timeout', Parameter.Type.DOUBLE, 0.3))
         assert good.successful
     finally:

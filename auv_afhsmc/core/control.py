@@ -180,12 +180,11 @@ CONTROLLER.update({
                                    schema.positive),
 })
 
-LAWS: Dict[str, type] = {'pid': PidLaw}
 
-
-def _register_sliding() -> None:
+def laws() -> Dict[str, type]:
+    """The available laws by name (the sliding laws import this module, hence the late import)."""
     from .sliding import HsmcLaw, SlidingLaw, SmcLaw
-    LAWS.update({'afhsmc': SlidingLaw, 'hsmc': HsmcLaw, 'smc': SmcLaw})
+    return {'pid': PidLaw, 'afhsmc': SlidingLaw, 'hsmc': HsmcLaw, 'smc': SmcLaw}
 
 
 def controller_schema() -> Dict[str, schema.Param]:
@@ -201,12 +200,11 @@ def make_law(params: Optional[Mapping[str, Any]] = None) -> ControlLaw:
     :raises ValueError: on a bad or unknown parameter.
     """
     p = schema.resolve(controller_schema(), params or {})
-    if len(LAWS) == 1:
-        _register_sliding()
     model = VehicleParams.from_dict(schema.section(p, 'model'))
-    if p['law'] not in LAWS:
+    available = laws()
+    if p['law'] not in available:
         raise ValueError(f"parameter law: {p['law']!r} is not available")
-    return LAWS[p['law']](model, p, 1.0 / p['rate'])
+    return available[p['law']](model, p, 1.0 / p['rate'])
 
 
 def heading_error(psi: float, psi_d: float) -> float:

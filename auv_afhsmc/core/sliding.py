@@ -36,11 +36,6 @@ from .dynamics import coriolis, damping, restoring, wrap_angle
 from .vehicle import VehicleParams
 
 
-def sat(x: float) -> float:
-    """Unit saturation."""
-    return max(-1.0, min(1.0, x))
-
-
 class SlidingLaw(ControlLaw):
     """Hierarchical sliding-mode control; the variants differ by the flags below."""
 
@@ -82,6 +77,7 @@ class SlidingLaw(ControlLaw):
         self.m_eff = np.array([model.M[0, 0], model.M[2, 2], model.M[3, 3]])
         # sign of the unactuated sway's response to the yaw input: keeps lambda g1 + beta g2
         # away from zero (eq. 12-13)
+        self.cols = [cols[0], cols[2], cols[3]]   # actuator column of X, Z, N
         g_v = model.M_inv[1] @ B[:, cols[3]]
         self.sigma_v = -1.0 if g_v < 0 else 1.0
         self.reset()
@@ -103,7 +99,8 @@ class SlidingLaw(ControlLaw):
     def _nominal(self, eta: np.ndarray, nu: np.ndarray) -> np.ndarray:
         """n(nu) of M nu_dot = B a + n(nu) for the nominal model (no current knowledge)."""
         m = self.model
-        return -(coriolis(m.M_RB, nu) + coriolis(m.M_A, nu) + damping(nu, m) + restoring(eta, m))
+        # C_RB(nu) nu + C_A(nu) nu = C(nu) nu of M = M_RB + M_A (C is linear in M)
+        return -(coriolis(m.M, nu) + damping(nu, m) + restoring(eta, m))
 
     def step(self, t, eta, nu, eta_d, eta_d_dot) -> ControlOutput:
         dt = self.dt
@@ -143,7 +140,7 @@ class SlidingLaw(ControlLaw):
         S_dot = -(self.k * S + self.delta * self._switch(S)) * scale / self.m_eff - d_hat
         # surface-rate equations -> desired accelerations
         acc_u = S_dot[0] + du_r - self.k1 * (u - gd.u_ref)
-        acc_w = S_dot[1] + 0.0 - self.k2 * (1.0 - th * th) * ez_dot
+        acc_w = S_dot[1] - self.k2 * (1.0 - th * th) * ez_dot
         acc_S = S_dot[2] + self.lam * (dr_r - self.k1 * (r - gd.r_ref))
         a, limited = self._allocate(eta, nu, acc_u, acc_w, acc_S, beta)
         # integrals and adaptation, frozen while a channel is limited (no wind-up)
@@ -203,9 +200,7 @@ class SlidingLaw(ControlLaw):
         a = a0 + a1 * au
         a_sat = np.clip(a, -lim, lim)
         clipped = np.abs(a - a_sat) > 1e-9
-        # limited flags per channel (X, Z, N columns of the default layout)
-        cols = [int(np.argmax(np.abs(m.B[d]))) for d in (0, 2, 3)]
-        limited = [bool(clipped[c]) for c in cols]
+        limited = [bool(clipped[c]) for c in self.cols]
         limited[0] = limited[0] or abs(au - acc_u) > 1e-9
         return a_sat, limited
 

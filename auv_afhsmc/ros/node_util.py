@@ -1,6 +1,7 @@
 """Helpers every node uses: schema-driven parameter declaration and validation, and main()."""
 from __future__ import annotations
 
+import sys
 from typing import Any, Callable, Dict, List, Mapping, Optional
 
 import rclpy
@@ -83,7 +84,6 @@ def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> i
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ValueError as exc:
-        import sys
         sys.stderr.write(f'error: {exc}\n')
         code = 2
     finally:

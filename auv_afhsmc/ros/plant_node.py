@@ -12,6 +12,7 @@ Watchdog: a command older than ``watchdog_timeout`` (sim time) is replaced by ze
 """
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from typing import Any, Dict, Optional
@@ -26,14 +27,8 @@ from .node_util import declare_schema, run_node
 from ..core import schema
 from ..core.plant import Plant
 
-#: parameters the node adds to the core's plant schema
-NODE_PARAMS: Dict[str, schema.Param] = {
-    'namespace_hint': schema.Param('', 'informational: the namespace the bring-up used',
-                                   schema.text),
-}
 #: parameters that can change while running (the rest need a restart)
-RUNTIME = ('watchdog_timeout', 'rate_factor', 'lockstep_timeout', 'current.speed',
-           'current.direction')
+RUNTIME = ('watchdog_timeout', 'lockstep_timeout', 'current.speed', 'current.direction')
 
 
 class PlantNode(Node):
@@ -42,11 +37,8 @@ class PlantNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         kwargs.setdefault('namespace', DEFAULT_NAMESPACE)
         super().__init__('plant', **kwargs)
-        params = dict(schema.PLANT)
-        params.update(NODE_PARAMS)
-        self.values = declare_schema(self, params, self._on_change)
-        core_values = {k: v for k, v in self.values.items() if k in schema.PLANT}
-        self.plant = Plant(core_values)
+        self.values = declare_schema(self, schema.PLANT, self._on_change)
+        self.plant = Plant(self.values)
         self.period = float(self.values['control_period'])
         self.lockstep = self.values['mode'] == 'lockstep'
         self.pubs = {name: self.create_publisher(cls, name, qos)
@@ -58,11 +50,10 @@ class PlantNode(Node):
         self.cmd = np.zeros(4)
         self.warned = False
         self.last_pub_wall = 0.0
-        self.steps = 0
         if self.lockstep:
             self.create_timer(0.05, self._lockstep_tick)   # re-publish if nothing came
         else:
-            self.create_timer(self.period / self.values['rate_factor'], self._realtime_tick)
+            self.create_timer(self.period / self.values['rate_factor'], self._advance)
         self.get_logger().info(
             f"plant: {self.values['mode']} mode, period {self.period} s, physics dt "
             f"{self.plant.dt} s")
@@ -70,13 +61,11 @@ class PlantNode(Node):
 
     def _on_change(self, new: Dict[str, Any]) -> Optional[str]:
         for k, v in new.items():
-            if v != self.values.get(k) and k not in RUNTIME and hasattr(self, 'plant'):
+            if v != self.values.get(k) and k not in RUNTIME:
                 return f'{k} cannot change while running (restart the plant)'
-        if hasattr(self, 'plant'):
-            env = self.plant.env
-            env.params = type(env.params)(**{**env.params.__dict__,
-                                             'current_speed': new['current.speed'],
-                                             'current_direction': new['current.direction']})
+        env = self.plant.env
+        env.params = dataclasses.replace(env.params, current_speed=new['current.speed'],
+                                         current_direction=new['current.direction'])
         return None
 
     # -- state out -------------------------------------------------------------------------
@@ -117,7 +106,6 @@ class PlantNode(Node):
     def _advance(self) -> None:
         self.plant.set_command(self._watchdog())
         self.plant.advance(self.period)
-        self.steps += 1
         self._publish()
 
     def _lockstep_tick(self) -> None:
@@ -128,9 +116,6 @@ class PlantNode(Node):
                 self.get_logger().warning(
                     f'lockstep: no command for t = {self.plant.t:.2f} s; state re-published')
             self._publish()
-
-    def _realtime_tick(self) -> None:
-        self._advance()
 
 
 def main(args: Optional[list] = None) -> int:
