@@ -8,14 +8,13 @@ vector of diagnostics (:data:`STATE_FIELDS`), which the controller node publishe
 from __future__ import annotations
 
 from dataclasses import dataclass
-import math
 from typing import Any, Dict, Mapping, Optional
 
 import numpy as np
 
 from . import schema
 from .dynamics import wrap_angle
-from .guidance import GuidanceParams, PolarGuidance
+from .guidance import GuidanceOutput, GuidanceParams, pivot_point, ThrustDirectionGuidance
 from .vehicle import VehicleParams
 
 #: Layout of ``/auv/controller/state`` (std_msgs/Float64MultiArray, one dimension labelled with
@@ -27,7 +26,8 @@ STATE_FIELDS = (
     'adaptive_norm',                     # norm of the adaptive weight vector
     'sat_X', 'sat_Z', 'sat_N',           # 1 when that input was limited this period
     'u_ref', 'r_ref',                    # guidance references [m/s, rad/s]
-    'dist', 'alpha', 'theta', 'reverse',  # polar guidance errors [m, rad, rad, 0/1]
+    'psi_ref', 'dist', 'cross_track',    # guidance: heading reference, distance to the set-point,
+    'reverse',                           # cross-track error [rad, m, m]; 1 when thrusting astern
     'status',                            # 0 ok, 1 no set-point, 2 bad state, 3 stale state
 )
 FIELD_INDEX = {n: i for i, n in enumerate(STATE_FIELDS)}
@@ -64,8 +64,10 @@ class ControlLaw:
         self.model = model
         self.gains = dict(gains)
         self.dt = float(dt)
-        self.guidance = PolarGuidance(GuidanceParams(
-            **{k: float(gains[f'guidance.{k}']) for k in GUIDANCE_KEYS}))
+        self.guidance = ThrustDirectionGuidance(
+            GuidanceParams(**{k: float(gains[f'guidance.{k}']) for k in GUIDANCE_KEYS}),
+            mass=model.M[0, 0], drag=(model.d_lin[0], model.d_quad[0]), dt=dt,
+            pivot=pivot_point(model.M_inv))
         self.limits = model.B @ model.limits  # per-DOF force limit of the layout [N, N m]
 
     def reset(self) -> None:
@@ -77,12 +79,16 @@ class ControlLaw:
         """The command for the state (eta, nu) and the reference (eta_d, eta_d_dot)."""
         raise NotImplementedError
 
-    def guide(self, eta: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray):
-        """Polar guidance with the set-point's planar velocity as feed-forward."""
-        psi = eta[3]
-        ff = math.cos(psi) * eta_d_dot[0] + math.sin(psi) * eta_d_dot[1]
-        return self.guidance.step(eta[0], eta[1], psi, eta_d[0], eta_d[1], eta_d[3],
-                                  ff_speed=ff, ff_rate=eta_d_dot[3])
+    def guide(self, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray,
+              hold: bool = False) -> GuidanceOutput:
+        """The guidance references (``guidance.py``); ``hold`` freezes its integral."""
+        return self.guidance.step(eta, nu, eta_d, eta_d_dot, hold)
+
+    @staticmethod
+    def guidance_diagnostics(g: GuidanceOutput) -> Dict[str, float]:
+        """The guidance entries of :data:`STATE_FIELDS`."""
+        return dict(u_ref=g.u_ref, r_ref=g.r_ref, psi_ref=g.psi_ref, dist=g.dist,
+                    cross_track=g.cross_track, reverse=float(g.reverse))
 
 
 class PidLaw(ControlLaw):
@@ -104,43 +110,59 @@ class PidLaw(ControlLaw):
     def reset(self) -> None:
         super().reset()
         self.integral = np.zeros(3)
+        self.sat = np.zeros(3, dtype=bool)
 
     def step(self, t, eta, nu, eta_d, eta_d_dot) -> ControlOutput:
-        g = self.guide(eta, eta_d, eta_d_dot)
+        g = self.guide(eta, nu, eta_d, eta_d_dot, hold=bool(self.sat[0]))
         err = np.array([g.u_ref - nu[0], eta_d[2] - eta[2], g.r_ref - nu[3]])
         derr_z = eta_d_dot[2] - nu[2]
         raw = self.kp * err + self.ki * self.integral + np.array([0.0, self.kd * derr_z, 0.0])
         lim = self.limits[[0, 2, 3]]
         out = np.clip(raw, -lim, lim)
         sat = np.abs(raw) > lim
+        self.sat = sat
         # conditional integration: no wind-up while an input is saturated
         self.integral = np.where(sat, self.integral, self.integral + err * self.dt)
         wrench = np.array([out[0], 0.0, out[1], out[2]])
-        d = diagnostics(u_ref=g.u_ref, r_ref=g.r_ref, dist=g.e, alpha=g.alpha, theta=g.theta,
-                        reverse=float(g.reverse), sat_X=float(sat[0]), sat_Z=float(sat[1]),
-                        sat_N=float(sat[2]))
+        d = diagnostics(sat_X=float(sat[0]), sat_Z=float(sat[1]), sat_N=float(sat[2]),
+                        **self.guidance_diagnostics(g))
         return ControlOutput(wrench, d)
 
 
-GUIDANCE_KEYS = ('gamma', 'k_alpha', 'h', 'u_max', 'r_max', 'e_align', 'hysteresis')
+GUIDANCE_KEYS = ('k_s', 'k_c', 'u_max', 'k_v', 'k_i', 'i_max', 'i_radius', 'a_max', 'k_psi',
+                 'r_max', 'u_band', 'hysteresis', 'align_width', 'a0')
 
 #: Controller parameters (besides ``model.*``). Gains in the units of the channel they act on.
 CONTROLLER: Dict[str, schema.Param] = {
-    'law': schema.Param('pid', 'control law: afhsmc, hsmc, smc or pid',
+    'law': schema.Param('afhsmc', 'control law: afhsmc, hsmc, smc or pid',
                         schema.one_of('afhsmc', 'hsmc', 'smc', 'pid')),
     'rate': schema.Param(100.0, 'control rate on the node clock [Hz]', schema.positive),
     'state_timeout': schema.Param(0.5, 'state older than this is stale: safe wrench [s]',
                                   schema.positive),
-    'guidance.gamma': schema.Param(0.25, 'guidance position gain [1/s]', schema.positive),
-    'guidance.k_alpha': schema.Param(1.2, 'guidance bearing gain [1/s]', schema.positive),
-    'guidance.h': schema.Param(1.5, 'guidance weight of the approach angle [-]',
-                               schema.positive),
-    'guidance.u_max': schema.Param(1.5, 'surge speed limit [m/s]', schema.positive),
-    'guidance.r_max': schema.Param(0.5, 'yaw-rate limit [rad/s]', schema.positive),
-    'guidance.e_align': schema.Param(0.02, 'closer than this only the heading is aligned [m]',
-                                     schema.positive),
-    'guidance.hysteresis': schema.Param(0.35, 'forward/reverse switching margin [rad]',
-                                        schema.non_negative),
+}
+_G = GuidanceParams()
+for _key, _desc, _check in (
+        ('k_s', 'along-track gain of the velocity field [1/s]', schema.positive),
+        ('k_c', 'cross-track gain of the velocity field [1/s]', schema.positive),
+        ('u_max', 'speed limit of the velocity field [m/s]', schema.positive),
+        ('k_v', 'velocity-error gain [1/s]', schema.positive),
+        ('k_i', 'world-frame integral gain [1/s^2 per m s]', schema.non_negative),
+        ('i_max', 'limit of the integral acceleration [m/s^2]', schema.non_negative),
+        ('i_radius', 'the integral runs only this close to the set-point [m]',
+         schema.positive),
+        ('a_max', 'limit of the demanded acceleration [m/s^2]', schema.positive),
+        ('k_psi', 'heading gain [1/s]', schema.positive),
+        ('r_max', 'yaw-rate reference limit [rad/s]', schema.positive),
+        ('u_band', 'anti-windup band of the surge reference |u_ref - u| [m/s]', schema.positive),
+        ('hysteresis', 'forward/astern switching margin beyond pi/2 [rad]',
+         schema.non_negative),
+        ('align_width', 'heading error that cuts the surge acceleration to 1/e [rad]',
+         schema.positive),
+        ('a0', 'acceleration below which the heading blends to the set-point heading '
+         '[m/s^2]', schema.positive)):
+    CONTROLLER[f'guidance.{_key}'] = schema.Param(getattr(_G, _key), 'guidance: ' + _desc,
+                                                  _check)
+CONTROLLER.update({
     'pid.kp_u': schema.Param(40.0, 'PID surge-speed gain [N s/m]', schema.non_negative),
     'pid.ki_u': schema.Param(4.0, 'PID surge-speed integral gain [N/m]', schema.non_negative),
     'pid.kp_z': schema.Param(30.0, 'PID depth gain [N/m]', schema.non_negative),
@@ -148,9 +170,6 @@ CONTROLLER: Dict[str, schema.Param] = {
     'pid.kd_z': schema.Param(40.0, 'PID depth derivative gain [N s/m]', schema.non_negative),
     'pid.kp_r': schema.Param(20.0, 'PID yaw-rate gain [N m s/rad]', schema.non_negative),
     'pid.ki_r': schema.Param(10.0, 'PID yaw-rate integral gain [N m/rad]', schema.non_negative),
-}
-
-CONTROLLER.update({
     'sliding.k': schema.Param(100.0, 'reaching gain k of Table 3 in force units [N per unit '
                               'of S]', schema.positive),
     'sliding.delta': schema.Param(5.0, 'switching gain delta of Table 3 [N]',
@@ -163,7 +182,7 @@ CONTROLLER.update({
                                schema.positive),
     'sliding.lambda': schema.Param(1.0, 'second-layer weight lambda of the yaw surface [-]',
                                    schema.positive),
-    'sliding.c_v': schema.Param(0.4, 'scale of beta = k * lambda * c_v, the sway weight in '
+    'sliding.c_v': schema.Param(0.2, 'scale of beta = k * lambda * c_v, the sway weight in '
                                 'the yaw surface [s]', schema.non_negative),
     'sliding.k_fixed': schema.Param(2.5, 'hsmc: fixed layer weight k [-]', schema.positive),
     'sliding.w_max': schema.Param(1.5, 'depth approach speed limit W of s_z [m/s]',

@@ -1,113 +1,193 @@
-"""Guidance for the unactuated sway direction: polar-coordinate (Aicardi-type) steering.
+"""Guidance for the unactuated sway direction: a world-frame thrust-direction law.
 
-The vehicle has no sway input, so x, y and psi cannot all be regulated by smooth static
-feedback (Brockett; docs/model.md "Why the literal equations cannot be used"). The guidance
-turns the planar pose error into a surge-speed and yaw-rate reference for the actuated channels
-(backstepping: the dynamic layer below tracks them). In the set-point frame (x axis along the
-set-point heading psi_d):
+Why not a heading law. The Table 3 sway is almost undamped (Y_v = 0.08 N s/m), so the vehicle
+moves like a puck with one thruster along the bow: turning the body does not turn its velocity
+(docs/controller.md). A guidance that steers a heading and expects the velocity to follow (line
+of sight, polar/Aicardi steering) builds metres per second of sway. This guidance therefore
+works with the world-frame velocity, which only the thrust along the bow can change.
 
-    e     = distance to the set-point [m]
-    theta = direction from the vehicle to the set-point              [rad]
-    alpha = theta - (psi - psi_d): bearing of the set-point from the bow [rad]
+Three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) [u, v]):
 
-    e_dot = -u cos(alpha),  alpha_dot = -r + u sin(alpha)/e,  theta_dot = u sin(alpha)/e
+1. Velocity field towards the set-point, tangent to the line L through it along psi_d
+   (docs/model.md item 5: the final heading is reached while still moving). With
+   e = p - p_d, the along-track error s = e . t and cross-track error c = e . n
+   (t = [cos psi_d, sin psi_d], n = [-sin psi_d, cos psi_d]):
 
-    u_r = gamma * sat_U(e) * cos(alpha)
-    r_r = k_alpha * alpha + gamma * sat_U(e)/e * cos(alpha) sin(alpha)/alpha * (alpha + h theta)
+       V_f = p_d_dot - U sat(k_s s / U) t - U sat(k_c c / U) n,     sat = tanh
 
-With V = (e^2 + alpha^2 + h theta^2)/2 this gives V_dot = -gamma sat_U(e) e cos^2(alpha)
-- k_alpha alpha^2 <= 0, and LaSalle's principle leaves e = alpha = theta = 0 as the only rest
-point: the vehicle arrives on the line through the set-point along psi_d with the set-point
-heading, so the final heading is reached while still moving (docs/model.md, item 5). When the
-set-point lies behind (|alpha| > pi/2 + hysteresis) the same law runs in reverse (the frame turned
-by pi, speed negative), so the vehicle backs onto the set-point instead of looping round. The
-feed-forward velocity of a moving set-point is added along the bow. Position errors are always
-measured, so a lateral drift of the unactuated sway reappears as alpha and theta and is steered
-out; it is not assumed to stay zero.
+   Its only zero is e = 0 and W = (s^2 + c^2)/2 has W_dot = -U (s sat(k_s s/U)
+   + c sat(k_c c/U)) < 0 elsewhere (for a fixed set-point), so the field flows every point to
+   p_d; with k_c > k_s the cross-track error dies first and the vehicle arrives along L.
+2. Desired world acceleration, the field's own rate along the motion (the deceleration of the
+   approach) plus velocity feedback and a bounded integral (a steady current or model error,
+   active within i_radius of the set-point), limited to a_max:
+
+       a_d = dV_f/dt + k_v (V_f - V) - k_i int(e)
+
+3. The heading. The Table 3 drag acts along the bow like the thrust, so the net force on the
+   vehicle is along the bow and a_d is realized only with the bow along +-a_d (a quadrotor's
+   thrust vector, in the plane). The heading reference is the direction of a_d, or of -a_d when
+   that is nearer psi_d (thrusting astern; hysteresis against flipping), blended to psi_d as
+   |a_d| falls below a0, so at rest nothing but psi_d is asked for:
+
+       psi_a   = arg(+-a_d),   w = q / (1 + q),  q = (|a_d| / a0)^4
+       psi_ref = psi_d + w wrap(psi_a - psi_d)
+       r_ref   = psi_d_dot + k_psi wrap(psi_ref - psi)          (limited to r_max)
+
+   The surge channel gets the bow component of a_d, cut while the bow is still turning, as its
+   acceleration reference (u_dot_ref = align a_d . b + r v_P, the body-frame rate of the pivot's
+   velocity along the bow b), with u_ref integrated from it and kept within u_band of the
+   measured u (no wind-up).
+
+All of this is done for the pivot point P of :func:`pivot_point` (near the CG), not the body
+origin: a yaw moment does not accelerate P, so its velocity changes only by the thrust, while
+the origin swings by r x (x_P, y_P) whenever the vehicle turns. At the set-point V_f = 0 and
+a_d = 0, so the heading reference is psi_d and the only rest point of the closed loop is
+e = 0, V = 0, psi = psi_d with zero integral (docs/controller.md gives the argument).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 import math
 
+import numpy as np
+
 from .dynamics import wrap_angle
 
 
 @dataclass(frozen=True)
 class GuidanceParams:
-    """Gains of the polar guidance."""
+    """Gains of the thrust-direction guidance (controller parameters ``guidance.*``)."""
 
-    gamma: float = 0.25         # position gain [1/s]
-    k_alpha: float = 1.2        # bearing gain [1/s]
-    h: float = 1.5              # weight of the final-heading angle theta [-]
-    u_max: float = 1.5          # surge speed limit [m/s]
-    r_max: float = 0.5          # yaw rate limit [rad/s]
-    e_align: float = 0.05       # closer than this the guidance only aligns the heading [m]
-    hysteresis: float = 0.35    # forward/reverse switching margin beyond pi/2 [rad]
+    k_s: float = 0.25           # along-track gain of the velocity field [1/s]
+    k_c: float = 0.6            # cross-track gain of the velocity field [1/s]
+    u_max: float = 1.2          # speed limit U of the velocity field [m/s]
+    k_v: float = 1.0            # velocity-error gain [1/s]
+    k_i: float = 0.01           # world-frame integral gain [1/s^2 per m s]
+    i_max: float = 0.15         # limit of the integral's acceleration [m/s^2]
+    i_radius: float = 1.0       # the integral runs only this close to the set-point [m]
+    a_max: float = 0.6          # limit of the demanded acceleration [m/s^2]
+    a0: float = 0.05            # acceleration below which the heading blends to psi_d [m/s^2]
+    k_psi: float = 1.5          # heading gain [1/s]
+    r_max: float = 0.5          # yaw-rate reference limit [rad/s]
+    u_band: float = 0.3         # |u_ref - u| limit (anti-windup of the surge reference) [m/s]
+    hysteresis: float = 0.35    # forward/astern switching margin beyond pi/2 [rad]
+    align_width: float = 0.3    # heading error that cuts the surge acceleration to 1/e [rad]
 
 
 @dataclass(frozen=True)
 class GuidanceOutput:
-    """The references for the actuated surge and yaw channels, and the polar errors."""
+    """References for the actuated surge and yaw channels and the guidance errors."""
 
-    u_ref: float      # surge speed reference [m/s]
-    r_ref: float      # yaw-rate reference [rad/s]
-    e: float          # distance to the set-point [m]
-    alpha: float      # bearing of the set-point from the bow (reverse-mode frame) [rad]
-    theta: float      # direction of approach relative to the set-point heading [rad]
-    reverse: bool     # driving astern
-
-
-def _sinc_ratio(alpha: float) -> float:
-    """cos(alpha) sin(alpha) / alpha, continuous at 0."""
-    return math.cos(alpha) * (math.sin(alpha) / alpha if abs(alpha) > 1e-9 else 1.0)
+    u_ref: float        # surge speed reference [m/s]
+    u_dot_ref: float    # its rate (surge acceleration reference) [m/s^2]
+    r_ref: float        # yaw-rate reference [rad/s]
+    psi_ref: float      # heading reference [rad]
+    v_ref: float        # sway the velocity field asks for (bow-frame) [m/s]
+    dist: float         # distance to the set-point [m]
+    cross_track: float  # signed distance from the line through the set-point along psi_d [m]
+    reverse: bool       # thrusting astern
 
 
-class PolarGuidance:
-    """Stateful only in its forward/reverse mode (hysteresis)."""
+class ThrustDirectionGuidance:
+    """Stateful in the world-frame integral, the surge reference and the astern mode.
 
-    def __init__(self, params: GuidanceParams = GuidanceParams()) -> None:
+    :param params: the gains.
+    :param mass: surge inertia of the nominal model (M[0, 0]) [kg].
+    :param drag: surge damping d(|u|) = drag[0] + drag[1] |u| [N s/m, N s^2/m^2].
+    :param dt: control period [s].
+    :param pivot: body position [x, y] of the point the guidance steers [m]; see
+        :func:`pivot_point`.
+    """
+
+    def __init__(self, params: GuidanceParams, mass: float, drag: tuple, dt: float,
+                 pivot: tuple = (0.0, 0.0)) -> None:
         self.p = params
-        self.reverse = False
+        self.pivot = (float(pivot[0]), float(pivot[1]))
+        self.mass = float(mass)
+        self.drag = (float(drag[0]), float(drag[1]))
+        self.dt = float(dt)
+        self.reset()
 
     def reset(self) -> None:
-        """Forget the forward/reverse mode."""
+        """Forget the integral, the surge reference and the astern mode."""
+        self.integral = np.zeros(2)
+        self.u_ref = None
         self.reverse = False
 
-    def step(self, x: float, y: float, psi: float, xd: float, yd: float, psid: float,
-             ff_speed: float = 0.0, ff_rate: float = 0.0) -> GuidanceOutput:
-        """References for the pose (x, y, psi) and the set-point (xd, yd, psid) [m, rad].
+    def step(self, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
+             eta_d_dot: np.ndarray, hold: bool = False) -> GuidanceOutput:
+        """References for the state (eta, nu) and the set-point (eta_d, eta_d_dot).
 
-        :param ff_speed: feed-forward speed of the set-point along the bow [m/s].
-        :param ff_rate: feed-forward yaw rate of the set-point [rad/s].
+        :param hold: freeze the integral this period (the surge input is saturated).
         """
         p = self.p
-        c, s = math.cos(psid), math.sin(psid)
-        dx, dy = x - xd, y - yd
-        gx, gy = c * dx + s * dy, -s * dx + c * dy       # vehicle in the set-point frame
-        e = math.hypot(gx, gy)
-        phi = wrap_angle(psi - psid)
-        if e < p.e_align:
-            # on the set-point: only the heading is left (a pure turn of at most a few mm)
-            r_ref = max(-p.r_max, min(p.r_max, -p.k_alpha * phi)) + ff_rate
-            return GuidanceOutput(ff_speed, r_ref, e, 0.0, 0.0, self.reverse)
-        theta = math.atan2(-gy, -gx)
-        alpha = wrap_angle(theta - phi)
-        limit = 0.5 * math.pi + (p.hysteresis if self.reverse is False else -p.hysteresis)
+        x, y, _, psi = eta
+        u, v, _, r = nu
+        cp, sp = math.cos(psi), math.sin(psi)
+        bow = np.array([cp, sp])
+        port = np.array([-sp, cp])
+        px, py = self.pivot
+        u_p = u - r * py                                 # pivot velocity, body frame [m/s]
+        vel = u_p * bow + (v + r * px) * port            # pivot velocity, world frame [m/s]
+        psid = float(eta_d[3])
+        t_d = np.array([math.cos(psid), math.sin(psid)])
+        n_d = np.array([-t_d[1], t_d[0]])
+        # pivot position error against the pivot's place at the set-point pose
+        e = (px * (bow - t_d) + py * (port - n_d)
+             + np.array([x - eta_d[0], y - eta_d[1]]))
+        s, c = float(e @ t_d), float(e @ n_d)
+        U = p.u_max
+        th_s, th_c = math.tanh(p.k_s * s / U), math.tanh(p.k_c * c / U)
+        v_field = np.asarray(eta_d_dot[:2], dtype=float) - U * (th_s * t_d + th_c * n_d)
+        # its rate along the motion (the deceleration of the approach)
+        f_dot = -(p.k_s * (1.0 - th_s * th_s) * float(vel @ t_d) * t_d
+                  + p.k_c * (1.0 - th_c * th_c) * float(vel @ n_d) * n_d)
+        # 2. desired world acceleration with a bounded integral
+        dist = float(np.hypot(*e))
+        if not hold and dist < p.i_radius:
+            self.integral = self.integral + e * self.dt
+        i_lim = p.i_max / p.k_i if p.k_i > 0 else 0.0
+        n_int = float(np.hypot(*self.integral))
+        if n_int > i_lim:
+            self.integral = self.integral * (i_lim / n_int)
+        a_d = f_dot + p.k_v * (v_field - vel) - p.k_i * self.integral
+        n_a = float(np.hypot(*a_d))
+        if n_a > p.a_max:
+            a_d = a_d * (p.a_max / n_a)
+            n_a = p.a_max
+        # 3. heading: along a_d (the net force of a puck whose drag acts along its bow too), on
+        # the bow or astern, whichever is nearer psi_d; blended to psi_d as |a_d| falls
+        psi_a = math.atan2(a_d[1], a_d[0]) if n_a > 1e-12 else psid
+        margin = p.hysteresis if self.reverse else -p.hysteresis
+        if n_a > 1e-12:
+            self.reverse = abs(wrap_angle(psi_a - psid)) > 0.5 * math.pi - margin
         if self.reverse:
-            # stay astern unless the set-point is well ahead
-            if abs(alpha) < 0.5 * math.pi - p.hysteresis:
-                self.reverse = False
-        elif abs(alpha) > limit:
-            self.reverse = True
-        sign = 1.0
-        if self.reverse:
-            theta = wrap_angle(theta + math.pi)
-            alpha = wrap_angle(alpha + math.pi)
-            sign = -1.0
-        e_sat = min(e, p.u_max / p.gamma)
-        u_ref = sign * p.gamma * e_sat * math.cos(alpha)
-        r_ref = p.k_alpha * alpha + p.gamma * (e_sat / e) * _sinc_ratio(alpha) * \
-            (alpha + p.h * theta)
-        r_ref = max(-p.r_max, min(p.r_max, r_ref)) + ff_rate
-        return GuidanceOutput(u_ref + ff_speed, r_ref, e, alpha, theta, self.reverse)
+            psi_a = wrap_angle(psi_a + math.pi)
+        q = (n_a / p.a0) ** 4
+        psi_ref = wrap_angle(psid + q / (q + 1.0) * wrap_angle(psi_a - psid))
+        r_ref = float(eta_d_dot[3]) + p.k_psi * wrap_angle(psi_ref - psi)
+        r_ref = max(-p.r_max, min(p.r_max, r_ref))
+        # surge: the bow component of a_d as the body-frame acceleration reference
+        # thrust along the bow only once the bow points where the thrust is wanted
+        align = math.exp(-(wrap_angle(psi_ref - psi) / p.align_width) ** 2)
+        u_dot_ref = align * float(a_d @ bow) + r * (v + r * px)
+        if self.u_ref is None:
+            self.u_ref = u_p
+        self.u_ref = min(max(self.u_ref + u_dot_ref * self.dt, u_p - p.u_band), u_p + p.u_band)
+        return GuidanceOutput(self.u_ref + r * py, u_dot_ref, r_ref, psi_ref,
+                              float(v_field @ port) - r * px, dist, c,
+                              self.reverse)
+
+
+def pivot_point(M_inv: np.ndarray) -> tuple:
+    """The body point [x, y] [m] whose acceleration a pure yaw moment leaves at zero.
+
+    From nu_dot = M^-1[:, N] N the point at (x, y) accelerates by
+    N (M^-1[u, r] - M^-1[r, r] y, M^-1[v, r] + M^-1[r, r] x); both vanish at
+    x = -M^-1[v, r] / M^-1[r, r], y = M^-1[u, r] / M^-1[r, r] (Table 3: about the CG, (0.46,
+    0.50)). Its velocity changes only by the thrust, so the guidance steers this point: the
+    body origin swings by r x (x_g, y_g) whenever the vehicle turns, which a guidance of the
+    origin would read as sway.
+    """
+    return (float(-M_inv[1, 3] / M_inv[3, 3]), float(M_inv[0, 3] / M_inv[3, 3]))

@@ -87,7 +87,8 @@ class SlidingLaw(ControlLaw):
         self.int_u = 0.0
         self.int_r = 0.0
         self.theta = np.zeros((3, 3))     # adaptive weights, one row per channel X, Z, N
-        self.prev = None                  # (u_r, r_r, alpha) of the previous period
+        self.prev = None                  # (r_ref, heading error) of the previous period
+        self.limited = False              # the surge input was limited last period
         self.k_f = self.k_fixed
 
     # -- the law ---------------------------------------------------------------------------
@@ -104,18 +105,17 @@ class SlidingLaw(ControlLaw):
 
     def step(self, t, eta, nu, eta_d, eta_d_dot) -> ControlOutput:
         dt = self.dt
-        gd = self.guide(eta, eta_d, eta_d_dot)
+        gd = self.guide(eta, nu, eta_d, eta_d_dot, hold=self.limited)
         u, v, w, r = nu
-        # reference rates (finite differences of the guidance output, bounded)
+        # reference rates: the surge one from the guidance, the yaw one by a bounded difference
+        du_r = gd.u_dot_ref
+        e_psi = wrap_angle(eta[3] - gd.psi_ref)
         if self.prev is None:
-            du_r, dr_r, dalpha = 0.0, 0.0, 0.0
+            dr_r, de_psi = 0.0, 0.0
         else:
-            du_r = (gd.u_ref - self.prev[0]) / dt
-            dr_r = (gd.r_ref - self.prev[1]) / dt
-            dalpha = wrap_angle(gd.alpha - self.prev[2]) / dt
-        du_r = max(-1.0, min(1.0, du_r))
-        dr_r = max(-1.0, min(1.0, dr_r))
-        self.prev = (gd.u_ref, gd.r_ref, gd.alpha)
+            dr_r = max(-1.0, min(1.0, (gd.r_ref - self.prev[0]) / dt))
+            de_psi = wrap_angle(e_psi - self.prev[1]) / dt
+        self.prev = (gd.r_ref, e_psi)
         # first layer (eq. 7)
         e_z = eta[2] - eta_d[2]
         ez_dot = w - eta_d_dot[2]
@@ -124,11 +124,11 @@ class SlidingLaw(ControlLaw):
         s_u = (u - gd.u_ref) + self.k1 * self.int_u
         s_z = ez_dot + W * th
         s_r = (r - gd.r_ref) + self.k1 * self.int_r
-        s_v = self.sigma_v * v
+        s_v = self.sigma_v * (v - gd.v_ref)
         # second layer (eq. 7, 14) with the fuzzy weight (Table 2)
         if self.hierarchical and not self.sway_actuated:
             if self.fuzzy_weight:
-                self.k_f = fuzzy.layer_weight(gd.alpha / self.e_scale, dalpha / self.edot_scale)
+                self.k_f = fuzzy.layer_weight(e_psi / self.e_scale, de_psi / self.edot_scale)
             beta = self.k_f * self.lam * self.c_v
         else:
             beta = 0.0
@@ -143,6 +143,7 @@ class SlidingLaw(ControlLaw):
         acc_w = S_dot[1] - self.k2 * (1.0 - th * th) * ez_dot
         acc_S = S_dot[2] + self.lam * (dr_r - self.k1 * (r - gd.r_ref))
         a, limited = self._allocate(eta, nu, acc_u, acc_w, acc_S, beta)
+        self.limited = limited[0]
         # integrals and adaptation, frozen while a channel is limited (no wind-up)
         if not limited[0]:
             self.int_u += (u - gd.u_ref) * dt
@@ -157,8 +158,7 @@ class SlidingLaw(ControlLaw):
                         fuzzy_k=self.k_f if beta else 0.0,
                         adaptive_norm=float(np.linalg.norm(self.theta)),
                         sat_X=float(limited[0]), sat_Z=float(limited[1]),
-                        sat_N=float(limited[2]), u_ref=gd.u_ref, r_ref=gd.r_ref, dist=gd.e,
-                        alpha=gd.alpha, theta=gd.theta, reverse=float(gd.reverse))
+                        sat_N=float(limited[2]), **self.guidance_diagnostics(gd))
         return ControlOutput(wrench, d)
 
     def _allocate(self, eta, nu, acc_u, acc_w, acc_S, beta):
@@ -197,10 +197,32 @@ class SlidingLaw(ControlLaw):
         au = acc_u
         if lo <= hi:
             au = min(max(acc_u, lo), hi)
+        # the surge demand may be reduced to zero for the other channels, never reversed
+        au = min(max(au, min(0.0, acc_u)), max(0.0, acc_u))
         a = a0 + a1 * au
+        # an input still beyond its limit is held there and its channel equation dropped, so
+        # the other inputs are solved for the force it really gives (no hidden cancellation)
+        rows = {c: 4 + i for i, c in enumerate(self.cols)}
+        if self.sway_actuated:
+            rows[int(np.argmax(np.abs(m.B[1])))] = 7
+        fixed = set()
+        for _ in range(n):
+            over = [j for j in range(n) if abs(a[j]) > lim[j] + 1e-9 and j not in fixed]
+            if not over:
+                break
+            j = max(over, key=lambda k: abs(a[k]) / lim[k])
+            fixed.add(j)
+            row = rows[j]
+            A[row, :] = 0.0
+            A[row, 4 + j] = 1.0
+            rhs[row, 0] = math.copysign(lim[j], a[j])
+            rhs[row, 1] = 0.0
+            if row == 4:
+                rhs[4, 1] = 0.0
+            sol = np.linalg.solve(A, rhs)
+            a = sol[4:, 0] + sol[4:, 1] * au
         a_sat = np.clip(a, -lim, lim)
-        clipped = np.abs(a - a_sat) > 1e-9
-        limited = [bool(clipped[c]) for c in self.cols]
+        limited = [c in fixed or abs(a[c] - a_sat[c]) > 1e-9 for c in self.cols]
         limited[0] = limited[0] or abs(au - acc_u) > 1e-9
         return a_sat, limited
 
