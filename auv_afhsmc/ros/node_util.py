@@ -1,11 +1,13 @@
 """Helpers every node uses: schema-driven parameter declaration and validation, and main()."""
 from __future__ import annotations
 
+import signal
 import sys
 from typing import Any, Callable, Dict, List, Mapping, Optional
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.exceptions import ParameterUninitializedException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -42,7 +44,7 @@ def declare_schema(node: Node, params: Mapping[str, schema.Param],
         else:
             decls.append((name, default, desc))
     node.declare_parameters('', decls)
-    values = {name: _ros_value(node.get_parameter(name).value) for name in params}
+    values = {name: _start_value(node, name, p.default) for name, p in params.items()}
     for name, v in values.items():
         why = schema.check(params, name, v)
         if why:
@@ -70,11 +72,26 @@ def declare_schema(node: Node, params: Mapping[str, schema.Param],
     return values
 
 
+def _start_value(node: Node, name: str, default: Any) -> Any:
+    """A declared parameter's value; an empty-list parameter left unset is its default."""
+    try:
+        return _ros_value(node.get_parameter(name).value)
+    except ParameterUninitializedException:
+        return default
+
+
+def _interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
 def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> int:
     """Jazzy-safe main: init, spin, clean shutdown on Ctrl-C or external shutdown.
 
-    A node that refuses its start parameters logs one line and exits with status 2.
+    A node that refuses its start parameters logs one line and exits with status 2. SIGTERM is
+    handled like Ctrl-C, so a node stopped by a supervisor still runs its ``on_shutdown``
+    (the recorder finalizes its file there).
     """
+    signal.signal(signal.SIGTERM, _interrupt)
     rclpy.init(args=args)
     node = None
     code = 0

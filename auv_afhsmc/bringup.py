@@ -1,0 +1,197 @@
+"""``auv-afhsmc bringup``: the ROS graph as separate processes with one parameters file.
+
+Starts the recorder, waits until it is ready, then the plant, controller and trajectory
+(``python -m auv_afhsmc.ros.<node>_node --ros-args --params-file run.params.yaml``; the
+controller, trajectory and recorder run on the plant's /clock). It follows the simulated time
+on /clock with a node of its own, and stops the nodes when ``--duration`` is reached (the
+recorder last, with SIGINT, so the file is finalized). If a node dies first, the others are
+stopped, the recording is finalized and the exit status is 1, naming the node. Ctrl-C stops
+everything cleanly.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import subprocess
+import sys
+import time
+from typing import Any, Callable, Dict, List, Optional
+
+NODES = ('plant', 'controller', 'trajectory')
+DEFAULT_NAMESPACE = '/auv'      # ros.graph.DEFAULT_NAMESPACE, without importing rclpy here
+
+
+class NodeFailed(RuntimeError):
+    """A node of the graph exited before the run was over."""
+
+
+class Graph:
+    """The processes of one run."""
+
+    def __init__(self, params_file: str, output: str, env: Optional[Dict[str, str]] = None,
+                 log_dir: Optional[str] = None) -> None:
+        self.params_file = params_file
+        self.output = output
+        self.env = dict(os.environ if env is None else env)
+        self.log_dir = log_dir or os.path.dirname(os.path.abspath(output))
+        self.procs: Dict[str, subprocess.Popen] = {}
+        self.settle = 1.5
+        self.logs: Dict[str, str] = {}
+
+    def _start(self, name: str, extra: List[str]) -> subprocess.Popen:
+        log = os.path.join(self.log_dir, f'{name}.log')
+        self.logs[name] = log
+        cmd = [sys.executable, '-m', f'auv_afhsmc.ros.{name}_node', '--ros-args',
+               '--params-file', self.params_file, *extra]
+        fh = open(log, 'w')
+        proc = subprocess.Popen(cmd, env=self.env, stdout=fh, stderr=subprocess.STDOUT)
+        self.procs[name] = proc
+        return proc
+
+    def start(self, ready_timeout: float = 30.0) -> None:
+        """Start the recorder, wait for it, then the other nodes."""
+        self._start('recorder', ['-p', 'use_sim_time:=true', '-p', f'output:={self.output}',
+                                 '-p', f'config_file:={self.params_file}',
+                                 '-p', f'graph_namespace:={DEFAULT_NAMESPACE}'])
+        deadline = time.monotonic() + ready_timeout
+        while 'ready' not in self.tail('recorder'):
+            self.check()
+            if time.monotonic() > deadline:
+                raise NodeFailed('recorder did not get ready in time')
+            time.sleep(0.05)
+        self._start('plant', [])
+        self._start('trajectory', ['-p', 'use_sim_time:=true'])
+        # the lockstep plant holds t = 0 until the first command: give the recorder's
+        # subscriptions time to match before the controller starts the clock
+        time.sleep(self.settle)
+        self.check()
+        self._start('controller', ['-p', 'use_sim_time:=true'])
+
+    def tail(self, name: str, n: int = 2000) -> str:
+        """The end of a node's log."""
+        try:
+            with open(self.logs[name]) as fh:
+                return fh.read()[-n:]
+        except OSError:
+            return ''
+
+    def check(self) -> None:
+        """:raises NodeFailed: naming the first node that has exited."""
+        for name, proc in self.procs.items():
+            code = proc.poll()
+            if code is not None:
+                last = self.tail(name, 600).strip().splitlines()[-3:]
+                raise NodeFailed(f'node {name} exited with status {code}: ' + ' | '.join(last))
+
+    def stop(self, timeout: float = 15.0) -> Dict[str, Optional[int]]:
+        """SIGINT to the plant, controller and trajectory, then the recorder; wait for all."""
+        codes: Dict[str, Optional[int]] = {}
+        order = [n for n in NODES if n in self.procs] + \
+            (['recorder'] if 'recorder' in self.procs else [])
+        for group in ([n for n in order if n != 'recorder'], ['recorder']):
+            for name in group:
+                if self.procs[name].poll() is None:
+                    self.procs[name].send_signal(signal.SIGINT)
+            for name in group:
+                try:
+                    codes[name] = self.procs[name].wait(timeout)
+                except subprocess.TimeoutExpired:
+                    self.procs[name].kill()
+                    codes[name] = self.procs[name].wait()
+        return codes
+
+
+def follow_clock(graph: Graph, duration: float, progress: Optional[Callable[[float], None]]
+                 = None, stall_timeout: float = 30.0) -> float:
+    """Spin a small node on /clock until sim time reaches ``duration``; returns the time.
+
+    :raises NodeFailed: when a node dies or the clock stops for ``stall_timeout`` wall seconds.
+    """
+    import rclpy
+    from rosgraph_msgs.msg import Clock
+    from .ros.qos import CLOCK_QOS
+    from .ros.convert import from_time
+    rclpy.init()
+    node = rclpy.create_node('bringup')
+    now = {'t': 0.0, 'wall': time.monotonic()}
+
+    def on_clock(msg: Any) -> None:
+        t = from_time(msg.clock)
+        if t > now['t']:
+            now['t'], now['wall'] = t, time.monotonic()
+
+    node.create_subscription(Clock, '/clock', on_clock, CLOCK_QOS)
+    shown = -1.0
+    try:
+        while now['t'] < duration - 1e-9:
+            rclpy.spin_once(node, timeout_sec=0.1)
+            graph.check()
+            if progress is not None and now['t'] >= shown + 1.0:
+                shown = now['t']
+                progress(shown)
+            if time.monotonic() - now['wall'] > stall_timeout:
+                raise NodeFailed(f'the simulated clock stopped at {now["t"]:.2f} s')
+        return now['t']
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+def run(config: Dict[str, Dict[str, Any]], duration: float, output: str,
+        progress: Optional[Callable[[float], None]] = None,
+        env: Optional[Dict[str, str]] = None) -> Dict[str, Optional[int]]:
+    """Run the graph for ``duration`` simulated seconds; returns each node's exit status.
+
+    :raises NodeFailed: when a node died (the others are stopped and the file finalized).
+    """
+    from .core.config import to_params_yaml
+    os.makedirs(os.path.dirname(os.path.abspath(output)), exist_ok=True)
+    params = os.path.splitext(os.path.abspath(output))[0] + '.params.yaml'
+    with open(params, 'w') as fh:
+        fh.write(to_params_yaml(config))
+    graph = Graph(params, os.path.abspath(output), env)
+    failure: Optional[NodeFailed] = None
+    try:
+        graph.start()
+        follow_clock(graph, duration, progress)
+    except NodeFailed as exc:
+        failure = exc
+    finally:
+        codes = graph.stop()
+    if failure is not None:
+        raise failure
+    return codes
+
+
+def cmd_bringup(a: argparse.Namespace, defaults: Callable, overrides_of: Callable) -> int:
+    from .cli import _progress
+    from .core.config import run_config
+    defaults(a)
+    over = overrides_of(a)
+    over.setdefault('plant', {}).setdefault('mode', 'lockstep')
+    config = run_config(a.case, a.params_file, over)
+    t0 = time.monotonic()
+    try:
+        codes = run(config, a.duration, a.output, _progress(a.duration))
+    except NodeFailed as exc:
+        sys.stderr.write(f'\nbringup: {exc}; the others were stopped, recording: {a.output}\n')
+        return 1
+    sys.stderr.write('\n')
+    bad = {n: c for n, c in codes.items() if c not in (0, -signal.SIGINT)}
+    wall = time.monotonic() - t0
+    print(f"bringup: {a.duration:.0f} s simulated ({config['plant']['mode']}) in {wall:.1f} s; "
+          f'recording: {a.output}')
+    if bad:
+        sys.stderr.write('bringup: nodes ended badly: ' +
+                         ', '.join(f'{n} ({c})' for n, c in bad.items()) + '\n')
+        return 1
+    return 0
+
+
+def add_parser(sub: Any, run_args: Callable, defaults: Callable, overrides_of: Callable) -> None:
+    """The ``bringup`` sub-command of ``auv-afhsmc``."""
+    p = sub.add_parser('bringup', help='plant, controller, trajectory and recorder as separate '
+                       'ROS 2 processes (default --lockstep)')
+    run_args(p)
+    p.set_defaults(func=lambda a: cmd_bringup(a, defaults, overrides_of))

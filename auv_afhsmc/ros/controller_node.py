@@ -1,0 +1,190 @@
+"""``controller``: the AFHSMC (or a baseline) as a ROS node, a thin shell around core.control.
+
+Subscribes ``pose``, ``twist``, ``setpoint``, ``setpoint_twist``; publishes ``cmd_wrench`` and
+``controller/state`` (std_msgs/Float64MultiArray, layout ``core.control.STATE_FIELDS``, named in
+the message's dimension label).
+
+Timing: the law runs once per control period, stamped with the state's time: when the state
+of a new period arrives (the lockstep plant publishes it and waits for this command), and on
+a timer at ``rate`` on the node clock (sim time with ``use_sim_time``), which also notices a
+stale state. This is the order of ``core.simulation``, so the headless run and the graph
+compute the same commands.
+
+Bad input never reaches the law: a NaN/Inf state or a state older than ``state_timeout`` gives
+a zero wrench with the reason in ``status`` (and the log, once per episode); a set-point with
+NaN/Inf, an absurd value or a frame other than ``odom`` is rejected with a warning and the last
+good one is kept. Gains and the nominal model change at run time (validated; the law is rebuilt
+and its integrators and adaptation reset); ``rate`` needs a restart.
+"""
+from __future__ import annotations
+
+import sys
+from typing import Any, Dict, Optional, Tuple
+
+from geometry_msgs.msg import PoseStamped, TwistStamped
+import numpy as np
+from rclpy.node import Node
+
+from . import convert
+from .graph import DEFAULT_NAMESPACE, TOPICS
+from .node_util import declare_schema, run_node
+from ..core import control
+
+#: a set-point farther than this from the origin is refused as absurd [m]
+SETPOINT_LIMIT = 1.0e4
+#: parameters that need a restart
+RESTART = ('rate',)
+STATUS_TEXT = {control.STATUS_NO_SETPOINT: 'no set-point yet',
+               control.STATUS_BAD_STATE: 'state has NaN/Inf',
+               control.STATUS_STALE: 'state is stale'}
+
+
+def check_setpoint(frame: str, values: np.ndarray) -> Optional[str]:
+    """Why a set-point must be refused, or None."""
+    if frame not in ('', convert.WORLD_FRAME):
+        return f'frame {frame!r} is not {convert.WORLD_FRAME!r}'
+    if not convert.finite(values):
+        return 'NaN/Inf'
+    if np.any(np.abs(values) > SETPOINT_LIMIT):
+        return f'value beyond {SETPOINT_LIMIT:g}'
+    return None
+
+
+class ControllerNode(Node):
+    """The controller node."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        kwargs.setdefault('namespace', DEFAULT_NAMESPACE)
+        super().__init__('controller', **kwargs)
+        self.params_schema = control.controller_schema()
+        self.values = declare_schema(self, self.params_schema, self._on_change)
+        self.law = control.make_law(self.values)
+        self.period = 1.0 / float(self.values['rate'])
+        self.state: Optional[Tuple[float, np.ndarray, np.ndarray]] = None
+        self.pose: Optional[Tuple[float, np.ndarray]] = None
+        self.twist: Optional[Tuple[float, np.ndarray]] = None
+        self.ref: Optional[np.ndarray] = None
+        self.ref_dot = np.zeros(4)
+        self.last_stamp: Optional[float] = None   # stamp of the last command [s]
+        self.status = control.STATUS_OK
+        self.pub_cmd = self.create_publisher(*self._topic('cmd_wrench'))
+        self.pub_state = self.create_publisher(*self._topic('controller/state'))
+        for name, cb in (('pose', self._on_pose), ('twist', self._on_twist),
+                         ('setpoint', self._on_setpoint),
+                         ('setpoint_twist', self._on_setpoint_twist)):
+            cls, qos = TOPICS[name]
+            self.create_subscription(cls, name, cb, qos)
+        self.create_timer(self.period, self._tick)
+        self.get_logger().info(f"controller: law {self.values['law']}, {self.values['rate']} Hz")
+
+    @staticmethod
+    def _topic(name: str) -> Tuple[type, str, Any]:
+        cls, qos = TOPICS[name]
+        return cls, name, qos
+
+    def _on_change(self, new: Dict[str, Any]) -> Optional[str]:
+        for k in RESTART:
+            if new[k] != self.values[k]:
+                return f'{k} cannot change while running (restart the controller)'
+        try:
+            law = control.make_law(new)
+        except ValueError as exc:
+            return str(exc)
+        self.law = law
+        self.get_logger().info(f"controller: gains changed, law {new['law']} rebuilt")
+        return None
+
+    # -- inputs ----------------------------------------------------------------------------
+    def _on_pose(self, msg: PoseStamped) -> None:
+        self.pose = (convert.from_time(msg.header.stamp), convert.pose_from_msg(msg))
+        self._pair()
+
+    def _on_twist(self, msg: TwistStamped) -> None:
+        self.twist = (convert.from_time(msg.header.stamp), convert.twist_from_msg(msg))
+        self._pair()
+
+    def _pair(self) -> None:
+        """A state is a pose and a twist of the same stamp."""
+        if self.pose is None or self.twist is None:
+            return
+        if abs(self.pose[0] - self.twist[0]) > 1e-6:
+            return
+        t = self.pose[0]
+        if self.state is not None and t <= self.state[0] + 1e-9:
+            return
+        self.state = (t, self.pose[1], self.twist[1])
+        if self.last_stamp is None or t >= self.last_stamp + 0.5 * self.period:
+            self._control()        # a new period's state (the lockstep plant waits for it)
+
+    def _on_setpoint(self, msg: PoseStamped) -> None:
+        eta = convert.pose_from_msg(msg)
+        why = check_setpoint(msg.header.frame_id, eta)
+        if why:
+            self.get_logger().warning(f'set-point refused: {why}')
+            return
+        self.ref = eta
+
+    def _on_setpoint_twist(self, msg: TwistStamped) -> None:
+        nu = convert.twist_from_msg(msg)
+        why = check_setpoint(msg.header.frame_id, nu)
+        if why:
+            self.get_logger().warning(f'set-point twist refused: {why}')
+            return
+        self.ref_dot = nu
+
+    # -- the loop --------------------------------------------------------------------------
+    def _tick(self) -> None:
+        now = self.get_clock().now().nanoseconds * 1e-9
+        if self.state is None:
+            return
+        if now - self.state[0] > self.values['state_timeout']:
+            self._safe(control.STATUS_STALE, now)
+        else:
+            self._control()        # no-op when this state has had its command
+
+    def _control(self) -> None:
+        t, eta, nu = self.state
+        if self.last_stamp is not None and t <= self.last_stamp + 1e-9:
+            return                 # this state has had its command
+        if not convert.finite(eta, nu):
+            self._safe(control.STATUS_BAD_STATE, t)
+            return
+        if self.ref is None:
+            # no command at all: a lockstep plant keeps offering t, a realtime plant's watchdog
+            # holds zero force, and the run starts exactly when the target is known
+            self._report(control.STATUS_NO_SETPOINT)
+            self.pub_state.publish(convert.state_msg(
+                control.safe_output(control.STATUS_NO_SETPOINT).diagnostics))
+            return
+        out = self.law.step(t, eta, nu, self.ref, self.ref_dot)
+        self._report(control.STATUS_OK)
+        self._send(t, out)
+
+    def _safe(self, status: int, t: float) -> None:
+        self._report(status)
+        if status == control.STATUS_BAD_STATE:
+            self.last_stamp = t
+        self._send(t, control.safe_output(status))
+
+    def _report(self, status: int) -> None:
+        if status != self.status:
+            if status == control.STATUS_OK:
+                self.get_logger().info('controller: good input again, controlling')
+            else:
+                self.get_logger().warning(f'controller: {STATUS_TEXT[status]}: zero wrench')
+            self.status = status
+
+    def _send(self, t: float, out: control.ControlOutput) -> None:
+        if self.status == control.STATUS_OK:
+            self.last_stamp = t
+        self.pub_cmd.publish(convert.wrench_msg(t, out.wrench))
+        self.pub_state.publish(convert.state_msg(out.diagnostics))
+
+
+def main(args: Optional[list] = None) -> int:
+    """Run the controller node (``ros2 run auv_afhsmc controller``)."""
+    return run_node(ControllerNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,147 @@
+"""``recorder``: a rosbag2-compatible MCAP recorder (core.bag.BagWriter) as a ROS node.
+
+Records with raw subscriptions (the serialized CDR bytes are written, never deserialized).
+``topics`` empty records every topic it discovers, including topics that appear later (the
+graph is polled every ``discovery_period`` s). The QoS of each subscription is made compatible
+with the topic's publishers (reliable only when all of them are; transient-local only when all
+of them are, so latched set-points are caught), and the publishers' profiles are stored as
+``offered_qos_profiles``. Log times are the node clock's receive time (sim time with
+``use_sim_time``). ``config_file``, when given, is stored in the file (metadata ``auv_afhsmc``
+and a ``params.yaml`` attachment). The file is finalized on SIGINT/SIGTERM; chunks are flushed
+as they complete, so a crash loses at most the last chunk.
+"""
+from __future__ import annotations
+
+import sys
+from typing import Any, Dict, List, Optional
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from .graph import full_name, TOPICS, type_name
+from .messages import message_class
+from .qos import offered
+from .node_util import declare_schema, run_node
+from ..core import schema
+from ..core.bag import BagWriter, qos_dict
+from ..core.config import load_params_file
+from .recording import store_config
+
+RECORDER: Dict[str, schema.Param] = {
+    'output': schema.Param('run.mcap', 'path of the MCAP file to write', schema.text),
+    'topics': schema.Param([], 'topics to record (empty: every topic discovered)',
+                           schema.strings),
+    'discovery_period': schema.Param(0.2, 'how often the graph is polled for new topics [s]',
+                                     schema.positive),
+    'config_file': schema.Param('', 'parameters file of the run to store in the recording '
+                                '(empty: none)', schema.text),
+    'graph_namespace': schema.Param('', 'subscribe at once to the topics of the vehicle graph '
+                                    'under this namespace, with their known types and QoS '
+                                    '(empty: discovery only)', schema.text),
+    'chunk_size': schema.Param(262144, 'bytes per MCAP chunk before compression',
+                               schema.integer),
+}
+
+
+def _policy_name(value: Any) -> str:
+    return getattr(value, 'name', str(value)).lower()
+
+
+class RecorderNode(Node):
+    """The MCAP recorder node."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('recorder', **kwargs)
+        self.values = declare_schema(self, RECORDER, self._on_change)
+        self.writer = BagWriter(self.values['output'], chunk_size=self.values['chunk_size'])
+        if self.values['config_file']:
+            store_config(self.writer, load_params_file(self.values['config_file']),
+                         {'command': 'recorder', 'config_file': self.values['config_file']})
+        self.subs: Dict[str, Any] = {}
+        self.skipped: set = set()
+        self.wanted: List[str] = list(self.values['topics'])
+        if self.values['graph_namespace']:
+            for rel, (cls, qos) in TOPICS.items():
+                topic = full_name(self.values['graph_namespace'], rel)
+                if not self.wanted or topic in self.wanted:
+                    self._subscribe(topic, type_name(cls), cls, [offered(qos)], qos)
+        self._discover()
+        # discovery runs on the steady clock: sim time may not move before the graph is up
+        self.create_timer(self.values['discovery_period'], self._discover,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(f"recorder: ready, writing {self.values['output']}")
+
+    def _on_change(self, new: Dict[str, Any]) -> Optional[str]:
+        for k, v in new.items():
+            if v != self.values[k]:
+                return f'{k} cannot change while recording (restart the recorder)'
+        return None
+
+    def _qos(self, topic: str) -> QoSProfile:
+        infos = self.get_publishers_info_by_topic(topic)
+        reliable = bool(infos) and all(
+            i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+        latched = bool(infos) and all(
+            i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+        return QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=1000,
+            reliability=ReliabilityPolicy.RELIABLE if reliable else
+            ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else
+            DurabilityPolicy.VOLATILE)
+
+    def _offered(self, topic: str) -> List[Dict[str, Any]]:
+        out = []
+        for i in self.get_publishers_info_by_topic(topic):
+            q = i.qos_profile
+            out.append(qos_dict(history=_policy_name(q.history), depth=q.depth,
+                                reliability=_policy_name(q.reliability),
+                                durability=_policy_name(q.durability),
+                                liveliness='automatic'))
+        return out
+
+    def _discover(self) -> None:
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self.subs or topic in self.skipped:
+                continue
+            if self.wanted and topic not in self.wanted:
+                continue
+            if topic.endswith('/_action/status') or topic.startswith('/rosout') or \
+                    topic == '/parameter_events':
+                continue
+            if not self.get_publishers_info_by_topic(topic):
+                continue           # only subscribers so far: wait for a publisher
+            name = types[0]
+            cls = message_class(name)
+            if cls is None:
+                self.get_logger().warning(f'{topic}: type {name} not installed, skipped')
+                self.skipped.add(topic)
+                continue
+            self._subscribe(topic, name, cls, self._offered(topic), self._qos(topic))
+
+    def _subscribe(self, topic: str, type_name: str, cls: type, offered_qos: List[Any],
+                   qos: QoSProfile) -> None:
+        self.writer.add_topic(topic, type_name, offered_qos)
+        self.subs[topic] = self.create_subscription(
+            cls, topic, lambda data, t=topic: self._on_message(t, data), qos, raw=True)
+        self.get_logger().info(f'recording {topic} ({type_name})')
+
+    def _on_message(self, topic: str, data: bytes) -> None:
+        self.writer.write(topic, data, self.get_clock().now().nanoseconds)
+
+    def on_shutdown(self) -> None:
+        """Finalize the file (summary and rosbag2 metadata)."""
+        self.writer.close()
+        total = sum(self.writer.counts.values())
+        sys.stderr.write(f'recorder: {total} messages on {len(self.writer.counts)} topics '
+                         f"written to {self.values['output']}\n")
+
+
+def main(args: Optional[list] = None) -> int:
+    """Run the recorder node (``ros2 run auv_afhsmc recorder``)."""
+    return run_node(RecorderNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,42 @@
+"""The real graph over DDS: the lockstep bring-up agrees with the headless sim."""
+import os
+
+import numpy as np
+from rosbags.highlevel import AnyReader
+from pathlib import Path
+
+from auv_afhsmc import bringup
+from auv_afhsmc.core.config import run_config
+from auv_afhsmc.core.metrics import run_metrics
+from auv_afhsmc.core.simulation import simulate
+from auv_afhsmc.report import load_run
+
+
+def test_lockstep_bringup_matches_the_headless_sim(tmp_path):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + os.getpid() % 80))
+    os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
+    config = run_config('case1', overrides={'plant': {'mode': 'lockstep'}})
+    out = str(tmp_path / 'case1.mcap')
+    codes = bringup.run(config, 8.0, out, env=env)
+    assert all(c in (0, -2) for c in codes.values()), codes
+    run = load_run(out)
+    ref = simulate(config, 8.0)
+    t_pose, eta = run['pose']
+    t_end = min(t_pose[-1], ref.t[-1])
+    m_graph = run_metrics(*_clip(t_pose, eta, t_end), *run['setpoint'])
+    m_sim = run_metrics(*_clip(ref.t, ref.eta, t_end), ref.t, ref.eta_d)
+    for dof in ('x', 'y', 'z', 'psi'):
+        a, b = m_graph[dof]['iae'], m_sim[dof]['iae']
+        assert abs(a - b) <= 1e-3 * abs(b) + 1e-9, (dof, a, b)
+    # an independent reader decodes every message
+    with AnyReader([Path(out)]) as reader:
+        n = sum(1 for c, t, raw in reader.messages() if reader.deserialize(raw, c.msgtype))
+    assert n > 5000
+
+
+def _clip(t, eta, t_end):
+    keep = t <= t_end + 1e-9
+    t, eta = t[keep], eta[keep]
+    # the plant offers its t = 0 state until the controller is up: keep the first of each
+    _, first = np.unique(np.round(t, 6), return_index=True)
+    return t[first], eta[first]

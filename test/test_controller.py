@@ -1,0 +1,94 @@
+"""The controller core: Table 2 rule by rule, the surfaces, the guidance rest point, case 1."""
+import math
+
+import numpy as np
+import pytest
+
+from auv_afhsmc.core import fuzzy
+from auv_afhsmc.core.config import run_config
+from auv_afhsmc.core.control import FIELD_INDEX, make_law
+from auv_afhsmc.core.guidance import pivot_point
+from auv_afhsmc.core.metrics import run_metrics
+from auv_afhsmc.core.simulation import simulate
+from auv_afhsmc.core.vehicle import VehicleParams
+from auv_afhsmc.ros.controller_node import check_setpoint
+
+# Table 2 as printed: rows e_dot = +1, 0, -1; columns e = -1, 0, +1 (output indices)
+TABLE2 = {1: (0, -1, -2), 0: (1, 0, -1), -1: (2, 1, 0)}
+
+
+@pytest.mark.parametrize('e_dot', (1, 0, -1))
+@pytest.mark.parametrize('col', (0, 1, 2))
+def test_each_rule_fires_alone_at_its_peak(e_dot, col):
+    e = (-1, 0, 1)[col]
+    expected = fuzzy.SINGLETONS[TABLE2[e_dot][col]]
+    assert fuzzy.layer_weight(e, e_dot) == pytest.approx(expected)
+
+
+def test_fuzzy_weight_interpolates_saturates_and_basis_sums_to_one():
+    # halfway between rules (e=0, e_dot=0) -> 2.0 and (e=1, e_dot=0) -> 2.5
+    assert fuzzy.layer_weight(0.5, 0.0) == pytest.approx(2.25)
+    assert fuzzy.layer_weight(7.0, -9.0) == fuzzy.layer_weight(1.0, -1.0)
+    for x in np.linspace(-2, 2, 41):
+        b = fuzzy.basis(x)
+        assert b.sum() == pytest.approx(1.0) and np.all(b >= 0)
+    assert fuzzy.SINGLETONS == {-2: 3.0, -1: 2.5, 0: 2.0, 1: 2.5, 2: 3.0}
+
+
+def _law(name='afhsmc'):
+    return make_law({'law': name})
+
+
+def test_rest_at_the_target_is_a_rest_point_of_every_law():
+    target = np.array([3.0, -2.0, -4.0, 1.1])
+    for name in ('afhsmc', 'hsmc', 'smc', 'pid'):
+        law = _law(name)
+        for _ in range(5):
+            out = law.step(0.0, target.copy(), np.zeros(4), target, np.zeros(4))
+        # smc keeps the paper's sgn: at S = 0 up to rounding it still switches by delta
+        tol = 2 * 5.0 if name == 'smc' else 1e-9
+        assert np.all(np.abs(out.wrench) <= tol), (name, out.wrench)
+        d = out.diagnostics
+        assert abs(d[FIELD_INDEX['psi_ref']] - 1.1) < 1e-9
+
+
+def test_surfaces_follow_eq7_and_the_depth_input_opposes_the_error():
+    law = _law('hsmc')
+    eta = np.array([0.0, 0.0, 0.0, 0.0])
+    out = law.step(0.0, eta, np.zeros(4), np.array([0.0, 0.0, -1.0, 0.0]), np.zeros(4))
+    d = out.diagnostics
+    # s_z = e_z_dot + W tanh(k2 e_z / W) with e_z = +1 m (above the target), W = 1.5, k2 = 5
+    assert d[FIELD_INDEX['s_z']] == pytest.approx(1.5 * math.tanh(5.0 / 1.5))
+    assert out.wrench[2] < 0          # pushes down towards z = -1
+    assert d[FIELD_INDEX['S_Z']] == pytest.approx(d[FIELD_INDEX['s_z']])
+
+
+def test_pivot_point_is_not_accelerated_by_a_yaw_moment():
+    cfg = run_config('case1')
+    from auv_afhsmc.core import schema
+    m = VehicleParams.from_dict(schema.section(cfg['controller'], 'model'))
+    px, py = pivot_point(m.M_inv)
+    acc = m.M_inv @ np.array([0.0, 0.0, 0.0, 1.0])
+    assert acc[0] - acc[3] * py == pytest.approx(0.0, abs=1e-12)
+    assert acc[1] + acc[3] * px == pytest.approx(0.0, abs=1e-12)
+
+
+def test_setpoints_with_nan_absurd_values_or_a_wrong_frame_are_refused():
+    good = np.array([1.0, 2.0, -3.0, 0.5])
+    assert check_setpoint('odom', good) is None
+    assert 'NaN' in check_setpoint('odom', np.array([np.nan, 0, 0, 0]))
+    assert 'beyond' in check_setpoint('odom', np.array([1e9, 0, 0, 0]))
+    assert 'frame' in check_setpoint('base_link', good)
+
+
+def test_case1_afhsmc_beats_the_paper_in_settling_and_reaches_the_target():
+    cfg = run_config('case1')
+    r = simulate(cfg, 120.0)
+    m = run_metrics(r.t, r.eta, r.t, r.eta_d)
+    paper = {'x': 36.0, 'y': 46.0, 'z': 12.0, 'psi': 39.0}
+    for dof, limit in paper.items():
+        assert m[dof]['settling_s'] is not None and m[dof]['settling_s'] <= 0.75 * limit, dof
+    assert m['y']['overshoot_pct'] <= 11.25 and m['x']['overshoot_pct'] <= 5.0
+    assert m['z']['overshoot_pct'] <= 5.0
+    for dof, tol in (('x', 0.05), ('y', 0.05), ('z', 0.02), ('psi', 0.01)):
+        assert abs(m[dof]['final_error']) <= tol, dof
