@@ -1,13 +1,14 @@
 """The sliding-mode family: AFHSMC (the paper's law), HSMC, SMC (docs/controller.md).
 
-All three sit under the same polar guidance (``guidance.py``), which turns the planar pose error
-into references u_r, r_r for the actuated surge and yaw; depth is regulated directly.
+All three sit under the same thrust-direction guidance (``guidance.py``), which turns the planar
+pose error into references u_r (with its rate), r_r and v_r for surge, yaw and the unactuated
+sway; depth is regulated directly.
 
 First layer (paper eq. 6-7, s = k e + e_dot):
     s_u = (u - u_r) + k1 * int(u - u_r)                 surge, e = integral of the speed error
     s_z = (w - z_d_dot) + W tanh(k2 (z - z_d) / W)      depth, a saturated position term
     s_r = (r - r_r) + k1 * int(r - r_r)                 yaw
-    s_v = sigma_v * v                                   sway (unactuated), sigma_v = sgn(g_v)
+    s_v = sigma_v * (v - v_r)                           sway (unactuated), sigma_v = sgn(g_v)
 Second layer (eq. 7, 14): one surface per input,
     S_X = s_u,  S_Z = s_z,  S_N = lambda s_r + beta s_v,  beta = k * lambda * c_v
 with k from the fuzzy system of Table 2 (AFHSMC) or fixed (HSMC); SMC has beta = 0.
@@ -20,8 +21,9 @@ lambda g1 + beta g2: the sign sigma_v makes that denominator lambda g_r + beta |
 Adaptive part: d_hat_j = theta_j . xi(S_j) (fuzzy basis on S_j), theta_dot = gamma S_j xi -
 sigma theta (Lyapunov V = S^2/2 + |theta~|^2/(2 gamma), sigma-modification); frozen while the
 channel is saturated. Saturation is handled in the allocation: yaw and depth keep priority and
-the surge demand is reduced until every input is within its limit (no wind-up: integrals and
-adaptation stop while a channel is limited).
+the surge demand is reduced (never reversed) until every input is within its limit; an input
+still beyond it is held at the limit and the others are solved for the force it really gives
+(no wind-up: integrals, adaptation and the guidance integral stop while a channel is limited).
 """
 from __future__ import annotations
 
