@@ -5,7 +5,7 @@ from setuptools import find_packages, setup
 
 PACKAGE = 'auv_afhsmc'
 # nodes shipped so far; controller, trajectory, recorder and player join as they land
-NODES = ('plant', 'controller', 'trajectory', 'recorder')
+NODES = ('plant', 'controller', 'trajectory', 'recorder', 'player')
 
 console_scripts = [f'auv-afhsmc = {PACKAGE}.cli:main']
 for _node in NODES:

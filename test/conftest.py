@@ -1,5 +1,6 @@
 """Shared fixtures: short headless runs recorded to MCAP, and a distinct ROS_DOMAIN_ID."""
 import os
+from pathlib import Path
 
 import pytest
 
@@ -15,3 +16,14 @@ def short_run(tmp_path_factory):
     args = ['sim', '--case', 'case1', '--duration', '6', '--law', 'pid', '--output', str(path)]
     assert main(args) == 0
     return path
+
+
+@pytest.fixture
+def peer_bags():
+    """Bags written by rosbag2 itself: $AUV_AFHSMC_PEER_BAGS, or shared/ beside the checkout
+    (where CI lays it)."""
+    env = os.environ.get('AUV_AFHSMC_PEER_BAGS')
+    d = Path(env) if env else Path(__file__).resolve().parents[2] / 'shared' / 'data' / 'rosbag2'
+    if not (d / 'talker.mcap').is_file():
+        pytest.skip(f'peer rosbag2 bags not found at {d} (set AUV_AFHSMC_PEER_BAGS)')
+    return d

@@ -1,5 +1,4 @@
 """MCAP recordings: rosbag2 layout, and round trips checked by independent readers."""
-import os
 from pathlib import Path
 import shutil
 
@@ -16,16 +15,6 @@ from auv_afhsmc.ros.messages import message_class
 TOPICS = {'/auv/pose', '/auv/twist', '/auv/odom', '/auv/setpoint', '/auv/setpoint_twist',
           '/auv/cmd_wrench', '/auv/applied_wrench', '/auv/disturbance',
           '/auv/controller/state', '/clock'}
-
-
-def _peer_dir():
-    """Bags written by rosbag2 itself: $AUV_AFHSMC_PEER_BAGS, or shared/ beside the checkout
-    (where CI lays it)."""
-    env = os.environ.get('AUV_AFHSMC_PEER_BAGS')
-    d = Path(env) if env else Path(__file__).resolve().parents[2] / 'shared' / 'data' / 'rosbag2'
-    if not (d / 'talker.mcap').is_file():
-        pytest.skip(f'peer rosbag2 bags not found at {d} (set AUV_AFHSMC_PEER_BAGS)')
-    return d
 
 
 def _flat(obj, prefix=''):
@@ -81,9 +70,9 @@ def test_recording_has_the_graph_topics_in_rosbag2_form(short_run):
     assert params['plant']['ros__parameters']['vehicle']['m'] == 18.5
 
 
-def test_schema_text_matches_rosbag2_for_a_peer_bag():
+def test_schema_text_matches_rosbag2_for_a_peer_bag(peer_bags):
     from mcap.reader import make_reader
-    with open(_peer_dir() / 'talker.mcap', 'rb') as f:
+    with open(peer_bags / 'talker.mcap', 'rb') as f:
         s = make_reader(f).get_summary()
     string = next(sc for sc in s.schemas.values() if sc.name == 'std_msgs/msg/String')
     assert schema_text('std_msgs/msg/String').encode() == string.data
@@ -137,8 +126,8 @@ def test_corrupt_or_missing_files_give_one_clear_error(short_run, tmp_path):
     assert got.truncated and 'crc' in got.truncated.lower()
 
 
-def test_reads_peer_bags_written_by_rosbag2(tmp_path):
-    peer = _peer_dir()
+def test_reads_peer_bags_written_by_rosbag2(tmp_path, peer_bags):
+    peer = peer_bags
     got = read_bag(str(peer / 'talker.mcap'))
     assert sum(1 for m in got.messages if m.topic == '/topic') == 10
     bag_dir = tmp_path / 'bag'

@@ -1,0 +1,191 @@
+"""``player``: replays a rosbag2-format MCAP file (ours or one written by rosbag2 itself).
+
+Messages are published still serialized, in log-time order with the original spacing divided
+by ``rate``. Options: ``loop``, ``topics`` (empty: all), ``start_offset`` (seconds from the
+start of the recording to skip), ``clock`` (publish /clock from the log time, so nodes with
+``use_sim_time`` follow the recording). Each topic's publisher uses the recorded
+``offered_qos_profiles`` (reliability, durability, depth), so a latched topic stays latched. A
+topic whose type is not installed is skipped with a warning; a missing, non-MCAP or corrupt
+file is one clear line and exit status 2; a truncated file plays its valid prefix.
+
+``ros2 run auv_afhsmc player --ros-args -p bag:=run.mcap -p rate:=2.0`` or
+``auv-afhsmc play run.mcap --rate 2``.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from typing import Any, Dict, List, Optional, Sequence
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+import yaml
+
+from . import convert
+from .graph import TOPICS
+from .messages import message_class
+from .node_util import declare_schema
+from ..core import schema
+from ..core.bag import BagError, read_bag, RawMessage
+
+PLAYER: Dict[str, schema.Param] = {
+    'bag': schema.Param('', 'MCAP file (or rosbag2 folder) to play', schema.text),
+    'rate': schema.Param(1.0, 'playback speed factor [-]', schema.positive),
+    'loop': schema.Param(False, 'start again at the end', schema.boolean),
+    'topics': schema.Param([], 'topics to play (empty: all)', schema.strings),
+    'start_offset': schema.Param(0.0, 'seconds of the recording to skip [s]',
+                                 schema.non_negative),
+    'clock': schema.Param(False, 'publish /clock from the log time', schema.boolean),
+}
+
+
+def qos_of(offered: str) -> QoSProfile:
+    """The first recorded offered_qos_profile as a QoSProfile (reliable, volatile, 10 if none)."""
+    try:
+        profiles = yaml.safe_load(offered) or []
+    except yaml.YAMLError:
+        profiles = []
+    p = profiles[0] if isinstance(profiles, list) and profiles and \
+        isinstance(profiles[0], dict) else {}
+
+    def pick(key: str, default: str) -> str:
+        v = p.get(key, default)
+        return str(v).lower() if not isinstance(v, int) else {
+            'reliability': {1: 'reliable', 2: 'best_effort'},
+            'durability': {1: 'transient_local', 2: 'volatile'}}.get(key, {}).get(v, default)
+    reliable = pick('reliability', 'reliable') != 'best_effort'
+    latched = pick('durability', 'volatile') == 'transient_local'
+    depth = p.get('depth', 10)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST,
+                      depth=int(depth) if isinstance(depth, int) and depth > 0 else 10,
+                      reliability=ReliabilityPolicy.RELIABLE if reliable else
+                      ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else
+                      DurabilityPolicy.VOLATILE)
+
+
+class PlayerNode(Node):
+    """The MCAP player node; :meth:`play` runs the replay."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('player', **kwargs)
+        self.values = declare_schema(self, PLAYER)
+        if not self.values['bag']:
+            raise ValueError('parameter bag: the file to play is required')
+        try:
+            contents = read_bag(self.values['bag'], self.values['topics'] or None)
+        except BagError as exc:
+            raise ValueError(str(exc)) from None
+        if contents.truncated:
+            self.get_logger().warning(f'{self.values["bag"]} is cut short '
+                                      f'({contents.truncated}): playing its valid prefix')
+        self.pubs: Dict[str, Any] = {}
+        qos: Dict[str, str] = {}
+        for m in contents.messages:
+            qos.setdefault(m.topic, m.qos)
+        for topic, type_name in sorted(contents.topics.items()):
+            if topic not in qos:
+                continue
+            cls = message_class(type_name)
+            if cls is None:
+                self.get_logger().warning(f'{topic}: type {type_name!r} is not installed; '
+                                          'skipped')
+                continue
+            self.pubs[topic] = self.create_publisher(cls, topic, qos_of(qos[topic]))
+        self.messages: List[RawMessage] = sorted(
+            (m for m in contents.messages if m.topic in self.pubs), key=lambda m: m.log_time)
+        self.clock_pub = None
+        if self.values['clock'] and '/clock' not in self.pubs:
+            cls, profile = TOPICS['/clock']
+            self.clock_pub = self.create_publisher(cls, '/clock', profile)
+        self.sent: Dict[str, int] = {t: 0 for t in self.pubs}
+
+    def play(self, wait_for_subscribers: float = 0.0) -> int:
+        """Replay (once, or forever with ``loop``); returns the number of messages sent.
+
+        :param wait_for_subscribers: wait up to this long [s] until every topic has a
+            subscriber (a recorder discovering the topics), so nothing is played into the void.
+        """
+        if not self.messages:
+            self.get_logger().warning('nothing to play')
+            return 0
+        deadline = time.monotonic() + wait_for_subscribers
+        while time.monotonic() < deadline and not all(
+                p.get_subscription_count() for p in self.pubs.values()):
+            time.sleep(0.05)
+        t0 = self.messages[0].log_time + int(self.values['start_offset'] * 1e9)
+        todo = [m for m in self.messages if m.log_time >= t0]
+        rate = self.values['rate']
+        total = 0
+        while True:
+            start = time.monotonic()
+            for m in todo:
+                due = start + (m.log_time - t0) * 1e-9 / rate
+                delay = due - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+                if self.clock_pub is not None:
+                    self.clock_pub.publish(convert.clock_msg(m.log_time * 1e-9))
+                self.pubs[m.topic].publish(m.data)
+                self.sent[m.topic] += 1
+                total += 1
+            if not self.values['loop']:
+                return total
+
+
+def _run(ros_args: Optional[Sequence[str]], wait: float) -> int:
+    rclpy.init(args=list(ros_args) if ros_args is not None else None)
+    node = None
+    code = 0
+    try:
+        node = PlayerNode()
+        n = node.play(wait)
+        time.sleep(0.5)            # let reliable subscribers take the last messages
+        sys.stderr.write(f'player: {n} messages on {len(node.pubs)} topics played\n')
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as exc:
+        sys.stderr.write(f'player: error: {exc}\n')
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+def main(args: Optional[list] = None) -> int:
+    """Run the player node (``ros2 run auv_afhsmc player --ros-args -p bag:=FILE``)."""
+    return _run(args if args is not None else sys.argv, 0.0)
+
+
+def cmd_play(a: argparse.Namespace) -> int:
+    """``auv-afhsmc play``: the player with command-line options."""
+    ros = ['auv-afhsmc-play', '--ros-args', '-p', f'bag:={a.recording}',
+           '-p', f'rate:={a.rate}', '-p', f'loop:={str(a.loop).lower()}',
+           '-p', f'start_offset:={a.start_offset}', '-p', f'clock:={str(a.clock).lower()}']
+    if a.topics:
+        ros += ['-p', 'topics:=[' + ','.join(f"'{t}'" for t in a.topics) + ']']
+    return _run(ros, a.wait)
+
+
+def add_cli(sub: Any) -> None:
+    """The ``play`` sub-command of ``auv-afhsmc``."""
+    p = sub.add_parser('play', help='replay an MCAP recording onto the ROS graph')
+    p.add_argument('recording')
+    p.add_argument('--rate', type=float, default=1.0, help='playback speed factor')
+    p.add_argument('--loop', action='store_true', help='start again at the end')
+    p.add_argument('--topics', nargs='+', default=[], help='only these topics')
+    p.add_argument('--start-offset', type=float, default=0.0,
+                   help='seconds of the recording to skip')
+    p.add_argument('--clock', action='store_true', help='publish /clock from the log time')
+    p.add_argument('--wait', type=float, default=2.0,
+                   help='wait up to this long for a subscriber before playing [s]')
+    p.set_defaults(func=cmd_play)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

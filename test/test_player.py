@@ -1,0 +1,71 @@
+"""Player and recorder over real DDS: rosbag2's own bag and our recordings survive a replay."""
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections import Counter
+
+import pytest
+
+from auv_afhsmc.core.bag import read_bag
+
+
+def _recorder(out, env):
+    cmd = [sys.executable, '-m', 'auv_afhsmc.ros.recorder_node', '--ros-args',
+           '-p', f'output:={out}']
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline:
+        line = proc.stdout.readline()
+        if 'ready' in line:
+            return proc
+    proc.kill()
+    raise AssertionError('recorder did not start')
+
+
+def _play(path, env, *extra):
+    cmd = [sys.executable, '-m', 'auv_afhsmc.cli', 'play', str(path), '--wait', '5', *extra]
+    return subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+
+
+def _env(offset):
+    return dict(os.environ, ROS_DOMAIN_ID=str(20 + (os.getpid() + offset) % 80))
+
+
+def _replay_and_record(src, out, offset, *extra):
+    env = _env(offset)
+    rec = _recorder(out, env)
+    try:
+        res = _play(src, env, *extra)
+        assert res.returncode == 0, res.stderr
+        time.sleep(0.5)
+    finally:
+        rec.send_signal(signal.SIGTERM)       # SIGTERM must finalize the file too
+        rec.wait(20)
+    return read_bag(str(out))
+
+
+def test_rosbag2_talker_replayed_and_recorded_gives_the_same_messages(tmp_path, peer_bags):
+    src = peer_bags / 'talker.mcap'
+    got = _replay_and_record(src, tmp_path / 'again.mcap', 1, '--rate', '10')
+    want = [m.data for m in read_bag(str(src)).messages if m.topic == '/topic']
+    assert [m.data for m in got.messages if m.topic == '/topic'] == want
+    assert got.truncated is None        # finalized on SIGTERM: summary written
+
+
+def test_our_recording_replayed_and_recorded_keeps_the_counts(short_run, tmp_path):
+    got = _replay_and_record(short_run, tmp_path / 'again.mcap', 2, '--rate', '20')
+    want = Counter(m.topic for m in read_bag(str(short_run)).messages)
+    assert Counter(m.topic for m in got.messages) == want
+
+
+@pytest.mark.parametrize('content', (None, b'not an mcap file at all'))
+def test_player_refuses_missing_or_foreign_files_in_one_line(tmp_path, content):
+    path = tmp_path / 'bad.mcap'
+    if content is not None:
+        path.write_bytes(content)
+    res = _play(path, _env(3))
+    assert res.returncode == 2
+    assert 'Traceback' not in res.stderr and len(res.stderr.strip().splitlines()) == 1
