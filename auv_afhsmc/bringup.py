@@ -20,6 +20,9 @@ from typing import Any, Callable, Dict, List, Optional
 
 NODES = ('plant', 'controller', 'trajectory')
 DEFAULT_NAMESPACE = '/auv'      # ros.graph.DEFAULT_NAMESPACE, without importing rclpy here
+#: what the plant and the trajectory publish (the recorder must hear them before t = 0 moves)
+PLANT_TOPICS = ('pose', 'twist', 'odom', 'applied_wrench', 'disturbance', 'setpoint',
+                'setpoint_twist')
 
 
 class NodeFailed(RuntimeError):
@@ -36,7 +39,6 @@ class Graph:
         self.env = dict(os.environ if env is None else env)
         self.log_dir = log_dir or os.path.dirname(os.path.abspath(output))
         self.procs: Dict[str, subprocess.Popen] = {}
-        self.settle = 1.5
         self.logs: Dict[str, str] = {}
 
     def _start(self, name: str, extra: List[str]) -> subprocess.Popen:
@@ -62,11 +64,24 @@ class Graph:
             time.sleep(0.05)
         self._start('plant', [])
         self._start('trajectory', ['-p', 'use_sim_time:=true'])
-        # the lockstep plant holds t = 0 until the first command: give the recorder's
-        # subscriptions time to match before the controller starts the clock
-        time.sleep(self.settle)
-        self.check()
-        self._start('controller', ['-p', 'use_sim_time:=true'])
+        # the lockstep plant holds t = 0 until the first command: the controller starts once
+        # the recorder has matched every publisher so far, and it sends its first command only
+        # when the plant and the recorder both listen to it
+        self._wait_log('recorder', [f'matched {DEFAULT_NAMESPACE}/{t}' for t in PLANT_TOPICS] +
+                       ['matched /clock'], ready_timeout)
+        self._start('controller', ['-p', 'use_sim_time:=true', '-p', 'min_subscribers:=2'])
+
+    def _wait_log(self, name: str, needles: List[str], timeout: float) -> None:
+        deadline = time.monotonic() + timeout
+        while True:
+            log = self.tail(name, 1_000_000)
+            missing = [n for n in needles if n not in log]
+            if not missing:
+                return
+            self.check()
+            if time.monotonic() > deadline:
+                raise NodeFailed(f'{name}: not connected in time ({", ".join(missing)})')
+            time.sleep(0.05)
 
     def tail(self, name: str, n: int = 2000) -> str:
         """The end of a node's log."""

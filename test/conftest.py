@@ -27,3 +27,19 @@ def peer_bags():
     if not (d / 'talker.mcap').is_file():
         pytest.skip(f'peer rosbag2 bags not found at {d} (set AUV_AFHSMC_PEER_BAGS)')
     return d
+
+
+@pytest.fixture(scope='session')
+def mcap_validate(tmp_path_factory):
+    """The Go validator of scripts/mcap_validate (the official Go MCAP library), built once."""
+    import shutil
+    import subprocess
+    go = shutil.which('go')
+    if go is None:
+        pytest.skip('Go is not installed: the official Go MCAP check is skipped')
+    src = Path(__file__).resolve().parents[1] / 'scripts' / 'mcap_validate'
+    exe = tmp_path_factory.mktemp('go') / 'mcap_validate'
+    res = subprocess.run([go, 'build', '-o', str(exe), '.'], cwd=src, capture_output=True,
+                         text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    return exe

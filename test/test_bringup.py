@@ -1,18 +1,21 @@
 """The real graph over DDS: the lockstep bring-up agrees with the headless sim."""
+from collections import Counter
 import os
+import subprocess
 
 import numpy as np
 from rosbags.highlevel import AnyReader
 from pathlib import Path
 
 from auv_afhsmc import bringup
+from auv_afhsmc.core.bag import read_bag
 from auv_afhsmc.core.config import run_config
 from auv_afhsmc.core.metrics import run_metrics
 from auv_afhsmc.core.simulation import simulate
 from auv_afhsmc.report import load_run
 
 
-def test_lockstep_bringup_matches_the_headless_sim(tmp_path):
+def test_lockstep_bringup_matches_the_headless_sim(tmp_path, mcap_validate):
     env = dict(os.environ, ROS_DOMAIN_ID=str(150 + os.getpid() % 80))
     os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
     config = run_config('case1', overrides={'plant': {'mode': 'lockstep'}})
@@ -32,6 +35,19 @@ def test_lockstep_bringup_matches_the_headless_sim(tmp_path):
     with AnyReader([Path(out)]) as reader:
         n = sum(1 for c, t, raw in reader.messages() if reader.deserialize(raw, c.msgtype))
     assert n > 5000
+    # the official Go MCAP library accepts the file
+    res = subprocess.run([str(mcap_validate), out], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0 and ': ok:' in res.stdout, res.stdout
+    # no message lost while running (the stop cuts the last period or two): in 0..8 s a
+    # command, pose, twist and applied wrench for every one of the 801 control periods
+    for rel in ('cmd_wrench', 'pose', 'twist', 'applied_wrench'):
+        assert len(_stamps(run[rel][0], 8.0)) == 801, rel
+    counts = Counter(m.topic for m in read_bag(out).messages)
+    assert counts['/auv/controller/state'] >= counts['/auv/cmd_wrench']
+
+
+def _stamps(t, t_end):
+    return np.unique(np.round(t[t <= t_end + 1e-9], 6))
 
 
 def _clip(t, eta, t_end):

@@ -69,3 +69,30 @@ def test_player_refuses_missing_or_foreign_files_in_one_line(tmp_path, content):
     res = _play(path, _env(3))
     assert res.returncode == 2
     assert 'Traceback' not in res.stderr and len(res.stderr.strip().splitlines()) == 1
+
+
+def test_recorder_killed_mid_run_leaves_a_readable_prefix(short_run, tmp_path):
+    env = _env(4)
+    out = tmp_path / 'killed.mcap'
+    cmd = [sys.executable, '-m', 'auv_afhsmc.ros.recorder_node', '--ros-args',
+           '-p', f'output:={out}', '-p', 'chunk_size:=4096']
+    rec = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                           text=True)
+    try:
+        while 'ready' not in rec.stdout.readline():
+            pass
+        player = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.cli', 'play',
+                                   str(short_run), '--wait', '5', '--rate', '2'], env=env,
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        deadline = time.monotonic() + 30
+        while out.stat().st_size < 20000 and time.monotonic() < deadline:
+            time.sleep(0.1)
+        rec.kill()                       # SIGKILL: no chance to finalize
+        rec.wait(10)
+        player.wait(60)
+    finally:
+        if rec.poll() is None:
+            rec.kill()
+    got = read_bag(str(out))
+    assert got.truncated                 # no summary
+    assert len(got.messages) > 100       # but every complete chunk is there

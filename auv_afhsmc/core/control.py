@@ -139,6 +139,9 @@ CONTROLLER: Dict[str, schema.Param] = {
     'rate': schema.Param(100.0, 'control rate on the node clock [Hz]', schema.positive),
     'state_timeout': schema.Param(0.5, 'state older than this is stale: safe wrench [s]',
                                   schema.positive),
+    'min_subscribers': schema.Param(0, 'send no command until cmd_wrench has this many '
+                                    'subscribers (bringup: plant and recorder) [-]',
+                                    schema.integer),
 }
 _G = GuidanceParams()
 for _key, _desc, _check in (

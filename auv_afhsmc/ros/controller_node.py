@@ -33,7 +33,7 @@ from ..core import control
 #: a set-point farther than this from the origin is refused as absurd [m]
 SETPOINT_LIMIT = 1.0e4
 #: parameters that need a restart
-RESTART = ('rate',)
+RESTART = ('rate', 'min_subscribers')
 STATUS_TEXT = {control.STATUS_NO_SETPOINT: 'no set-point yet',
                control.STATUS_BAD_STATE: 'state has NaN/Inf',
                control.STATUS_STALE: 'state is stale'}
@@ -110,11 +110,13 @@ class ControllerNode(Node):
         if abs(self.pose[0] - self.twist[0]) > 1e-6:
             return
         t = self.pose[0]
-        if self.state is not None and t <= self.state[0] + 1e-9:
-            return
+        if self.state is not None and t < self.state[0] - 1e-9:
+            return                 # older than what we have
         self.state = (t, self.pose[1], self.twist[1])
+        # a new period's state (the lockstep plant waits for its command), or the same state
+        # offered again while no command has been sent for it (no set-point yet)
         if self.last_stamp is None or t >= self.last_stamp + 0.5 * self.period:
-            self._control()        # a new period's state (the lockstep plant waits for it)
+            self._control()
 
     def _on_setpoint(self, msg: PoseStamped) -> None:
         eta = convert.pose_from_msg(msg)
@@ -146,6 +148,9 @@ class ControllerNode(Node):
         t, eta, nu = self.state
         if self.last_stamp is not None and t <= self.last_stamp + 1e-9:
             return                 # this state has had its command
+        if self.pub_cmd.get_subscription_count() < self.values['min_subscribers'] or \
+                self.pub_state.get_subscription_count() < min(1, self.values['min_subscribers']):
+            return                 # a recorder is still connecting: start when it listens
         if not convert.finite(eta, nu):
             self._safe(control.STATUS_BAD_STATE, t)
             return

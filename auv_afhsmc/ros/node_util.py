@@ -8,9 +8,10 @@ from typing import Any, Callable, Dict, List, Mapping, Optional
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterUninitializedException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
 
 from ..core import schema
 
@@ -80,24 +81,31 @@ def _start_value(node: Node, name: str, default: Any) -> Any:
         return default
 
 
-def _interrupt(signum: int, frame: Any) -> None:
-    raise KeyboardInterrupt
-
-
 def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> int:
-    """Jazzy-safe main: init, spin, clean shutdown on Ctrl-C or external shutdown.
+    """Jazzy-safe main: init, spin, clean shutdown on Ctrl-C, SIGTERM or external shutdown.
 
-    A node that refuses its start parameters logs one line and exits with status 2. SIGTERM is
-    handled like Ctrl-C, so a node stopped by a supervisor still runs its ``on_shutdown``
-    (the recorder finalizes its file there).
+    SIGINT and SIGTERM only set a flag that the spin loop checks every 0.1 s. A
+    KeyboardInterrupt raised inside rclpy's C++ message conversion would surface as a
+    RuntimeError and a traceback, so signals never raise here. A node stopped by a supervisor
+    therefore still runs its ``on_shutdown``; the recorder finalizes its file there. A node
+    that refuses its start parameters logs one line and exits with status 2.
     """
-    signal.signal(signal.SIGTERM, _interrupt)
-    rclpy.init(args=args)
+    stop = {'requested': False}
+
+    def request_stop(signum: int, frame: Any) -> None:
+        stop['requested'] = True
+
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, request_stop)
     node = None
     code = 0
+    executor = SingleThreadedExecutor()
     try:
         node = factory()
-        rclpy.spin(node)
+        executor.add_node(node)
+        while not stop['requested'] and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ValueError as exc:
@@ -108,6 +116,8 @@ def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> i
             shutdown = getattr(node, 'on_shutdown', None)
             if shutdown is not None:
                 shutdown()
+            executor.remove_node(node)
             node.destroy_node()
+        executor.shutdown()
         rclpy.try_shutdown()
     return code

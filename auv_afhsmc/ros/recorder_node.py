@@ -60,6 +60,7 @@ class RecorderNode(Node):
                          {'command': 'recorder', 'config_file': self.values['config_file']})
         self.subs: Dict[str, Any] = {}
         self.skipped: set = set()
+        self.matched: set = set()         # topics whose publishers this recorder has matched
         self.wanted: List[str] = list(self.values['topics'])
         if self.values['graph_namespace']:
             for rel, (cls, qos) in TOPICS.items():
@@ -102,6 +103,10 @@ class RecorderNode(Node):
         return out
 
     def _discover(self) -> None:
+        for topic, sub in self.subs.items():
+            if topic not in self.matched and sub.get_publisher_count() > 0:
+                self.matched.add(topic)
+                self.get_logger().info(f'matched {topic}')
         for topic, types in self.get_topic_names_and_types():
             if topic in self.subs or topic in self.skipped:
                 continue
