@@ -114,7 +114,9 @@ class PidLaw(ControlLaw):
 
     def step(self, t, eta, nu, eta_d, eta_d_dot) -> ControlOutput:
         g = self.guide(eta, nu, eta_d, eta_d_dot, hold=bool(self.sat[0]))
-        err = np.array([g.u_ref - nu[0], eta_d[2] - eta[2], g.r_ref - nu[3]])
+        # the origin's surge reference: the pivot's plus the swing r y_P of the origin
+        u_ref = g.u_ref + nu[3] * self.guidance.pivot[1]
+        err = np.array([u_ref - nu[0], eta_d[2] - eta[2], g.r_ref - nu[3]])
         derr_z = eta_d_dot[2] - nu[2]
         raw = self.kp * err + self.ki * self.integral + np.array([0.0, self.kd * derr_z, 0.0])
         lim = self.limits[[0, 2, 3]]
@@ -129,8 +131,9 @@ class PidLaw(ControlLaw):
         return ControlOutput(wrench, d)
 
 
-GUIDANCE_KEYS = ('k_s', 'k_c', 'u_max', 'k_v', 'k_i', 'i_max', 'i_radius', 'a_max', 'k_psi',
-                 'r_max', 'u_band', 'hysteresis', 'align_width', 'a0')
+GUIDANCE_KEYS = ('k_s', 'k_c', 'u_max', 'chi_max', 'u_c_min', 'k_v', 'k_i', 'i_max', 'i_radius',
+                 'i_speed', 'a_max', 'k_psi',
+                 'r_max', 'u_band', 'hysteresis', 'align_width', 'f0', 'f_big')
 
 #: Controller parameters (besides ``model.*``). Gains in the units of the channel they act on.
 CONTROLLER: Dict[str, schema.Param] = {
@@ -148,10 +151,16 @@ for _key, _desc, _check in (
         ('k_s', 'along-track gain of the velocity field [1/s]', schema.positive),
         ('k_c', 'cross-track gain of the velocity field [1/s]', schema.positive),
         ('u_max', 'speed limit of the velocity field [m/s]', schema.positive),
+        ('chi_max', 'steepest approach to the set-point line at full speed [rad]',
+         schema.positive),
+        ('u_c_min', 'cross-track speed limit at low along-track speed [m/s]',
+         schema.positive),
         ('k_v', 'velocity-error gain [1/s]', schema.positive),
         ('k_i', 'world-frame integral gain [1/s^2 per m s]', schema.non_negative),
         ('i_max', 'limit of the integral acceleration [m/s^2]', schema.non_negative),
         ('i_radius', 'the integral runs only this close to the set-point [m]',
+         schema.positive),
+        ('i_speed', 'the integral runs only this slow relative to the set-point [m/s]',
          schema.positive),
         ('a_max', 'limit of the demanded acceleration [m/s^2]', schema.positive),
         ('k_psi', 'heading gain [1/s]', schema.positive),
@@ -161,8 +170,9 @@ for _key, _desc, _check in (
          schema.non_negative),
         ('align_width', 'heading error that cuts the surge acceleration to 1/e [rad]',
          schema.positive),
-        ('a0', 'acceleration below which the heading blends to the set-point heading '
-         '[m/s^2]', schema.positive)):
+        ('f0', 'along force below which the small-demand heading lead fades out [N]',
+         schema.positive),
+        ('f_big', 'demanded force above which the bow turns along it [N]', schema.positive)):
     CONTROLLER[f'guidance.{_key}'] = schema.Param(getattr(_G, _key), 'guidance: ' + _desc,
                                                   _check)
 CONTROLLER.update({

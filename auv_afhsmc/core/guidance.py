@@ -62,12 +62,16 @@ class GuidanceParams:
     k_s: float = 0.25           # along-track gain of the velocity field [1/s]
     k_c: float = 0.6            # cross-track gain of the velocity field [1/s]
     u_max: float = 1.2          # speed limit U of the velocity field [m/s]
+    chi_max: float = 0.1        # steepest approach to the line L at full speed [rad]
+    u_c_min: float = 0.1        # cross-track speed limit at low along-track speed [m/s]
     k_v: float = 1.0            # velocity-error gain [1/s]
     k_i: float = 0.01           # world-frame integral gain [1/s^2 per m s]
     i_max: float = 0.15         # limit of the integral's acceleration [m/s^2]
     i_radius: float = 1.0       # the integral runs only this close to the set-point [m]
+    i_speed: float = 0.1        # ... and only this slow relative to it (no wind-up) [m/s]
     a_max: float = 0.6          # limit of the demanded acceleration [m/s^2]
-    a0: float = 0.05            # acceleration below which the heading blends to psi_d [m/s^2]
+    f0: float = 0.5             # along force below which the small-demand lead fades [N]
+    f_big: float = 2.0          # force above which the bow turns along the demand [N]
     k_psi: float = 1.5          # heading gain [1/s]
     r_max: float = 0.5          # yaw-rate reference limit [rad/s]
     u_band: float = 0.3         # |u_ref - u| limit (anti-windup of the surge reference) [m/s]
@@ -79,7 +83,7 @@ class GuidanceParams:
 class GuidanceOutput:
     """References for the actuated surge and yaw channels and the guidance errors."""
 
-    u_ref: float        # surge speed reference [m/s]
+    u_ref: float        # surge speed reference of the pivot, u - r y_P [m/s]
     u_dot_ref: float    # its rate (surge acceleration reference) [m/s^2]
     r_ref: float        # yaw-rate reference [rad/s]
     psi_ref: float      # heading reference [rad]
@@ -138,14 +142,18 @@ class ThrustDirectionGuidance:
              + np.array([x - eta_d[0], y - eta_d[1]]))
         s, c = float(e @ t_d), float(e @ n_d)
         U = p.u_max
-        th_s, th_c = math.tanh(p.k_s * s / U), math.tanh(p.k_c * c / U)
-        v_field = np.asarray(eta_d_dot[:2], dtype=float) - U * (th_s * t_d + th_c * n_d)
+        th_s = math.tanh(p.k_s * s / U)
+        # the approach to L is no steeper than chi_max while the along-track speed is high
+        U_c = min(U, max(p.u_c_min, math.tan(p.chi_max) * U * abs(th_s)))
+        th_c = math.tanh(p.k_c * c / U_c)
+        v_field = np.asarray(eta_d_dot[:2], dtype=float) - U * th_s * t_d - U_c * th_c * n_d
         # its rate along the motion (the deceleration of the approach)
         f_dot = -(p.k_s * (1.0 - th_s * th_s) * float(vel @ t_d) * t_d
                   + p.k_c * (1.0 - th_c * th_c) * float(vel @ n_d) * n_d)
         # 2. desired world acceleration with a bounded integral
         dist = float(np.hypot(*e))
-        if not hold and dist < p.i_radius:
+        rel_speed = float(np.hypot(*(vel - np.asarray(eta_d_dot[:2], dtype=float))))
+        if not hold and dist < p.i_radius and rel_speed < p.i_speed:
             self.integral = self.integral + e * self.dt
         i_lim = p.i_max / p.k_i if p.k_i > 0 else 0.0
         n_int = float(np.hypot(*self.integral))
@@ -156,16 +164,26 @@ class ThrustDirectionGuidance:
         if n_a > p.a_max:
             a_d = a_d * (p.a_max / n_a)
             n_a = p.a_max
-        # 3. heading: along a_d (the net force of a puck whose drag acts along its bow too), on
-        # the bow or astern, whichever is nearer psi_d; blended to psi_d as |a_d| falls
-        psi_a = math.atan2(a_d[1], a_d[0]) if n_a > 1e-12 else psid
-        margin = p.hysteresis if self.reverse else -p.hysteresis
-        if n_a > 1e-12:
+        # 3. heading. For a large demand: along a_d (the net force of a puck whose drag acts
+        # along its bow too), on the bow or astern, whichever is nearer psi_d. For a small one:
+        # psi_d plus the lead that turns the along-psi_d force F_a into the lateral one F_l,
+        # atan(F_l F_a / (F_a^2 + f0^2)), which fades out with F_a, so near the set-point the
+        # bow does not swing for a lateral demand it could only meet by turning across.
+        force = self.mass * a_d
+        f_a, f_l = float(force @ t_d), float(force @ n_d)
+        f = math.hypot(f_a, f_l)
+        lead = math.atan(f_l * f_a / (f_a * f_a + p.f0 * p.f0))
+        off = lead
+        q = (f / p.f_big) ** 4
+        if q > 1e-9:
+            psi_a = math.atan2(force[1], force[0])
+            margin = p.hysteresis if self.reverse else -p.hysteresis
             self.reverse = abs(wrap_angle(psi_a - psid)) > 0.5 * math.pi - margin
-        if self.reverse:
-            psi_a = wrap_angle(psi_a + math.pi)
-        q = (n_a / p.a0) ** 4
-        psi_ref = wrap_angle(psid + q / (q + 1.0) * wrap_angle(psi_a - psid))
+            if self.reverse:
+                psi_a = wrap_angle(psi_a + math.pi)
+            w = q / (q + 1.0)
+            off = (1.0 - w) * lead + w * wrap_angle(psi_a - psid)
+        psi_ref = wrap_angle(psid + off)
         r_ref = float(eta_d_dot[3]) + p.k_psi * wrap_angle(psi_ref - psi)
         r_ref = max(-p.r_max, min(p.r_max, r_ref))
         # surge: the bow component of a_d as the body-frame acceleration reference
@@ -175,7 +193,7 @@ class ThrustDirectionGuidance:
         if self.u_ref is None:
             self.u_ref = u_p
         self.u_ref = min(max(self.u_ref + u_dot_ref * self.dt, u_p - p.u_band), u_p + p.u_band)
-        return GuidanceOutput(self.u_ref + r * py, u_dot_ref, r_ref, psi_ref,
+        return GuidanceOutput(self.u_ref, u_dot_ref, r_ref, psi_ref,
                               float(v_field @ port) - r * px, dist, c,
                               self.reverse)
 

@@ -82,6 +82,7 @@ class SlidingLaw(ControlLaw):
         self.cols = [cols[0], cols[2], cols[3]]   # actuator column of X, Z, N
         g_v = model.M_inv[1] @ B[:, cols[3]]
         self.sigma_v = -1.0 if g_v < 0 else 1.0
+        self.py = self.guidance.pivot[1]
         self.reset()
 
     def reset(self) -> None:
@@ -123,7 +124,9 @@ class SlidingLaw(ControlLaw):
         ez_dot = w - eta_d_dot[2]
         W = self.w_max
         th = math.tanh(self.k2 * e_z / W)
-        s_u = (u - gd.u_ref) + self.k1 * self.int_u
+        # surge of the pivot (guidance.pivot_point): a yaw moment does not accelerate it
+        u_p = u - r * self.py
+        s_u = (u_p - gd.u_ref) + self.k1 * self.int_u
         s_z = ez_dot + W * th
         s_r = (r - gd.r_ref) + self.k1 * self.int_r
         s_v = self.sigma_v * (v - gd.v_ref)
@@ -141,14 +144,14 @@ class SlidingLaw(ControlLaw):
         scale = np.array([1.0, 1.0, self.lam])
         S_dot = -(self.k * S + self.delta * self._switch(S)) * scale / self.m_eff - d_hat
         # surface-rate equations -> desired accelerations
-        acc_u = S_dot[0] + du_r - self.k1 * (u - gd.u_ref)
+        acc_u = S_dot[0] + du_r - self.k1 * (u_p - gd.u_ref)
         acc_w = S_dot[1] - self.k2 * (1.0 - th * th) * ez_dot
         acc_S = S_dot[2] + self.lam * (dr_r - self.k1 * (r - gd.r_ref))
         a, limited = self._allocate(eta, nu, acc_u, acc_w, acc_S, beta)
         self.limited = limited[0]
         # integrals and adaptation, frozen while a channel is limited (no wind-up)
         if not limited[0]:
-            self.int_u += (u - gd.u_ref) * dt
+            self.int_u += (u_p - gd.u_ref) * dt
         if not limited[2]:
             self.int_r += (r - gd.r_ref) * dt
         if self.adaptive:
@@ -176,7 +179,8 @@ class SlidingLaw(ControlLaw):
         A = np.zeros((4 + n, 4 + n))
         A[:4, :4] = m.M
         A[:4, 4:] = -m.B
-        A[4, 0] = 1.0                                  # u_dot
+        A[4, 0] = 1.0                                  # u_p_dot = u_dot - y_P r_dot
+        A[4, 3] = -self.py
         A[5, 2] = 1.0                                  # w_dot
         A[6, 3] = self.lam                             # lambda r_dot + beta sigma v_dot
         A[6, 1] = beta * self.sigma_v
