@@ -1,7 +1,10 @@
 """The real graph over DDS: the lockstep bring-up agrees with the headless sim."""
 from collections import Counter
 import os
+import signal
 import subprocess
+import sys
+import time
 
 import numpy as np
 from rosbags.highlevel import AnyReader
@@ -56,3 +59,25 @@ def _clip(t, eta, t_end):
     # the plant offers its t = 0 state until the controller is up: keep the first of each
     _, first = np.unique(np.round(t, 6), return_index=True)
     return t[first], eta[first]
+
+
+def test_a_node_killed_mid_run_stops_the_graph_and_is_named(tmp_path):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + (os.getpid() + 7) % 80))
+    out = tmp_path / 'killed.mcap'
+    proc = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.cli', 'bringup', '--case',
+                             'case1', '--duration', '300', '--output', str(out)], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    params = str(tmp_path / 'killed.params.yaml')
+    deadline = time.monotonic() + 90
+    # running: at least one compressed chunk of the recording is on disk
+    while time.monotonic() < deadline and not (out.exists() and out.stat().st_size > 50000):
+        time.sleep(0.1)
+    pids = subprocess.run(['pgrep', '-f', f'controller_node.*{params}'], capture_output=True,
+                          text=True).stdout.split()
+    assert pids, 'controller process not found'
+    os.kill(int(pids[0]), signal.SIGKILL)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1
+    assert 'node controller exited' in err
+    got = read_bag(str(out))
+    assert got.truncated is None and len(got.messages) > 100   # finalized and readable
