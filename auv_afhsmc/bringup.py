@@ -39,6 +39,8 @@ class Graph:
         self.env = dict(os.environ if env is None else env)
         self.log_dir = log_dir or os.path.dirname(os.path.abspath(output))
         self.procs: Dict[str, subprocess.Popen] = {}
+        #: log times on sim time (the default) or on the wall clock (latency measurements)
+        self.recorder_sim_time = True
         self.logs: Dict[str, str] = {}
 
     def _start(self, name: str, extra: List[str]) -> subprocess.Popen:
@@ -53,7 +55,8 @@ class Graph:
 
     def start(self, ready_timeout: float = 30.0) -> None:
         """Start the recorder, wait for it, then the other nodes."""
-        self._start('recorder', ['-p', 'use_sim_time:=true', '-p', f'output:={self.output}',
+        clock = 'true' if self.recorder_sim_time else 'false'
+        self._start('recorder', ['-p', f'use_sim_time:={clock}', '-p', f'output:={self.output}',
                                  '-p', f'config_file:={self.params_file}',
                                  '-p', f'graph_namespace:={DEFAULT_NAMESPACE}'])
         deadline = time.monotonic() + ready_timeout
@@ -127,7 +130,8 @@ def follow_clock(graph: Graph, duration: float, progress: Optional[Callable[[flo
     from rosgraph_msgs.msg import Clock
     from .ros.qos import CLOCK_QOS
     from .ros.convert import from_time
-    rclpy.init()
+    domain = graph.env.get('ROS_DOMAIN_ID')
+    rclpy.init(domain_id=int(domain) if domain else None)
     node = rclpy.create_node('bringup')
     now = {'t': 0.0, 'wall': time.monotonic()}
 
@@ -155,7 +159,8 @@ def follow_clock(graph: Graph, duration: float, progress: Optional[Callable[[flo
 
 def run(config: Dict[str, Dict[str, Any]], duration: float, output: str,
         progress: Optional[Callable[[float], None]] = None,
-        env: Optional[Dict[str, str]] = None) -> Dict[str, Optional[int]]:
+        env: Optional[Dict[str, str]] = None,
+        wall_log_time: bool = False) -> Dict[str, Optional[int]]:
     """Run the graph for ``duration`` simulated seconds; returns each node's exit status.
 
     :raises NodeFailed: when a node died (the others are stopped and the file finalized).
@@ -166,6 +171,7 @@ def run(config: Dict[str, Dict[str, Any]], duration: float, output: str,
     with open(params, 'w') as fh:
         fh.write(to_params_yaml(config))
     graph = Graph(params, os.path.abspath(output), env)
+    graph.recorder_sim_time = not wall_log_time
     failure: Optional[NodeFailed] = None
     try:
         graph.start()

@@ -1,10 +1,10 @@
 # Paper case 2: track eta_1d = [3 sin(0.01 t), 2 cos(0.01 t)] at -10 m, heading 0, with the
 # default disturbance: a 0.1 m/s current towards 45 deg with a slow Gauss-Markov variation, and
 # wave-like forces.
-trajectory:
+/**/trajectory:
   ros__parameters:
     case: case2
-plant:
+/**/plant:
   ros__parameters:
     initial_pose: [0.0, 0.0, 0.0, 0.0]
     seed: 2

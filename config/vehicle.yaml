@@ -2,7 +2,7 @@
 # (X from the propeller, Z from the pump and auxiliary rudders, N from the steering wing; sway
 # unactuated). The plant simulates `vehicle`; the controller's nominal model `model` starts equal
 # to it (YAML anchor) and can be overridden separately to simulate model uncertainty.
-plant:
+/**/plant:
   ros__parameters:
     vehicle: &table3
       m: 18.5            # kg
@@ -31,6 +31,6 @@ plant:
           0.0, 0.0, 1.0]  # 4 x 3, rows X Y Z N, columns: propeller, pump, wing
       actuator_limits: [40.0, 40.0, 10.0]  # N, N, N m
       actuator_lag: [0.1, 0.1, 0.1]        # s
-controller:
+/**/controller:
   ros__parameters:
     model: *table3

@@ -1,43 +1,134 @@
 #!/usr/bin/env python3
-"""make bench: headless case 1 speed, with the per-step cost of plant and controller.
+"""make bench: speed of the headless loop and of the ROS graph, measured in this one run.
 
-Ratios are measured in this one run; nothing here gates CI.
+Prints the real-time factor of headless case 1 and the per-step cost of the plant and the
+controller. It also gives the speed-up over the naive reference model (core/reference.py) in
+the same process. For the ROS graph it prints the control-loop latency (state published to
+command received, as seen by the recorder) p50/p99 in lockstep and real time, the highest
+control rate with under 1 % missed periods, and the recorder's zero-loss throughput. Nothing
+here gates CI; the numbers are ratios and percentiles of this machine, this run.
+Options: --quick (shorter graph runs), --no-graph.
 """
+import argparse
+import os
+import sys
+import tempfile
 import time
 
 import numpy as np
 
 from auv_afhsmc.core.config import run_config
 from auv_afhsmc.core.control import make_law
+from auv_afhsmc.core.integrators import rk4_step
+from auv_afhsmc.core.dynamics import plant_rhs
 from auv_afhsmc.core.plant import Plant
+from auv_afhsmc.core.reference import naive_rk4
 from auv_afhsmc.core.simulation import simulate
 
 
 def per_step(fn, n=2000):
+    """Mean wall time of fn() [us]."""
     t0 = time.perf_counter()
     for _ in range(n):
         fn()
     return (time.perf_counter() - t0) / n * 1e6
 
 
-def main() -> None:
+def headless() -> None:
     cfg = run_config('case1')
-    for law in ('pid', 'afhsmc'):
-        c = {**cfg, 'controller': {**cfg['controller'], 'law': law}}
-        t0 = time.perf_counter()
-        simulate(c, 120.0)
-        wall = time.perf_counter() - t0
-        print(f'{law}: real-time factor: {120.0 / wall:.0f}')
+    t0 = time.perf_counter()
+    simulate(cfg, 120.0)
+    wall = time.perf_counter() - t0
+    print(f'headless case 1 (afhsmc, 120 s): {wall:.2f} s wall')
+    print(f'real-time factor: {120.0 / wall:.0f}')
     plant = Plant(cfg['plant'])
     plant.set_command(np.array([10.0, 0.0, -5.0, 1.0]))
     us_plant = per_step(lambda: plant.advance(0.01))
-    law = make_law({**cfg['controller'], 'law': 'afhsmc'})
-    eta, nu = np.zeros(4), np.zeros(4)
+    law = make_law(cfg['controller'])
+    eta, nu = np.zeros(4), np.array([0.3, 0.05, 0.0, 0.02])
     eta_d, zero = np.array([11.0, 8.0, -5.0, 0.6]), np.zeros(4)
     us_ctrl = per_step(lambda: law.step(0.0, eta, nu, eta_d, zero))
-    print(f'plant step: {us_plant:.1f} us, controller step (afhsmc): {us_ctrl:.1f} us, '
-          f'controller/plant ratio {us_ctrl / us_plant:.2f}')
+    print(f'plant step: {us_plant:.1f} us; controller step (afhsmc): {us_ctrl:.1f} us')
+    # the same model, the plain way, in this process
+    p = plant.vehicle
+    x = np.concatenate((np.zeros(4), [0.3, 0.05, 0.0, 0.02], np.zeros(3)))
+    u = np.concatenate(([10.0, -5.0, 1.0], [0.1, 0.05, 0.0], np.zeros(4)))
+    xl, ul = list(x), list(u)
+    us_naive = per_step(lambda: naive_rk4(xl, ul, p, 0.01), 500)
+    us_core = per_step(lambda: rk4_step(plant_rhs, 0.0, x, u, 0.01, p), 2000)
+    print(f'RK4 step: core {us_core:.1f} us, naive reference {us_naive:.1f} us; '
+          f'speed-up {us_naive / us_core:.1f}x')
+
+
+def _graph_run(mode: str, rate: float, duration: float, out: str) -> dict:
+    """One bring-up; latency from the recorder's wall log times, timing from the plant's log."""
+    import re
+    from auv_afhsmc import bringup
+    from auv_afhsmc.core.bag import read_bag
+    from auv_afhsmc.report import load_run
+    cfg = run_config('case1', overrides={
+        'plant': {'mode': mode, 'control_period': 1.0 / rate},
+        'controller': {'rate': rate}})
+    env = dict(os.environ, ROS_DOMAIN_ID=str(200 + os.getpid() % 30))
+    t0 = time.monotonic()
+    bringup.run(cfg, duration, out, env=env, wall_log_time=True)
+    wall = time.monotonic() - t0
+    bag = read_bag(out)
+    run = load_run(out)
+    first = {}
+    if 'cmd_wrench' not in run:
+        return {'latency_ms': np.array([np.nan]), 'missed': 1.0, 'rate': 0.0,
+                'msgs': len(bag.messages), 'wall': wall}
+    for rel in ('pose', 'cmd_wrench'):
+        times = [m.log_time for m in bag.messages if m.topic == f'/auv/{rel}']
+        first[rel] = {}
+        for stamp, lt in zip(run[rel][0], times):
+            first[rel].setdefault(round(stamp, 6), lt)
+    lat = [first['cmd_wrench'][s] - lt for s, lt in first['pose'].items()
+           if s in first['cmd_wrench']]
+    log = open(os.path.join(os.path.dirname(out), 'plant.log')).read()
+    m = re.search(r'plant: (\d+) periods in ([\d.]+) s wall \(([\d.]+) per s\), (\d+)', log)
+    periods, rate_got, stale = (int(m.group(1)), float(m.group(3)), int(m.group(4))) if m \
+        else (1, 0.0, 1)
+    return {'latency_ms': np.array(lat) * 1e-6, 'missed': stale / max(periods, 1),
+            'rate': rate_got, 'msgs': len(bag.messages), 'wall': wall}
+
+
+def graph(quick: bool) -> None:
+    dur = 8.0 if quick else 20.0
+    with tempfile.TemporaryDirectory() as tmp:
+        for mode in ('lockstep', 'realtime'):
+            r = _graph_run(mode, 100.0, dur, os.path.join(tmp, f'{mode}.mcap'))
+            p50, p99 = np.percentile(r['latency_ms'], [50, 99])
+            extra = '' if mode == 'lockstep' else f'; missed periods {100 * r["missed"]:.2f} %'
+            print(f'{mode} 100 Hz: state -> command latency p50 {p50:.2f} ms, '
+                  f'p99 {p99:.2f} ms{extra}')
+            if mode == 'lockstep':
+                print(f'recorder throughput (lockstep, no message lost): '
+                      f'{r["msgs"] / r["wall"]:.0f} msgs/s over {r["wall"]:.1f} s')
+        best = None
+        for rate in (100.0, 200.0, 400.0, 800.0):
+            r = _graph_run('realtime', rate, dur, os.path.join(tmp, f'rt{rate:.0f}.mcap'))
+            print(f'realtime {rate:.0f} Hz: missed periods {100 * r["missed"]:.2f} %, '
+                  f'achieved {r["rate"]:.0f} periods per wall second')
+            if r['missed'] < 0.01 and r['rate'] > 0.99 * rate:
+                best = rate
+            else:
+                break
+        print(f'highest control rate with < 1 % missed periods: '
+              f'{"none tried" if best is None else f"{best:.0f} Hz"}')
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument('--quick', action='store_true')
+    ap.add_argument('--no-graph', action='store_true')
+    a = ap.parse_args()
+    headless()
+    if not a.no_graph:
+        graph(a.quick)
+    return 0
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

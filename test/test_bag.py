@@ -67,7 +67,7 @@ def test_recording_has_the_graph_topics_in_rosbag2_form(short_run):
               for t in info['topics_with_message_count']}
     assert counts['/auv/pose'] == 601
     params = yaml.safe_load(meta['auv_afhsmc']['params_yaml'])
-    assert params['plant']['ros__parameters']['vehicle']['m'] == 18.5
+    assert params['/**/plant']['ros__parameters']['vehicle']['m'] == 18.5
 
 
 def test_schema_text_matches_rosbag2_for_a_peer_bag(peer_bags):

@@ -184,3 +184,13 @@ def test_bad_plant_parameters():
         Plant({'mode': 'fast'})
     with pytest.raises(ValueError, match='wrench'):
         Plant().set_command(np.array([np.nan, 0, 0, 0]))
+
+
+def test_naive_reference_model_agrees_with_the_plant_rhs(veh):
+    from auv_afhsmc.core.reference import naive_rhs
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        x = np.concatenate((rng.normal(0, 3, 4), rng.normal(0, 1, 4), rng.normal(0, 10, 3)))
+        u = np.concatenate((rng.normal(0, 30, 3), rng.normal(0, 0.3, 3), rng.normal(0, 2, 4)))
+        assert np.allclose(naive_rhs(0.0, x, u, veh), dyn.plant_rhs(0.0, x, u, veh),
+                           rtol=1e-10, atol=1e-10)

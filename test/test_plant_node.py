@@ -129,3 +129,26 @@ def test_bad_start_parameter_exits_with_one_line(domain):
     out, _ = proc.communicate(timeout=30)
     assert proc.returncode == 2
     assert 'parameter vehicle.m' in out and 'Traceback' not in out
+
+
+def test_a_params_file_of_run_config_reaches_the_node_in_its_namespace(domain, tmp_path):
+    from auv_afhsmc.core.config import run_config, to_params_yaml
+    cfg = run_config('case1', overrides={'plant': {'initial_pose': [1.0, 2.0, -3.0, 0.5],
+                                                   'mode': 'lockstep'}})
+    f = tmp_path / 'run.params.yaml'
+    f.write_text(to_params_yaml(cfg))
+    proc = _start('--params-file', str(f), domain=domain)
+    node = rclpy.create_node('tester3')
+    got = []
+    cls, qos = TOPICS['pose']
+    node.create_subscription(cls, '/auv/pose', lambda m: got.append(m), qos)
+    try:
+        deadline = time.monotonic() + 30
+        while not got and time.monotonic() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.1)
+    finally:
+        proc.terminate()
+        proc.wait(10)
+        node.destroy_node()
+    assert got, 'no pose'
+    assert np.allclose(convert.pose_from_msg(got[0]), [1.0, 2.0, -3.0, 0.5])

@@ -132,9 +132,12 @@ def unflatten(values: Mapping[str, Any]) -> Dict[str, Any]:
 def to_params_yaml(config: Mapping[str, Mapping[str, Any]]) -> str:
     """Serialize a run configuration as one ROS 2 parameters file.
 
-    Empty lists are left out: their type cannot be told from the YAML.
+    Each node's section is keyed ``/**/<node>``, so it applies in any namespace (the nodes run
+    in ``/auv`` by default and a fleet remaps it); a bare ``plant:`` would only match a node in
+    the root namespace and be silently ignored. Empty lists are left out: their type cannot be
+    told from the YAML.
     """
-    tree = {node: {'ros__parameters': unflatten(
+    tree = {f'/**/{node}': {'ros__parameters': unflatten(
         {k: v for k, v in values.items() if not (isinstance(v, list) and not v)})}
         for node, values in config.items() if values}
     return yaml.safe_dump(tree, sort_keys=False)

@@ -25,6 +25,10 @@ N_NU = 4
 
 def wrap_angle(a):
     """Wrap an angle (or array of angles) to (-pi, pi] [rad]."""
+    if isinstance(a, float):                     # the hot path of the control loop
+        w = math.fmod(a + math.pi, 2.0 * math.pi)
+        w = (w + 2.0 * math.pi if w < 0.0 else w) - math.pi
+        return math.pi if w == -math.pi else w
     w = np.mod(np.asarray(a, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
     w = np.where(w == -np.pi, np.pi, w)
     return float(w) if np.ndim(w) == 0 else w

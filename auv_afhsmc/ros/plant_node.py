@@ -50,6 +50,9 @@ class PlantNode(Node):
         self.cmd = np.zeros(4)
         self.warned = False
         self.last_pub_wall = 0.0
+        self.periods = 0                          # periods integrated
+        self.stale = 0                            # ... of them without this period's command
+        self.started: Optional[float] = None      # wall time of the first period [s]
         if self.lockstep:
             self.create_timer(0.05, self._lockstep_tick)   # re-publish if nothing came
         else:
@@ -104,6 +107,12 @@ class PlantNode(Node):
         return self.cmd
 
     def _advance(self) -> None:
+        if self.started is None and self.cmd_time is not None:
+            self.started = time.monotonic()
+        if self.cmd_time is not None:          # counted from the first command on
+            self.periods += 1
+            if self.plant.t - self.cmd_time > 0.5 * self.period:
+                self.stale += 1    # this period runs on an older command
         self.plant.set_command(self._watchdog())
         self.plant.advance(self.period)
         self._publish()
@@ -116,6 +125,15 @@ class PlantNode(Node):
                 self.get_logger().warning(
                     f'lockstep: no command for t = {self.plant.t:.2f} s; state re-published')
             self._publish()
+
+    def on_shutdown(self) -> None:
+        """One line of timing statistics (the benchmark reads it)."""
+        if self.started is None or self.periods == 0:
+            return
+        wall = max(time.monotonic() - self.started, 1e-9)
+        sys.stderr.write(f'plant: {self.periods} periods in {wall:.2f} s wall '
+                         f'({self.periods / wall:.1f} per s), {self.stale} without their own '
+                         f'command ({100.0 * self.stale / self.periods:.2f} %)\n')
 
 
 def main(args: Optional[list] = None) -> int:
