@@ -133,3 +133,30 @@ def test_reads_peer_bags_written_by_rosbag2(tmp_path, peer_bags):
     bag_dir = tmp_path / 'bag'
     shutil.copytree(peer / 'talker_bag', bag_dir)
     assert len(read_bag(str(bag_dir)).messages) == 20
+
+
+def test_report_gives_one_line_for_bad_files_and_reports_a_truncated_prefix(short_run, tmp_path):
+    import subprocess
+    import sys
+    data = Path(short_run).read_bytes()
+    cut = tmp_path / 'cut.mcap'
+    cut.write_bytes(data[:len(data) // 2])
+    flipped = bytearray(data)
+    flipped[40] ^= 0xFF                               # inside the first records: unreadable
+    bad = tmp_path / 'bad.mcap'
+    bad.write_bytes(bytes(flipped))
+    junk = tmp_path / 'junk.mcap'
+    junk.write_bytes(b'not an mcap file at all')
+
+    def report(path):
+        return subprocess.run([sys.executable, '-m', 'auv_afhsmc.cli', 'report', str(path)],
+                              capture_output=True, text=True, timeout=120)
+    for path in (tmp_path / 'missing.mcap', junk):
+        res = report(path)
+        assert res.returncode == 2, res.stderr
+        assert len(res.stderr.strip().splitlines()) == 1 and 'Traceback' not in res.stderr
+    res = report(cut)
+    assert res.returncode == 0, res.stderr
+    assert 'x ' in res.stdout and 'cut short' in res.stdout + res.stderr
+    res = report(bad)
+    assert 'Traceback' not in res.stderr

@@ -81,10 +81,19 @@ def test_setpoints_with_nan_absurd_values_or_a_wrong_frame_are_refused():
     assert 'frame' in check_setpoint('base_link', good)
 
 
-def test_case1_afhsmc_beats_the_paper_in_settling_and_reaches_the_target():
-    cfg = run_config('case1')
-    r = simulate(cfg, 120.0)
-    m = run_metrics(r.t, r.eta, r.t, r.eta_d)
+@pytest.fixture(scope='module')
+def case1_runs():
+    """Case 1 of afhsmc and of the smc baseline, with their metrics."""
+    out = {}
+    for law in ('afhsmc', 'smc'):
+        cfg = run_config('case1', overrides={'controller': {'law': law}})
+        r = simulate(cfg, 120.0)
+        out[law] = run_metrics(r.t, r.eta, r.t, r.eta_d, r.t, r.wrench)
+    return out
+
+
+def test_case1_afhsmc_beats_the_paper_in_settling_and_reaches_the_target(case1_runs):
+    m = case1_runs['afhsmc']
     paper = {'x': 36.0, 'y': 46.0, 'z': 12.0, 'psi': 39.0}
     for dof, limit in paper.items():
         assert m[dof]['settling_s'] is not None and m[dof]['settling_s'] <= 0.75 * limit, dof
@@ -92,3 +101,15 @@ def test_case1_afhsmc_beats_the_paper_in_settling_and_reaches_the_target():
     assert m['z']['overshoot_pct'] <= 5.0
     for dof, tol in (('x', 0.05), ('y', 0.05), ('z', 0.02), ('psi', 0.01)):
         assert abs(m[dof]['final_error']) <= tol, dof
+
+
+def test_afhsmc_chatters_at_most_a_fifth_of_the_sgn_smc(case1_runs):
+    ratio = case1_runs['afhsmc']['chattering_total_per_s'] / \
+        case1_runs['smc']['chattering_total_per_s']
+    assert ratio <= 0.2, ratio
+
+
+@pytest.mark.xfail(strict=True, reason='issue 3 open: the heading overshoots by 63 % while the '
+                   'bow leads to remove the start\'s cross-track offset')
+def test_case1_psi_overshoot_within_the_paper(case1_runs):
+    assert case1_runs['afhsmc']['psi']['overshoot_pct'] <= 21.67
