@@ -1,4 +1,4 @@
-"""``auv-afhsmc``: sim, bringup, report and play (docs/interfaces.md, "Command line")."""
+"""``auv-afhsmc``: sim, bringup, report, play and sweep (docs/interfaces.md, "Command line")."""
 from __future__ import annotations
 
 import argparse
@@ -96,6 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help='RMS window [s from the start]')
     r.add_argument('--namespace', default='/auv')
     r.set_defaults(func=cmd_report)
+    from . import sweep
+    sweep.add_parser(sub)
     _extra_commands(sub)
     return ap
 

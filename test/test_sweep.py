@@ -1,0 +1,26 @@
+"""The Monte-Carlo sweep: same draws for every law, a CSV table and histogram plots."""
+import csv
+
+from auv_afhsmc.cli import main
+from auv_afhsmc.sweep import draw
+
+
+def test_draws_are_seeded_and_differ_between_runs():
+    assert draw(3, 0, 0.2, 0.2) == draw(3, 0, 0.2, 0.2)
+    assert draw(3, 0, 0.2, 0.2) != draw(3, 1, 0.2, 0.2)
+    m = draw(3, 5, 0.2, 0.2)['plant']['vehicle.m']
+    assert 18.5 * 0.8 <= m <= 18.5 * 1.2
+
+
+def test_sweep_writes_a_table_and_plots(tmp_path):
+    out = tmp_path / 'sweep'
+    assert main(['sweep', '--runs', '2', '--laws', 'afhsmc,pid', '--duration', '15',
+                 '--workers', '2', '--out', str(out)]) == 0
+    rows = list(csv.DictReader(open(out / 'sweep.csv')))
+    assert len(rows) == 4 and {r['law'] for r in rows} == {'afhsmc', 'pid'}
+    by_run = {}
+    for r in rows:
+        by_run.setdefault(r['run'], set()).add(r['mass'])
+    assert all(len(masses) == 1 for masses in by_run.values())    # same draw for each law
+    for name in ('settle', 'overshoot', 'final'):
+        assert (out / f'sweep_{name}.png').stat().st_size > 1000
