@@ -29,50 +29,116 @@ class NodeFailed(RuntimeError):
     """A node of the graph exited before the run was over."""
 
 
+def fleet_namespaces(n: int) -> List[str]:
+    """The vehicles' namespaces: /auv for one vehicle, /auv1 .. /auvN for a fleet."""
+    return [DEFAULT_NAMESPACE] if n <= 1 else [f'{DEFAULT_NAMESPACE}{k}' for k in range(1, n + 1)]
+
+
+def clock_topic(ns: str, fleet: bool) -> str:
+    """/clock for one vehicle; each vehicle of a fleet has its own lockstep clock."""
+    return f'{ns}/clock' if fleet else '/clock'
+
+
+#: north spacing of a fleet's vehicles [m]
+FLEET_SPACING = 4.0
+
+
+def fleet_args(config: Dict[str, Dict[str, Any]], vehicles: int
+               ) -> Dict[str, Dict[str, List[str]]]:
+    """Per-vehicle initial pose and set-point of a fleet, shifted north by FLEET_SPACING."""
+    if vehicles <= 1:
+        return {}
+    from .core.trajectory import CASE1
+    plant, traj = config.get('plant', {}), config.get('trajectory', {})
+    pose0 = list(plant.get('initial_pose', [0.0, 0.0, 0.0, 0.0]))
+    case = traj.get('case', 'case1')
+    target = list(CASE1) if case == 'case1' else list(traj.get('setpoint', [0.0] * 4))
+    out = {}
+    for k, ns in enumerate(fleet_namespaces(vehicles)):
+        dy = FLEET_SPACING * k
+        args = {'plant': ['-p', 'initial_pose:=' + _num_list(
+            [pose0[0], pose0[1] + dy, pose0[2], pose0[3]])]}
+        if case in ('case1', 'setpoint'):
+            args['trajectory'] = ['-p', 'case:=setpoint', '-p', 'setpoint:=' + _num_list(
+                [target[0], target[1] + dy, target[2], target[3]])]
+        out[ns] = args
+    return out
+
+
+def _num_list(values: List[float]) -> str:
+    return '[' + ', '.join(f'{float(v)!r}' for v in values) + ']'
+
+
 class Graph:
-    """The processes of one run."""
+    """The processes of one run: a recorder and, per vehicle, plant, trajectory, controller.
+
+    :param vehicle_args: extra ``-p`` arguments per vehicle and node, e.g. a fleet's own
+        initial poses and set-points: ``{ns: {'plant': [...], 'trajectory': [...]}}``.
+    """
 
     def __init__(self, params_file: str, output: str, env: Optional[Dict[str, str]] = None,
-                 log_dir: Optional[str] = None) -> None:
+                 log_dir: Optional[str] = None, vehicles: int = 1,
+                 vehicle_args: Optional[Dict[str, Dict[str, List[str]]]] = None) -> None:
         self.params_file = params_file
         self.output = output
         self.env = dict(os.environ if env is None else env)
         self.log_dir = log_dir or os.path.dirname(os.path.abspath(output))
         self.procs: Dict[str, subprocess.Popen] = {}
-        #: log times on sim time (the default) or on the wall clock (latency measurements)
-        self.recorder_sim_time = True
+        self.namespaces = fleet_namespaces(vehicles)
+        self.fleet = vehicles > 1
+        self.vehicle_args = vehicle_args or {}
+        #: log times on sim time (the default) or on the wall clock (latency measurements);
+        #: a fleet records on the wall clock (each vehicle has its own sim clock)
+        self.recorder_sim_time = not self.fleet
         self.logs: Dict[str, str] = {}
 
-    def _start(self, name: str, extra: List[str]) -> subprocess.Popen:
-        log = os.path.join(self.log_dir, f'{name}.log')
+    def _name(self, node: str, ns: str) -> str:
+        return node if not self.fleet else f'{node}@{ns}'
+
+    def _start(self, name: str, extra: List[str], module: Optional[str] = None
+               ) -> subprocess.Popen:
+        log = os.path.join(self.log_dir, name.replace('@/', '_') + '.log')
         self.logs[name] = log
-        cmd = [sys.executable, '-m', f'auv_afhsmc.ros.{name}_node', '--ros-args',
+        cmd = [sys.executable, '-m', f'auv_afhsmc.ros.{module or name}_node', '--ros-args',
                '--params-file', self.params_file, *extra]
         fh = open(log, 'w')
         proc = subprocess.Popen(cmd, env=self.env, stdout=fh, stderr=subprocess.STDOUT)
         self.procs[name] = proc
         return proc
 
+    def _vehicle(self, node: str, ns: str, extra: List[str]) -> None:
+        args = ['-r', f'__ns:={ns}', *extra]
+        if self.fleet:
+            args += ['-r', f'/clock:={clock_topic(ns, True)}']
+        args += self.vehicle_args.get(ns, {}).get(node, [])
+        self._start(self._name(node, ns), args, module=node)
+
     def start(self, ready_timeout: float = 30.0) -> None:
         """Start the recorder, wait for it, then the other nodes."""
         clock = 'true' if self.recorder_sim_time else 'false'
         self._start('recorder', ['-p', f'use_sim_time:={clock}', '-p', f'output:={self.output}',
                                  '-p', f'config_file:={self.params_file}',
-                                 '-p', f'graph_namespace:={DEFAULT_NAMESPACE}'])
+                                 '-p', f'graph_namespace:={",".join(self.namespaces)}'])
         deadline = time.monotonic() + ready_timeout
         while 'ready' not in self.tail('recorder'):
             self.check()
             if time.monotonic() > deadline:
                 raise NodeFailed('recorder did not get ready in time')
             time.sleep(0.05)
-        self._start('plant', [])
-        self._start('trajectory', ['-p', 'use_sim_time:=true'])
+        for ns in self.namespaces:
+            self._vehicle('plant', ns, [])
+            self._vehicle('trajectory', ns, ['-p', 'use_sim_time:=true'])
         # the lockstep plant holds t = 0 until the first command: the controller starts once
         # the recorder has matched every publisher so far, and it sends its first command only
         # when the plant and the recorder both listen to it
-        self._wait_log('recorder', [f'matched {DEFAULT_NAMESPACE}/{t}' for t in PLANT_TOPICS] +
-                       ['matched /clock'], ready_timeout)
-        self._start('controller', ['-p', 'use_sim_time:=true', '-p', 'min_subscribers:=2'])
+        needles = []
+        for ns in self.namespaces:
+            needles += [f'matched {ns}/{t}' for t in PLANT_TOPICS]
+            needles.append(f'matched {clock_topic(ns, self.fleet)}')
+        self._wait_log('recorder', needles, ready_timeout * max(1, len(self.namespaces)))
+        for ns in self.namespaces:
+            self._vehicle('controller', ns, ['-p', 'use_sim_time:=true',
+                                             '-p', 'min_subscribers:=2'])
 
     def _wait_log(self, name: str, needles: List[str], timeout: float) -> None:
         deadline = time.monotonic() + timeout
@@ -103,11 +169,10 @@ class Graph:
                 raise NodeFailed(f'node {name} exited with status {code}: ' + ' | '.join(last))
 
     def stop(self, timeout: float = 15.0) -> Dict[str, Optional[int]]:
-        """SIGINT to the plant, controller and trajectory, then the recorder; wait for all."""
+        """SIGINT to the plants, controllers and trajectories, then the recorder; wait for all."""
         codes: Dict[str, Optional[int]] = {}
-        order = [n for n in NODES if n in self.procs] + \
-            (['recorder'] if 'recorder' in self.procs else [])
-        for group in ([n for n in order if n != 'recorder'], ['recorder']):
+        nodes = [n for n in self.procs if n != 'recorder']
+        for group in (nodes, ['recorder'] if 'recorder' in self.procs else []):
             for name in group:
                 if self.procs[name].poll() is None:
                     self.procs[name].send_signal(signal.SIGINT)
@@ -122,9 +187,10 @@ class Graph:
 
 def follow_clock(graph: Graph, duration: float, progress: Optional[Callable[[float], None]]
                  = None, stall_timeout: float = 30.0) -> float:
-    """Spin a small node on /clock until sim time reaches ``duration``; returns the time.
+    """Spin a small node on the clock(s) until every vehicle's sim time reaches ``duration``;
+    returns the slowest vehicle's time.
 
-    :raises NodeFailed: when a node dies or the clock stops for ``stall_timeout`` wall seconds.
+    :raises NodeFailed: when a node dies or a clock stops for ``stall_timeout`` wall seconds.
     """
     import rclpy
     from rosgraph_msgs.msg import Clock
@@ -133,25 +199,28 @@ def follow_clock(graph: Graph, duration: float, progress: Optional[Callable[[flo
     domain = graph.env.get('ROS_DOMAIN_ID')
     rclpy.init(domain_id=int(domain) if domain else None)
     node = rclpy.create_node('bringup')
-    now = {'t': 0.0, 'wall': time.monotonic()}
+    clocks = {clock_topic(ns, graph.fleet): [0.0, time.monotonic()] for ns in graph.namespaces}
 
-    def on_clock(msg: Any) -> None:
+    def on_clock(msg: Any, topic: str) -> None:
         t = from_time(msg.clock)
-        if t > now['t']:
-            now['t'], now['wall'] = t, time.monotonic()
+        if t > clocks[topic][0]:
+            clocks[topic][:] = [t, time.monotonic()]
 
-    node.create_subscription(Clock, '/clock', on_clock, CLOCK_QOS)
+    for topic in clocks:
+        node.create_subscription(Clock, topic, lambda m, c=topic: on_clock(m, c), CLOCK_QOS)
     shown = -1.0
     try:
-        while now['t'] < duration - 1e-9:
+        while min(c[0] for c in clocks.values()) < duration - 1e-9:
             rclpy.spin_once(node, timeout_sec=0.1)
             graph.check()
-            if progress is not None and now['t'] >= shown + 1.0:
-                shown = now['t']
+            slowest = min(c[0] for c in clocks.values())
+            if progress is not None and slowest >= shown + 1.0:
+                shown = slowest
                 progress(shown)
-            if time.monotonic() - now['wall'] > stall_timeout:
-                raise NodeFailed(f'the simulated clock stopped at {now["t"]:.2f} s')
-        return now['t']
+            for topic, (t, wall) in clocks.items():
+                if t < duration - 1e-9 and time.monotonic() - wall > stall_timeout:
+                    raise NodeFailed(f'the simulated clock {topic} stopped at {t:.2f} s')
+        return min(c[0] for c in clocks.values())
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
@@ -160,8 +229,12 @@ def follow_clock(graph: Graph, duration: float, progress: Optional[Callable[[flo
 def run(config: Dict[str, Dict[str, Any]], duration: float, output: str,
         progress: Optional[Callable[[float], None]] = None,
         env: Optional[Dict[str, str]] = None,
-        wall_log_time: bool = False) -> Dict[str, Optional[int]]:
+        wall_log_time: bool = False, vehicles: int = 1) -> Dict[str, Optional[int]]:
     """Run the graph for ``duration`` simulated seconds; returns each node's exit status.
+
+    With ``vehicles`` > 1 the vehicles run in /auv1 .. /auvN, each on its own lockstep clock
+    (/auvK/clock), vehicle K started FLEET_SPACING * (K - 1) metres north of the first with its
+    set-point moved as much (case1 and setpoint references), all in one recording.
 
     :raises NodeFailed: when a node died (the others are stopped and the file finalized).
     """
@@ -170,8 +243,10 @@ def run(config: Dict[str, Dict[str, Any]], duration: float, output: str,
     params = os.path.splitext(os.path.abspath(output))[0] + '.params.yaml'
     with open(params, 'w') as fh:
         fh.write(to_params_yaml(config))
-    graph = Graph(params, os.path.abspath(output), env)
-    graph.recorder_sim_time = not wall_log_time
+    graph = Graph(params, os.path.abspath(output), env, vehicles=vehicles,
+                  vehicle_args=fleet_args(config, vehicles))
+    if wall_log_time:
+        graph.recorder_sim_time = False
     failure: Optional[NodeFailed] = None
     try:
         graph.start()
@@ -194,7 +269,8 @@ def cmd_bringup(a: argparse.Namespace, defaults: Callable, overrides_of: Callabl
     config = run_config(a.case, a.params_file, over)
     t0 = time.monotonic()
     try:
-        codes = run(config, a.duration, a.output, _progress(a.duration))
+        codes = run(config, a.duration, a.output, _progress(a.duration),
+                    vehicles=a.vehicles)
     except NodeFailed as exc:
         sys.stderr.write(f'\nbringup: {exc}; the others were stopped, recording: {a.output}\n')
         return 1
@@ -215,4 +291,7 @@ def add_parser(sub: Any, run_args: Callable, defaults: Callable, overrides_of: C
     p = sub.add_parser('bringup', help='plant, controller, trajectory and recorder as separate '
                        'ROS 2 processes (default --lockstep)')
     run_args(p)
+    p.add_argument('--vehicles', type=int, default=1,
+                   help='vehicles in /auv1 .. /auvN, each with its own set-point (default 1, '
+                   'in /auv)')
     p.set_defaults(func=lambda a: cmd_bringup(a, defaults, overrides_of))

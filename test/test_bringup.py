@@ -81,3 +81,22 @@ def test_a_node_killed_mid_run_stops_the_graph_and_is_named(tmp_path):
     assert 'node controller exited' in err
     got = read_bag(str(out))
     assert got.truncated is None and len(got.messages) > 100   # finalized and readable
+
+
+def test_a_fleet_of_two_runs_each_vehicle_to_its_own_set_point_in_one_file(tmp_path):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + (os.getpid() + 13) % 80))
+    config = run_config('case1', overrides={'plant': {'mode': 'lockstep'}})
+    out = str(tmp_path / 'fleet.mcap')
+    codes = bringup.run(config, 6.0, out, env=env, vehicles=2)
+    assert all(c in (0, -2) for c in codes.values()), codes
+    targets = []
+    for k, ns in enumerate(('/auv1', '/auv2')):
+        run = load_run(out, ns)
+        t, eta = run['pose']
+        sp = run['setpoint'][1][-1]
+        targets.append(sp)
+        assert abs(eta[0, 1] - bringup.FLEET_SPACING * k) < 1e-9     # its own start
+        assert t[-1] >= 6.0 - 1e-9 and eta[-1, 2] < -1.0               # ran 6 s and dived
+    assert abs(targets[1][1] - targets[0][1] - bringup.FLEET_SPACING) < 1e-9
+    topics = {m.topic for m in read_bag(out).messages}
+    assert {'/auv1/clock', '/auv2/clock', '/auv1/cmd_wrench', '/auv2/cmd_wrench'} <= topics

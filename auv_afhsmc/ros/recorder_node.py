@@ -37,8 +37,9 @@ RECORDER: Dict[str, schema.Param] = {
     'config_file': schema.Param('', 'parameters file of the run to store in the recording '
                                 '(empty: none)', schema.text),
     'graph_namespace': schema.Param('', 'subscribe at once to the topics of the vehicle graph '
-                                    'under this namespace, with their known types and QoS '
-                                    '(empty: discovery only)', schema.text),
+                                    'under this namespace (comma-separated for a fleet, whose '
+                                    'vehicles each have <ns>/clock), with their known types '
+                                    'and QoS (empty: discovery only)', schema.text),
     'chunk_size': schema.Param(262144, 'bytes per MCAP chunk before compression',
                                schema.integer),
 }
@@ -62,10 +63,13 @@ class RecorderNode(Node):
         self.skipped: set = set()
         self.matched: set = set()         # topics whose publishers this recorder has matched
         self.wanted: List[str] = list(self.values['topics'])
-        if self.values['graph_namespace']:
+        spaces = [n for n in self.values['graph_namespace'].split(',') if n]
+        for ns in spaces:
             for rel, (cls, qos) in TOPICS.items():
-                topic = full_name(self.values['graph_namespace'], rel)
-                if not self.wanted or topic in self.wanted:
+                if rel == '/clock' and len(spaces) > 1:
+                    rel = 'clock'                  # a fleet: each vehicle's own clock
+                topic = full_name(ns, rel)
+                if topic not in self.subs and (not self.wanted or topic in self.wanted):
                     self._subscribe(topic, type_name(cls), cls, [offered(qos)], qos)
         self._discover()
         # discovery runs on the steady clock: sim time may not move before the graph is up
