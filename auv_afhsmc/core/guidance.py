@@ -13,37 +13,46 @@ Three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) [u, v]):
    e = p - p_d, the along-track error s = e . t and cross-track error c = e . n
    (t = [cos psi_d, sin psi_d], n = [-sin psi_d, cos psi_d]):
 
-       V_f = p_d_dot - U sat(k_s s / U) t - U sat(k_c c / U) n,     sat = tanh
+       V_f = p_d_dot - U sat(k_s s / U) t - U_c sat(k_c c / U_c) n,     sat = tanh
+       U_c = min(U, max(u_c_min, tan(chi_max) U |sat(k_s s / U)|))
 
-   Its only zero is e = 0 and W = (s^2 + c^2)/2 has W_dot = -U (s sat(k_s s/U)
-   + c sat(k_c c/U)) < 0 elsewhere (for a fixed set-point), so the field flows every point to
-   p_d; with k_c > k_s the cross-track error dies first and the vehicle arrives along L.
-2. Desired world acceleration, the field's own rate along the motion (the deceleration of the
-   approach) plus velocity feedback and a bounded integral (a steady current or model error,
-   active within i_radius of the set-point), limited to a_max:
+   U_c keeps the approach to L shallow while the along-track speed is high. Its only zero is
+   e = 0, and W = (s^2 + c^2)/2 has W_dot = -U s sat(.) - U_c c sat(.) < 0 elsewhere (for a
+   fixed set-point), so the field flows every point to p_d. With k_c > k_s the cross-track
+   error dies first and the vehicle arrives along L.
+2. Desired world acceleration: the field's own rate along the motion (the deceleration of the
+   approach), velocity feedback, and a bounded integral (a steady current or model error),
+   limited to a_max. The integral runs only within i_radius of the set-point and slower than
+   i_speed relative to it, so it does not wind up on the approach:
 
        a_d = dV_f/dt + k_v (V_f - V) - k_i int(e)
 
 3. The heading. The Table 3 drag acts along the bow like the thrust, so the net force on the
-   vehicle is along the bow and a_d is realized only with the bow along +-a_d (a quadrotor's
-   thrust vector, in the plane). The heading reference is the direction of a_d, or of -a_d when
-   that is nearer psi_d (thrusting astern; hysteresis against flipping), blended to psi_d as
-   |a_d| falls below a0, so at rest nothing but psi_d is asked for:
+   vehicle is along the bow, and a force F = m a_d is realized only with the bow along +-F (a
+   quadrotor's thrust vector, in the plane). With F_a, F_l the components of F along and
+   across psi_d:
 
-       psi_a   = arg(+-a_d),   w = q / (1 + q),  q = (|a_d| / a0)^4
-       psi_ref = psi_d + w wrap(psi_a - psi_d)
-       r_ref   = psi_d_dot + k_psi wrap(psi_ref - psi)          (limited to r_max)
+       lead    = atan(F_l F_a / (F_a^2 + f0^2))            small demand: the tilt that turns
+                                                           an along force into a lateral one
+       psi_F   = arg(+-F), the end nearer psi_d             large demand (astern when nearer,
+                                                           with hysteresis)
+       w       = q / (1 + q),   q = (|F| / f_big)^4
+       psi_ref = psi_d + (1 - w) lead + w wrap(psi_F - psi_d)
+       r_ref   = psi_d_dot + k_psi wrap(psi_ref - psi)    (limited to r_max)
 
-   The surge channel gets the bow component of a_d, cut while the bow is still turning, as its
-   acceleration reference (u_dot_ref = align a_d . b + r v_P, the body-frame rate of the pivot's
-   velocity along the bow b), with u_ref integrated from it and kept within u_band of the
-   measured u (no wind-up).
+   Near the set-point a demand of a few newtons therefore never swings the bow across: a
+   lateral correction there waits for an along force to tilt, instead of turning 90 degrees.
+   The surge channel gets the bow component of a_d as its acceleration reference, cut while
+   the bow is still turning: u_dot_ref = align a_d . b + r v_P, the body-frame rate of the
+   pivot's velocity along the bow b. u_ref (the pivot's surge) is integrated from it and kept
+   within u_band of the measured value (no wind-up).
 
 All of this is done for the pivot point P of :func:`pivot_point` (near the CG), not the body
 origin: a yaw moment does not accelerate P, so its velocity changes only by the thrust, while
 the origin swings by r x (x_P, y_P) whenever the vehicle turns. At the set-point V_f = 0 and
-a_d = 0, so the heading reference is psi_d and the only rest point of the closed loop is
-e = 0, V = 0, psi = psi_d with zero integral (docs/controller.md gives the argument).
+a_d = 0 (F = 0, so lead = 0 and w = 0), and the heading reference is psi_d. The only rest point
+of the closed loop is e = 0, V = 0, psi = psi_d with zero integral; docs/controller.md gives
+the argument.
 """
 from __future__ import annotations
 
