@@ -118,21 +118,23 @@ class ControllerNode(Node):
         if self.last_stamp is None or t >= self.last_stamp + 0.5 * self.period:
             self._control()
 
-    def _on_setpoint(self, msg: PoseStamped) -> None:
-        eta = convert.pose_from_msg(msg)
-        why = check_setpoint(msg.header.frame_id, eta)
+    def _accept(self, what: str, frame: str, values: np.ndarray) -> Optional[np.ndarray]:
+        """The set-point values, or None (with a warning) when they must be refused."""
+        why = check_setpoint(frame, values)
         if why:
-            self.get_logger().warning(f'set-point refused: {why}')
-            return
-        self.ref = eta
+            self.get_logger().warning(f'{what} refused: {why}')
+            return None
+        return values
+
+    def _on_setpoint(self, msg: PoseStamped) -> None:
+        eta = self._accept('set-point', msg.header.frame_id, convert.pose_from_msg(msg))
+        if eta is not None:
+            self.ref = eta
 
     def _on_setpoint_twist(self, msg: TwistStamped) -> None:
-        nu = convert.twist_from_msg(msg)
-        why = check_setpoint(msg.header.frame_id, nu)
-        if why:
-            self.get_logger().warning(f'set-point twist refused: {why}')
-            return
-        self.ref_dot = nu
+        nu = self._accept('set-point twist', msg.header.frame_id, convert.twist_from_msg(msg))
+        if nu is not None:
+            self.ref_dot = nu
 
     # -- the loop --------------------------------------------------------------------------
     def _tick(self) -> None:
