@@ -132,6 +132,8 @@ PLANT: Dict[str, Param] = {
     'rate_factor': Param(1.0, 'realtime mode: simulated seconds per wall second [-]', positive),
     'watchdog_timeout': Param(0.5, 'a command older than this (sim time) is replaced by zero '
                               'force [s]', positive),
+    'wait_for_command': Param(True, 'realtime: hold t = 0 until the first command (a run '
+                              'starts with its controller; lockstep always waits)', boolean),
     'lockstep_timeout': Param(5.0, 'lockstep: wall time to wait for a command before '
                               're-publishing the state [s]', positive),
     'seed': Param(0, 'seed of every random process (current, waves, noise) [-]', integer),

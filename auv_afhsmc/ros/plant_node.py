@@ -107,6 +107,10 @@ class PlantNode(Node):
         return self.cmd
 
     def _advance(self) -> None:
+        if self.cmd_time is None and self.values['wait_for_command']:
+            if time.monotonic() - self.last_pub_wall > 0.2:
+                self._publish()    # offer t = 0 until the controller is up
+            return
         if self.started is None and self.cmd_time is not None:
             self.started = time.monotonic()
         if self.cmd_time is not None:          # counted from the first command on
