@@ -96,3 +96,18 @@ def test_recorder_killed_mid_run_leaves_a_readable_prefix(short_run, tmp_path):
     got = read_bag(str(out))
     assert got.truncated                 # no summary
     assert len(got.messages) > 100       # but every complete chunk is there
+
+
+def test_player_topics_offset_and_clock(short_run, tmp_path):
+    got = _replay_and_record(short_run, tmp_path / 'part.mcap', 5, '--rate', '20', '--topics',
+                             '/auv/pose', '--start-offset', '3', '--clock')
+    src = [m for m in read_bag(str(short_run)).messages if m.topic == '/auv/pose']
+    t0 = src[0].log_time + 3_000_000_000
+    want = [m.data for m in src if m.log_time >= t0]
+    assert {m.topic for m in got.messages} == {'/auv/pose', '/clock'}
+    assert [m.data for m in got.messages if m.topic == '/auv/pose'] == want
+    from rclpy.serialization import deserialize_message
+    from rosgraph_msgs.msg import Clock
+    clocks = [deserialize_message(m.data, Clock) for m in got.messages if m.topic == '/clock']
+    first = clocks[0].clock.sec + clocks[0].clock.nanosec * 1e-9
+    assert abs(first - t0 * 1e-9) < 1e-6          # /clock follows the recording's log time
