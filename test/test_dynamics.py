@@ -194,3 +194,33 @@ def test_naive_reference_model_agrees_with_the_plant_rhs(veh):
         u = np.concatenate((rng.normal(0, 30, 3), rng.normal(0, 0.3, 3), rng.normal(0, 2, 4)))
         assert np.allclose(naive_rhs(0.0, x, u, veh), dyn.plant_rhs(0.0, x, u, veh),
                            rtol=1e-10, atol=1e-10)
+
+
+def test_the_vehicle_is_a_puck_turning_at_speed_does_not_turn_the_velocity():
+    """docs/model.md item 6: at cruise the net force is along the bow and vanishes, so a
+    turn of the bow leaves the world velocity's direction (the course) almost unchanged."""
+    plant = Plant({'initial_twist': [1.0, 0.0, 0.0, 0.0]})
+    cruise = plant.vehicle.d_lin[0] * 1.0 + plant.vehicle.d_quad[0] * 1.0
+    plant.set_command(np.array([cruise, 0.0, 0.0, 0.0]))
+    plant.advance(2.0)
+    # turn the bow by about 1 rad in 4 s while keeping the cruise thrust
+    plant.set_command(np.array([cruise, 0.0, 0.0, 4.0]))
+    plant.advance(4.0)
+    out = plant.output()
+    u, v = out.nu[0], out.nu[1]
+    course = out.eta[3] + math.atan2(v, u)
+    assert out.eta[3] > 0.8                       # the bow did turn
+    assert abs(course) < 0.35 * out.eta[3]        # the course stayed behind
+    assert abs(v) > 0.4                           # the turn became sway
+
+
+def test_a_yaw_moment_from_rest_does_not_accelerate_the_pivot_point():
+    from auv_afhsmc.core.guidance import pivot_point
+    veh = default_vehicle()
+    px, py = pivot_point(veh.M_inv)
+    x = dyn.state_vector(np.zeros(4), np.zeros(4), [0.0, 0.0, 10.0])
+    u = np.concatenate(([0.0, 0.0, 10.0], np.zeros(3), np.zeros(4)))
+    xd = dyn.plant_rhs(0.0, x, u, veh)
+    u_dot, v_dot, r_dot = xd[4], xd[5], xd[7]
+    assert abs(r_dot) > 1.0
+    assert abs(u_dot - r_dot * py) < 1e-9 and abs(v_dot + r_dot * px) < 1e-9
