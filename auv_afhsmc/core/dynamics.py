@@ -108,18 +108,73 @@ def nu_c_dot(nu: np.ndarray, nu_c: np.ndarray) -> np.ndarray:
     return np.array([r * nu_c[1], -r * nu_c[0], 0.0, 0.0])
 
 
+def _constants(p: VehicleParams) -> tuple:
+    """The parameters plant_rhs needs, as plain floats, computed once per parameter object."""
+    c = p.__dict__.get('_rhs_constants')
+    if c is None:
+        n = p.n_act
+        c = (n, p.M_RB.tolist(), p.M_A.tolist(), p.M_inv.tolist(), p.B.tolist(),
+             p.d_lin.tolist(), p.d_quad.tolist(), float(p.d_vr), float(p.Z_0),
+             p.limits.tolist(), p.lag.tolist())
+        object.__setattr__(p, '_rhs_constants', c)    # a cache on the frozen dataclass
+    return c
+
+
 def plant_rhs(t: float, x: np.ndarray, u: np.ndarray, p: VehicleParams) -> np.ndarray:
-    """x_dot = f(t, x, u, params): the full plant with actuators (module docstring)."""
-    n = p.n_act
-    eta, nu, a = x[:4], x[4:8], x[8:8 + n]
-    a_cmd, vc, tau_wave = u[:n], u[n:n + 3], u[n + 3:n + 7]
-    nu_c = current_body(eta[3], vc)
-    tau = p.B @ actuator_output(a, a_cmd, p) + tau_wave + p.M_A @ nu_c_dot(nu, nu_c)
-    rhs = tau - coriolis(p.M_RB, nu) - hydrodynamic(nu, nu_c, p) - restoring(eta, p)
-    a_dot = np.where(p.lag > 0.0,
-                     (np.clip(a_cmd, -p.limits, p.limits) - a) / np.where(p.lag > 0, p.lag, 1.0),
-                     0.0)
-    return np.concatenate((kinematics(eta, nu), p.M_inv @ rhs, a_dot))
+    """x_dot = f(t, x, u, params): the full plant with actuators (module docstring).
+
+    Written out with floats (the terms of ``coriolis``, ``damping``, ``current_body``,
+    ``nu_c_dot`` and ``actuator_output``, in that order), because it runs four times per step.
+    ``core/reference.py`` builds the same model from matrices, and a test holds the two equal.
+    """
+    n, M_RB, M_A, M_inv, B, d_lin, d_quad, d_vr, Z_0, lim, lag = _constants(p)
+    xs = x.tolist() if isinstance(x, np.ndarray) else list(x)
+    us = u.tolist() if isinstance(u, np.ndarray) else list(u)
+    psi = xs[3]
+    nu = xs[4:8]
+    a = xs[8:8 + n]
+    a_cmd, vc, wave = us[:n], us[n:n + 3], us[n + 3:n + 7]
+    cs, sn = math.cos(psi), math.sin(psi)
+    # current in the body frame and its body-frame rate
+    nuc = (cs * vc[0] + sn * vc[1], -sn * vc[0] + cs * vc[1], vc[2], 0.0)
+    r = nu[3]
+    ncd = (r * nuc[1], -r * nuc[0], 0.0, 0.0)
+    # actuator output (lag state, or the saturated command where T = 0) and its rate
+    out, a_dot = [], []
+    for j in range(n):
+        cmd = min(max(a_cmd[j], -lim[j]), lim[j])
+        if lag[j] > 0.0:
+            out.append(a[j])
+            a_dot.append((cmd - a[j]) / lag[j])
+        else:
+            out.append(cmd)
+            a_dot.append(0.0)
+    nur = (nu[0] - nuc[0], nu[1] - nuc[1], nu[2] - nuc[2], nu[3] - nuc[3])
+    rhs = []
+    for i in range(4):
+        tau = wave[i]
+        for j in range(n):
+            tau += B[i][j] * out[j]
+        for j in range(2):                   # M_A nu_c_dot (only u, v components)
+            tau += M_A[i][j] * ncd[j]
+        rhs.append(tau)
+    # C(nu) nu of M_RB (with nu) and of M_A (with nu_r), Fossen's 4-DOF form
+    for M, w in ((M_RB, nu), (M_A, nur)):
+        a0 = M[0][0] * w[0] + M[0][1] * w[1] + M[0][2] * w[2] + M[0][3] * w[3]
+        a1 = M[1][0] * w[0] + M[1][1] * w[1] + M[1][2] * w[2] + M[1][3] * w[3]
+        rw = w[3]
+        rhs[0] -= -rw * a1
+        rhs[1] -= rw * a0
+        rhs[3] -= w[0] * a1 - w[1] * a0
+    # D(nu_r) nu_r and g(eta)
+    for i in range(4):
+        rhs[i] -= (d_lin[i] + d_quad[i] * abs(nur[i])) * nur[i]
+    rhs[1] -= d_vr * nur[3]
+    rhs[2] += Z_0
+    nu_dot = [M_inv[i][0] * rhs[0] + M_inv[i][1] * rhs[1] + M_inv[i][2] * rhs[2]
+              + M_inv[i][3] * rhs[3] for i in range(4)]
+    eta_dot = [cs * nu[0] - sn * nu[1], sn * nu[0] + cs * nu[1], nu[2], nu[3]]
+    return np.array(eta_dot + nu_dot + a_dot)
 
 
 def disturbance_wrench(x: np.ndarray, u: np.ndarray, p: VehicleParams) -> np.ndarray:
