@@ -131,7 +131,8 @@ class PidLaw(ControlLaw):
         return ControlOutput(wrench, d)
 
 
-GUIDANCE_KEYS = ('k_s', 'k_c', 'u_max', 'chi_max', 'u_c_min', 'k_v', 'k_i', 'i_max', 'i_radius',
+GUIDANCE_KEYS = ('k_s', 'k_c', 'u_max', 'chi_max', 'u_c_min', 'd_wp', 'wp_cone', 'wp_radius',
+                 'wp_speed', 'k_v', 'k_i', 'i_max', 'i_radius',
                  'i_speed', 'a_max', 'k_psi',
                  'r_max', 'u_band', 'hysteresis', 'align_width', 'f0', 'f_big')
 
@@ -155,6 +156,12 @@ for _key, _desc, _check in (
          schema.positive),
         ('u_c_min', 'cross-track speed limit at low along-track speed [m/s]',
          schema.positive),
+        ('d_wp', 'waypoint distance on the set-point line from the target (0: none) [m]',
+         schema.non_negative),
+        ('wp_cone', 'a start within this angle of the set-point line needs no waypoint [rad]',
+         schema.positive),
+        ('wp_radius', 'the waypoint counts as reached this close [m]', schema.positive),
+        ('wp_speed', 'the waypoint counts as reached this slow [m/s]', schema.positive),
         ('k_v', 'velocity-error gain [1/s]', schema.positive),
         ('k_i', 'world-frame integral gain [1/s^2 per m s]', schema.non_negative),
         ('i_max', 'limit of the integral acceleration [m/s^2]', schema.non_negative),

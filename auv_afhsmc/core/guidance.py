@@ -73,6 +73,10 @@ class GuidanceParams:
     u_max: float = 1.2          # speed limit U of the velocity field [m/s]
     chi_max: float = 0.1        # steepest approach to the line L at full speed [rad]
     u_c_min: float = 0.1        # cross-track speed limit at low along-track speed [m/s]
+    d_wp: float = 6.0           # waypoint distance on L from the target (0: no waypoint) [m]
+    wp_cone: float = 0.35       # a start within this angle of L needs no waypoint [rad]
+    wp_radius: float = 0.3      # the waypoint is reached this close ... [m]
+    wp_speed: float = 0.1       # ... and this slow [m/s]
     k_v: float = 1.0            # velocity-error gain [1/s]
     k_i: float = 0.01           # world-frame integral gain [1/s^2 per m s]
     i_max: float = 0.15         # limit of the integral's acceleration [m/s^2]
@@ -127,6 +131,50 @@ class ThrustDirectionGuidance:
         self.integral = np.zeros(2)
         self.u_ref = None
         self.reverse = False
+        self.plan_key = ()
+        self.waypoint = None
+
+    def _leg(self, eta: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray,
+             vel: np.ndarray) -> np.ndarray:
+        """The target of the present leg: a fixed set-point that the vehicle is not already
+        lined up for is reached in two legs, each like case 1. The first runs straight to a
+        waypoint W on L, d_wp behind the target (or ahead of it, to back in, whichever W is
+        nearer), and stops there. The second turns onto L and runs it to the target. A target
+        closer than d_wp / 2 is approached directly."""
+        p = self.p
+        static = abs(float(eta_d_dot[0])) + abs(float(eta_d_dot[1])) < 1e-12
+        key = (float(eta_d[0]), float(eta_d[1]), float(eta_d[3])) if static else None
+        px, py = self.pivot
+        if key != self.plan_key:
+            self.plan_key, self.waypoint = key, None
+            if static and p.d_wp > 0.0:
+                psid = float(eta_d[3])
+                t_d = np.array([math.cos(psid), math.sin(psid)])
+                n_d = np.array([-t_d[1], t_d[0]])
+                start = _pivot_at(px, py, eta[0], eta[1], eta[3])
+                goal = _pivot_at(px, py, eta_d[0], eta_d[1], psid)
+                s0, c0 = float((start - goal) @ t_d), float((start - goal) @ n_d)
+                near = math.hypot(s0, c0) < 0.5 * p.d_wp
+                lined_up = abs(s0) > 0.5 * p.d_wp and abs(c0) < math.tan(p.wp_cone) * abs(s0)
+                if not (near or lined_up):
+                    options = [goal - p.d_wp * t_d, goal + p.d_wp * t_d]
+                    wp = min(options, key=lambda w: float(np.hypot(*(w - start))))
+                    brg = math.atan2(wp[1] - start[1], wp[0] - start[0])
+                    if abs(wrap_angle(brg - eta[3])) > 0.5 * math.pi:
+                        brg = wrap_angle(brg + math.pi)     # back onto the waypoint
+                    c, s = math.cos(brg), math.sin(brg)
+                    self.waypoint = np.array([wp[0] - c * px + s * py, wp[1] - s * px - c * py,
+                                              float(eta_d[2]), brg])
+        if self.waypoint is not None:
+            here = _pivot_at(px, py, eta[0], eta[1], eta[3])
+            there = _pivot_at(px, py, self.waypoint[0], self.waypoint[1], self.waypoint[3])
+            if float(np.hypot(*(here - there))) < p.wp_radius and \
+                    float(np.hypot(*vel)) < p.wp_speed:
+                self.waypoint = None                        # on L: the final leg
+                self.integral = np.zeros(2)
+            else:
+                return self.waypoint
+        return eta_d
 
     def step(self, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
              eta_d_dot: np.ndarray, hold: bool = False) -> GuidanceOutput:
@@ -143,6 +191,7 @@ class ThrustDirectionGuidance:
         px, py = self.pivot
         u_p = u - r * py                                 # pivot velocity, body frame [m/s]
         vel = u_p * bow + (v + r * px) * port            # pivot velocity, world frame [m/s]
+        eta_d = self._leg(eta, eta_d, eta_d_dot, vel)
         psid = float(eta_d[3])
         t_d = np.array([math.cos(psid), math.sin(psid)])
         n_d = np.array([-t_d[1], t_d[0]])
@@ -205,6 +254,12 @@ class ThrustDirectionGuidance:
         return GuidanceOutput(self.u_ref, u_dot_ref, r_ref, psi_ref,
                               float(v_field @ port) - r * px, dist, c,
                               self.reverse)
+
+
+def _pivot_at(px: float, py: float, x: float, y: float, psi: float) -> np.ndarray:
+    """World position of the pivot (px, py) of a body at (x, y, psi)."""
+    c, s = math.cos(psi), math.sin(psi)
+    return np.array([x + c * px - s * py, y + s * px + c * py])
 
 
 def pivot_point(M_inv: np.ndarray) -> tuple:
