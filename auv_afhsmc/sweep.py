@@ -110,7 +110,9 @@ def histograms(rows: List[Dict[str, Any]], out_dir: str) -> List[str]:
                     ax.hist(vals, bins=20, alpha=0.5, label=law)
             ax.set_title(f'{what} {dof} [{unit}]')
             ax.grid(True, alpha=0.3)
-        axes[0].legend()
+        labelled = [ax for ax in axes if ax.get_legend_handles_labels()[0]]
+        if labelled:                       # a DOF that never settled has no bars
+            labelled[0].legend()
         fig.tight_layout()
         f = os.path.join(out_dir, f'sweep_{what}.png')
         fig.savefig(f, dpi=90)
