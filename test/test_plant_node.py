@@ -152,3 +152,26 @@ def test_a_params_file_of_run_config_reaches_the_node_in_its_namespace(domain, t
         node.destroy_node()
     assert got, 'no pose'
     assert np.allclose(convert.pose_from_msg(got[0]), [1.0, 2.0, -3.0, 0.5])
+
+
+def test_a_bare_node_name_section_applies_in_the_namespace_and_p_still_wins(domain, tmp_path):
+    """docs/interfaces.md writes ``plant: ros__parameters:``; the node runs as /auv/plant."""
+    f = tmp_path / 'bare.yaml'
+    f.write_text('plant:\n  ros__parameters:\n    initial_pose: [4.0, 5.0, -1.0, 0.25]\n'
+                 '    seed: 3\n')
+    for extra, want in (((), [4.0, 5.0, -1.0, 0.25]),
+                        (('-p', 'initial_pose:=[1.0, 1.0, 0.0, 0.0]'), [1.0, 1.0, 0.0, 0.0])):
+        proc = _start('--params-file', str(f), *extra, domain=domain)
+        node = rclpy.create_node('tester4')
+        got = []
+        cls, qos = TOPICS['pose']
+        node.create_subscription(cls, '/auv/pose', lambda m: got.append(m), qos)
+        try:
+            deadline = time.monotonic() + 30
+            while not got and time.monotonic() < deadline:
+                rclpy.spin_once(node, timeout_sec=0.1)
+        finally:
+            proc.terminate()
+            proc.wait(10)
+            node.destroy_node()
+        assert got and np.allclose(convert.pose_from_msg(got[0]), want), extra

@@ -36,6 +36,7 @@ def declare_schema(node: Node, params: Mapping[str, schema.Param],
 
     :raises ValueError: when a start value (from ``--params-file`` or ``-p``) is refused.
     """
+    _bare_name_sections(node, params)
     decls = []
     for name, p in params.items():
         desc = ParameterDescriptor(description=p.description)
@@ -71,6 +72,47 @@ def declare_schema(node: Node, params: Mapping[str, schema.Param],
 
     node.add_on_set_parameters_callback(callback)
     return values
+
+
+def params_files(argv: Optional[List[str]] = None) -> List[str]:
+    """The ``--params-file`` paths among the ROS arguments of ``argv`` (sys.argv by default)."""
+    argv = list(sys.argv if argv is None else argv)
+    out = []
+    ros = False
+    for i, a in enumerate(argv):
+        if a == '--ros-args':
+            ros = True
+        elif a == '--':
+            ros = False
+        elif ros and a == '--params-file' and i + 1 < len(argv):
+            out.append(argv[i + 1])
+    return out
+
+
+def _bare_name_sections(node: Node, params: Mapping[str, schema.Param]) -> None:
+    """Apply ``<node_name>: ros__parameters:`` sections of the --params-file files to a node that
+    runs in a namespace (docs/interfaces.md writes ``plant: ros__parameters: ...`` for
+    /auv/plant, but rcl matches such a section only to /plant).
+
+    Only names that rcl did not already set (from a matching section or ``-p``) are filled, so
+    ``-p`` and namespaced or wildcard sections keep their precedence.
+    """
+    if node.get_namespace() in ('', '/'):
+        return                      # rcl has matched the bare name already
+    from ..core.config import load_params_file
+    overrides = node._parameter_overrides          # rclpy's start values of this node
+    for path in params_files():
+        try:
+            section = load_params_file(path).get(node.get_name(), {})
+        except (OSError, ValueError):
+            continue                # rcl reports an unreadable file itself
+        for name, value in section.items():
+            if name in params and name not in overrides:
+                why = schema.check(params, name, value)
+                if why:
+                    raise ValueError(f'parameter {name} ({path}): {why}')
+                value = schema.to_default_type(params[name].default, value)
+                overrides[name] = Parameter(name, value=value)
 
 
 def _start_value(node: Node, name: str, default: Any) -> Any:
