@@ -7,6 +7,7 @@ import sys
 import time
 
 import numpy as np
+import pytest
 from rosbags.highlevel import AnyReader
 from pathlib import Path
 
@@ -45,8 +46,12 @@ def test_lockstep_bringup_matches_the_headless_sim(tmp_path, mcap_validate):
     # command, pose, twist and applied wrench for every one of the 801 control periods
     for rel in ('cmd_wrench', 'pose', 'twist', 'applied_wrench'):
         assert len(_stamps(run[rel][0], 8.0)) == 801, rel
-    counts = Counter(m.topic for m in read_bag(out).messages)
+    bag = read_bag(out)
+    counts = Counter(m.topic for m in bag.messages)
     assert counts['/auv/controller/state'] >= counts['/auv/cmd_wrench']
+    # publish time = the header stamp (read by the recorder from the serialized bytes)
+    poses = [m for m in bag.messages if m.topic == '/auv/pose']
+    assert [m.publish_time * 1e-9 for m in poses] == pytest.approx(list(t_pose), abs=1e-9)
 
 
 def _stamps(t, t_end):

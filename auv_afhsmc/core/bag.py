@@ -10,6 +10,7 @@ import json
 import os
 from pathlib import Path
 import re
+import struct
 import sys
 from typing import Any, Dict, Iterator, List, Mapping, NamedTuple, Optional, Sequence, Tuple
 
@@ -103,6 +104,33 @@ def type_hash(type_name: str) -> str:
 
 
 # --- QoS -----------------------------------------------------------------------------------
+def stamp_offset(type_name: str) -> bool:
+    """Whether a type's first field is a std_msgs/Header or a builtin_interfaces/Time, so the
+    stamp can be read from the serialized bytes without deserializing (:func:`cdr_stamp`)."""
+    try:
+        text = schema_text(type_name)
+    except (FileNotFoundError, KeyError, ValueError):
+        return False
+    for line in text.split('\n'):
+        line = line.split('#', 1)[0].strip()
+        if line:
+            return line.split()[0] in ('std_msgs/Header', 'Header', 'builtin_interfaces/Time')
+    return False
+
+
+def cdr_stamp(data: bytes) -> Optional[int]:
+    """The leading Time (sec int32, nanosec uint32) of a CDR message, in ns, or None.
+
+    In CDR the 4-byte encapsulation header comes first; a Header or Time at the start of the
+    message begins right after it, aligned, in the byte order the encapsulation names.
+    """
+    if len(data) < 12:
+        return None
+    order = '<' if data[1] in (1, 3) else '>'
+    sec, nsec = struct.unpack_from(order + 'iI', data, 4)
+    return sec * 1_000_000_000 + nsec
+
+
 def qos_dict(history: str = 'keep_last', depth: int = 10, reliability: str = 'reliable',
              durability: str = 'volatile', liveliness: str = 'automatic',
              deadline: Optional[Mapping[str, int]] = None,

@@ -6,9 +6,11 @@ graph is polled every ``discovery_period`` s). The QoS of each subscription is m
 with the topic's publishers (reliable only when all of them are; transient-local only when all
 of them are, so latched set-points are caught), and the publishers' profiles are stored as
 ``offered_qos_profiles``. Log times are the node clock's receive time (sim time with
-``use_sim_time``). ``config_file``, when given, is stored in the file (metadata ``auv_afhsmc``
-and a ``params.yaml`` attachment). The file is finalized on SIGINT/SIGTERM; chunks are flushed
-as they complete, so a crash loses at most the last chunk.
+``use_sim_time``); publish times are the header stamp, read from the serialized bytes of
+types that start with a Header (or a Time), else the receive time. ``config_file``, when
+given, is stored in the file (metadata ``auv_afhsmc`` and a ``params.yaml`` attachment). The
+file is finalized on SIGINT/SIGTERM; chunks are flushed as they complete, so a crash loses at
+most the last chunk.
 """
 from __future__ import annotations
 
@@ -24,7 +26,7 @@ from .messages import message_class
 from .qos import offered
 from .node_util import declare_schema, run_node
 from ..core import schema
-from ..core.bag import BagWriter, qos_dict
+from ..core.bag import BagWriter, cdr_stamp, qos_dict, stamp_offset
 from ..core.config import load_params_file
 from .recording import store_config
 
@@ -60,6 +62,7 @@ class RecorderNode(Node):
             store_config(self.writer, load_params_file(self.values['config_file']),
                          {'command': 'recorder', 'config_file': self.values['config_file']})
         self.subs: Dict[str, Any] = {}
+        self.stamped: Dict[str, bool] = {}   # topic -> its messages start with a stamp
         self.skipped: set = set()
         self.matched: set = set()         # topics whose publishers this recorder has matched
         self.wanted: List[str] = list(self.values['topics'])
@@ -132,12 +135,16 @@ class RecorderNode(Node):
     def _subscribe(self, topic: str, type_name: str, cls: type, offered_qos: List[Any],
                    qos: QoSProfile) -> None:
         self.writer.add_topic(topic, type_name, offered_qos)
+        self.stamped[topic] = stamp_offset(type_name)
         self.subs[topic] = self.create_subscription(
             cls, topic, lambda data, t=topic: self._on_message(t, data), qos, raw=True)
         self.get_logger().info(f'recording {topic} ({type_name})')
 
     def _on_message(self, topic: str, data: bytes) -> None:
-        self.writer.write(topic, data, self.get_clock().now().nanoseconds)
+        # log time = receive time; publish time = the header stamp (read from the bytes)
+        now = self.get_clock().now().nanoseconds
+        stamp = cdr_stamp(data) if self.stamped[topic] else None
+        self.writer.write(topic, data, now, now if stamp is None else stamp)
 
     def on_shutdown(self) -> None:
         """Finalize the file (summary and rosbag2 metadata)."""
