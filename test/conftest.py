@@ -41,5 +41,9 @@ def mcap_validate(tmp_path_factory):
     exe = tmp_path_factory.mktemp('go') / 'mcap_validate'
     res = subprocess.run([go, 'build', '-o', str(exe), '.'], cwd=src, capture_output=True,
                          text=True, timeout=600)
+    offline = ('dial tcp', 'proxy.golang.org', 'no such host', 'connection refused',
+               'i/o timeout', '403 Forbidden')
+    if res.returncode != 0 and any(s in res.stderr for s in offline):
+        pytest.skip('the Go MCAP library could not be downloaded: ' + res.stderr.strip()[-200:])
     assert res.returncode == 0, res.stderr
     return exe
