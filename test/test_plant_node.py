@@ -131,14 +131,10 @@ def test_bad_start_parameter_exits_with_one_line(domain):
     assert 'parameter vehicle.m' in out and 'Traceback' not in out
 
 
-def test_a_params_file_of_run_config_reaches_the_node_in_its_namespace(domain, tmp_path):
-    from auv_afhsmc.core.config import run_config, to_params_yaml
-    cfg = run_config('case1', overrides={'plant': {'initial_pose': [1.0, 2.0, -3.0, 0.5],
-                                                   'mode': 'lockstep'}})
-    f = tmp_path / 'run.params.yaml'
-    f.write_text(to_params_yaml(cfg))
-    proc = _start('--params-file', str(f), domain=domain)
-    node = rclpy.create_node('tester3')
+def _first_pose(*ros_args, domain):
+    """Start a plant with these ROS arguments and return its first pose (or None)."""
+    proc = _start(*ros_args, domain=domain)
+    node = rclpy.create_node('first_pose')
     got = []
     cls, qos = TOPICS['pose']
     node.create_subscription(cls, '/auv/pose', lambda m: got.append(m), qos)
@@ -150,8 +146,18 @@ def test_a_params_file_of_run_config_reaches_the_node_in_its_namespace(domain, t
         proc.terminate()
         proc.wait(10)
         node.destroy_node()
-    assert got, 'no pose'
-    assert np.allclose(convert.pose_from_msg(got[0]), [1.0, 2.0, -3.0, 0.5])
+    return convert.pose_from_msg(got[0]) if got else None
+
+
+def test_a_params_file_of_run_config_reaches_the_node_in_its_namespace(domain, tmp_path):
+    from auv_afhsmc.core.config import run_config, to_params_yaml
+    cfg = run_config('case1', overrides={'plant': {'initial_pose': [1.0, 2.0, -3.0, 0.5],
+                                                   'mode': 'lockstep'}})
+    f = tmp_path / 'run.params.yaml'
+    f.write_text(to_params_yaml(cfg))
+    pose = _first_pose('--params-file', str(f), domain=domain)
+    assert pose is not None, 'no pose'
+    assert np.allclose(pose, [1.0, 2.0, -3.0, 0.5])
 
 
 def test_a_bare_node_name_section_applies_in_the_namespace_and_p_still_wins(domain, tmp_path):
@@ -161,17 +167,5 @@ def test_a_bare_node_name_section_applies_in_the_namespace_and_p_still_wins(doma
                  '    seed: 3\n')
     for extra, want in (((), [4.0, 5.0, -1.0, 0.25]),
                         (('-p', 'initial_pose:=[1.0, 1.0, 0.0, 0.0]'), [1.0, 1.0, 0.0, 0.0])):
-        proc = _start('--params-file', str(f), *extra, domain=domain)
-        node = rclpy.create_node('tester4')
-        got = []
-        cls, qos = TOPICS['pose']
-        node.create_subscription(cls, '/auv/pose', lambda m: got.append(m), qos)
-        try:
-            deadline = time.monotonic() + 30
-            while not got and time.monotonic() < deadline:
-                rclpy.spin_once(node, timeout_sec=0.1)
-        finally:
-            proc.terminate()
-            proc.wait(10)
-            node.destroy_node()
-        assert got and np.allclose(convert.pose_from_msg(got[0]), want), extra
+        pose = _first_pose('--params-file', str(f), *extra, domain=domain)
+        assert pose is not None and np.allclose(pose, want), extra

@@ -7,6 +7,7 @@ vector of diagnostics (:data:`STATE_FIELDS`), which the controller node publishe
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any, Dict, Mapping, Optional
 
@@ -65,8 +66,8 @@ class ControlLaw:
         self.gains = dict(gains)
         self.dt = float(dt)
         self.guidance = ThrustDirectionGuidance(
-            GuidanceParams(**{k: float(gains[f'guidance.{k}']) for k in GUIDANCE_KEYS}),
-            mass=model.M[0, 0], drag=(model.d_lin[0], model.d_quad[0]), dt=dt,
+            GuidanceParams(**{k: float(v) for k, v in schema.section(gains, 'guidance').items()}),
+            mass=model.M[0, 0], dt=dt,
             pivot=pivot_point(model.M_inv))
         self.limits = model.B @ model.limits  # per-DOF force limit of the layout [N, N m]
 
@@ -131,11 +132,6 @@ class PidLaw(ControlLaw):
         return ControlOutput(wrench, d)
 
 
-GUIDANCE_KEYS = ('k_s', 'k_c', 'u_max', 'chi_max', 'u_c_min', 'd_wp', 'wp_cone', 'wp_radius',
-                 'wp_speed', 'k_v', 'k_i', 'i_max', 'i_radius',
-                 'i_speed', 'a_max', 'k_psi',
-                 'r_max', 'u_band', 'hysteresis', 'align_width', 'f0', 'f_big')
-
 #: Controller parameters (besides ``model.*``). Gains in the units of the channel they act on.
 CONTROLLER: Dict[str, schema.Param] = {
     'law': schema.Param('afhsmc', 'control law: afhsmc, hsmc, smc or pid',
@@ -182,6 +178,10 @@ for _key, _desc, _check in (
         ('f_big', 'demanded force above which the bow turns along it [N]', schema.positive)):
     CONTROLLER[f'guidance.{_key}'] = schema.Param(getattr(_G, _key), 'guidance: ' + _desc,
                                                   _check)
+# every GuidanceParams field is a parameter (the law builds GuidanceParams from them all)
+if {f'guidance.{f.name}' for f in dataclasses.fields(GuidanceParams)} != \
+        {k for k in CONTROLLER if k.startswith('guidance.')}:
+    raise RuntimeError('the guidance.* parameters do not match GuidanceParams')
 CONTROLLER.update({
     'pid.kp_u': schema.Param(40.0, 'PID surge-speed gain [N s/m]', schema.non_negative),
     'pid.ki_u': schema.Param(4.0, 'PID surge-speed integral gain [N/m]', schema.non_negative),

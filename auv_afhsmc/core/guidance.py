@@ -111,18 +111,16 @@ class ThrustDirectionGuidance:
 
     :param params: the gains.
     :param mass: surge inertia of the nominal model (M[0, 0]) [kg].
-    :param drag: surge damping d(|u|) = drag[0] + drag[1] |u| [N s/m, N s^2/m^2].
     :param dt: control period [s].
     :param pivot: body position [x, y] of the point the guidance steers [m]; see
         :func:`pivot_point`.
     """
 
-    def __init__(self, params: GuidanceParams, mass: float, drag: tuple, dt: float,
+    def __init__(self, params: GuidanceParams, mass: float, dt: float,
                  pivot: tuple = (0.0, 0.0)) -> None:
         self.p = params
         self.pivot = (float(pivot[0]), float(pivot[1]))
         self.mass = float(mass)
-        self.drag = (float(drag[0]), float(drag[1]))
         self.dt = float(dt)
         self.reset()
 
@@ -196,8 +194,7 @@ class ThrustDirectionGuidance:
         t_d = np.array([math.cos(psid), math.sin(psid)])
         n_d = np.array([-t_d[1], t_d[0]])
         # pivot position error against the pivot's place at the set-point pose
-        e = (px * (bow - t_d) + py * (port - n_d)
-             + np.array([x - eta_d[0], y - eta_d[1]]))
+        e = _pivot_at(px, py, x, y, psi) - _pivot_at(px, py, eta_d[0], eta_d[1], psid)
         s, c = float(e @ t_d), float(e @ n_d)
         U = p.u_max
         th_s = math.tanh(p.k_s * s / U)
