@@ -18,7 +18,6 @@ import sys
 import time
 from typing import Any, Callable, Dict, List, Optional
 
-NODES = ('plant', 'controller', 'trajectory')
 DEFAULT_NAMESPACE = '/auv'      # ros.graph.DEFAULT_NAMESPACE, without importing rclpy here
 #: what the plant and the trajectory publish (the recorder must hear them before t = 0 moves)
 PLANT_TOPICS = ('pose', 'twist', 'odom', 'applied_wrench', 'disturbance', 'setpoint',
