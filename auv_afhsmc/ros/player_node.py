@@ -113,8 +113,9 @@ class PlayerNode(Node):
             self.get_logger().warning('nothing to play')
             return 0
         deadline = time.monotonic() + wait_for_subscribers
+        outputs = list(self.pubs.values()) + ([self.clock_pub] if self.clock_pub else [])
         while time.monotonic() < deadline and not all(
-                p.get_subscription_count() for p in self.pubs.values()):
+                p.get_subscription_count() for p in outputs):
             time.sleep(0.05)
         t0 = self.messages[0].log_time + int(self.values['start_offset'] * 1e9)
         todo = [m for m in self.messages if m.log_time >= t0]
