@@ -7,7 +7,7 @@ import pytest
 from auv_afhsmc.core import fuzzy
 from auv_afhsmc.core.config import run_config
 from auv_afhsmc.core.control import FIELD_INDEX, make_law
-from auv_afhsmc.core.guidance import pivot_point
+from auv_afhsmc.core.guidance import GuidanceParams, pivot_point, ThrustDirectionGuidance
 from auv_afhsmc.core.metrics import run_metrics
 from auv_afhsmc.core.simulation import simulate
 from auv_afhsmc.core.vehicle import VehicleParams
@@ -109,7 +109,44 @@ def test_afhsmc_chatters_at_most_a_fifth_of_the_sgn_smc(case1_runs):
     assert ratio <= 0.2, ratio
 
 
-@pytest.mark.xfail(strict=True, reason='issue 3 open: the heading overshoots by 63 % while the '
-                   'bow leads to remove the start\'s cross-track offset')
-def test_case1_psi_overshoot_within_the_paper(case1_runs):
-    assert case1_runs['afhsmc']['psi']['overshoot_pct'] <= 21.67
+def test_case1_overshoot_beats_the_paper_by_a_quarter(case1_runs):
+    m = case1_runs['afhsmc']
+    assert m['psi']['overshoot_pct'] <= 0.75 * 21.67, m['psi']['overshoot_pct']
+    assert m['y']['overshoot_pct'] <= 0.75 * 11.25
+
+
+@pytest.mark.parametrize('setpoint', ([11.0, 8.0, -5.0, 0.5], [11.0, 8.0, -5.0, 0.7],
+                                      [10.0, 8.0, -5.0, 0.6], [12.0, 8.0, -5.0, 0.6],
+                                      [11.0, 7.0, -5.0, 0.6], [11.0, 9.0, -5.0, 0.6]))
+def test_setpoints_around_case1_are_reached_as_fast(setpoint):
+    """Not tuned to one geometry: a metre or 0.1 rad off case 1 settles as fast."""
+    cfg = run_config('case1', overrides={'trajectory': {'case': 'setpoint',
+                                                        'setpoint': setpoint}})
+    r = simulate(cfg, 120.0)
+    m = run_metrics(r.t, r.eta, r.t, r.eta_d)
+    for dof, limit in (('x', 36.0), ('y', 46.0), ('psi', 39.0)):
+        assert m[dof]['settling_s'] is not None and m[dof]['settling_s'] <= limit, dof
+    for dof, tol in (('x', 0.05), ('y', 0.05), ('psi', 0.01)):
+        assert abs(m[dof]['final_error']) <= tol, dof
+
+
+def test_a_leg_from_rest_starts_with_a_turn_on_the_spot_with_the_propeller_off():
+    cfg = run_config('case1')
+    r = simulate(cfg, 8.0)
+    first_thrust = int(np.argmax(r.wrench[:, 0] != 0.0))
+    assert first_thrust > 100, 'the propeller ran before the bow was turned'
+    psi_ref = r.diagnostics[first_thrust, FIELD_INDEX['psi_ref']]
+    assert abs(r.eta[first_thrust, 3] - psi_ref) < 0.05
+    # the turn leaves the pivot on the leg's line (a turn with thrust left 10-20 cm)
+    assert abs(r.diagnostics[first_thrust, FIELD_INDEX['cross_track']]) < 0.02
+
+
+def test_the_world_integral_only_grows_along_the_bow():
+    """At rest beside the target the lateral error is out of the thrust's reach: integrating
+    it would wind up and, through the heading lead, swing the bow (seen as a limit cycle)."""
+    g = ThrustDirectionGuidance(GuidanceParams(), mass=18.5, dt=0.01)
+    target = np.array([0.0, 0.0, 0.0, 0.0])
+    eta = np.array([0.05, 0.08, 0.0, 0.0])           # 5 cm short, 8 cm to port, at rest
+    for _ in range(3000):
+        g.step(eta, np.zeros(4), target, np.zeros(4))
+    assert g.integral[0] > 0.5 and abs(g.integral[1]) < 1e-12, g.integral

@@ -122,6 +122,8 @@ class PidLaw(ControlLaw):
         raw = self.kp * err + self.ki * self.integral + np.array([0.0, self.kd * derr_z, 0.0])
         lim = self.limits[[0, 2, 3]]
         out = np.clip(raw, -lim, lim)
+        if g.coast:
+            out[0] = 0.0                    # turning on the spot: the propeller off
         sat = np.abs(raw) > lim
         self.sat = sat
         # conditional integration: no wind-up while an input is saturated
@@ -146,6 +148,7 @@ CONTROLLER: Dict[str, schema.Param] = {
 _G = GuidanceParams()
 for _key, _desc, _check in (
         ('k_s', 'along-track gain of the velocity field [1/s]', schema.positive),
+        ('k_s_leg', 'along-track gain on the leg to a waypoint [1/s]', schema.positive),
         ('k_c', 'cross-track gain of the velocity field [1/s]', schema.positive),
         ('u_max', 'speed limit of the velocity field [m/s]', schema.positive),
         ('chi_max', 'steepest approach to the set-point line at full speed [rad]',
@@ -154,8 +157,8 @@ for _key, _desc, _check in (
          schema.positive),
         ('d_wp', 'waypoint distance on the set-point line from the target (0: none) [m]',
          schema.non_negative),
-        ('wp_cone', 'a start within this angle of the set-point line needs no waypoint [rad]',
-         schema.positive),
+        ('wp_cone', 'a start within this angle of the set-point line needs no waypoint '
+         '(0: every far start gets one) [rad]', schema.non_negative),
         ('wp_radius', 'the waypoint counts as reached this close [m]', schema.positive),
         ('wp_speed', 'the waypoint counts as reached this slow [m/s]', schema.positive),
         ('k_v', 'velocity-error gain [1/s]', schema.positive),
@@ -175,7 +178,16 @@ for _key, _desc, _check in (
          schema.positive),
         ('f0', 'along force below which the small-demand heading lead fades out [N]',
          schema.positive),
-        ('f_big', 'demanded force above which the bow turns along it [N]', schema.positive)):
+        ('f_big', 'demanded force above which the bow turns along it [N]', schema.positive),
+        ('turn_tol', 'a leg from rest turns on the spot, propeller off, until the bow is this '
+         'close to its bearing [rad]', schema.positive),
+        ('turn_rate', '... and turns slower than this [rad/s]', schema.positive),
+        ('leg_tilt', 'on the leg to the waypoint the bow keeps this close to the leg bearing '
+         '[rad]', schema.non_negative),
+        ('leg_tilt_gain', '... plus this much per metre of cross-track error [rad/m]',
+         schema.non_negative),
+        ('final_tilt', 'the same limit on the final leg [rad]', schema.non_negative),
+        ('final_radius', '... until this close to the target [m]', schema.non_negative)):
     CONTROLLER[f'guidance.{_key}'] = schema.Param(getattr(_G, _key), 'guidance: ' + _desc,
                                                   _check)
 # every GuidanceParams field is a parameter (the law builds GuidanceParams from them all)

@@ -6,7 +6,11 @@ moves like a puck with one thruster along the bow: turning the body does not tur
 of sight, polar/Aicardi steering) builds metres per second of sway. This guidance therefore
 works with the world-frame velocity, which only the thrust along the bow can change.
 
-Three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) [u, v]):
+A fixed set-point far away is reached in legs (:meth:`ThrustDirectionGuidance._leg`): each
+starts from rest with a turn on the spot with the propeller off (``coast``), then runs straight,
+first to a waypoint W on the line L below and then along L to the target. While a leg runs, the
+tilt of the bow off the leg's line is limited (``leg_tilt``, ``final_tilt``). Each leg is
+guided by three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) [u, v]):
 
 1. Velocity field towards the set-point, tangent to the line L through it along psi_d
    (docs/model.md item 5: the final heading is reached while still moving). With
@@ -23,9 +27,10 @@ Three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) [u, v]):
 2. Desired world acceleration: the field's own rate along the motion (the deceleration of the
    approach), velocity feedback, and a bounded integral (a steady current or model error),
    limited to a_max. The integral runs only within i_radius of the set-point and slower than
-   i_speed relative to it, so it does not wind up on the approach:
+   i_speed relative to it, so it does not wind up on the approach, and it integrates only the
+   error along the bow b, the direction the thrust acts in:
 
-       a_d = dV_f/dt + k_v (V_f - V) - k_i int(e)
+       a_d = dV_f/dt + k_v (V_f - V) - k_i int((e . b) b)
 
 3. The heading. The Table 3 drag acts along the bow like the thrust, so the net force on the
    vehicle is along the bow, and a force F = m a_d is realized only with the bow along +-F (a
@@ -69,12 +74,13 @@ class GuidanceParams:
     """Gains of the thrust-direction guidance (controller parameters ``guidance.*``)."""
 
     k_s: float = 0.25           # along-track gain of the velocity field [1/s]
+    k_s_leg: float = 0.4        # ... on the leg to a waypoint [1/s]
     k_c: float = 0.6            # cross-track gain of the velocity field [1/s]
     u_max: float = 1.2          # speed limit U of the velocity field [m/s]
     chi_max: float = 0.1        # steepest approach to the line L at full speed [rad]
     u_c_min: float = 0.1        # cross-track speed limit at low along-track speed [m/s]
-    d_wp: float = 6.0           # waypoint distance on L from the target (0: no waypoint) [m]
-    wp_cone: float = 0.35       # a start within this angle of L needs no waypoint [rad]
+    d_wp: float = 4.0           # waypoint distance on L from the target (0: no waypoint) [m]
+    wp_cone: float = 0.0        # a start within this angle of L needs no waypoint [rad]
     wp_radius: float = 0.3      # the waypoint is reached this close ... [m]
     wp_speed: float = 0.1       # ... and this slow [m/s]
     k_v: float = 1.0            # velocity-error gain [1/s]
@@ -85,11 +91,17 @@ class GuidanceParams:
     a_max: float = 0.6          # limit of the demanded acceleration [m/s^2]
     f0: float = 0.5             # along force below which the small-demand lead fades [N]
     f_big: float = 2.0          # force above which the bow turns along the demand [N]
-    k_psi: float = 1.5          # heading gain [1/s]
+    k_psi: float = 3.0          # heading gain [1/s]
     r_max: float = 0.5          # yaw-rate reference limit [rad/s]
     u_band: float = 0.3         # |u_ref - u| limit (anti-windup of the surge reference) [m/s]
     hysteresis: float = 0.35    # forward/astern switching margin beyond pi/2 [rad]
     align_width: float = 0.3    # heading error that cuts the surge acceleration to 1/e [rad]
+    turn_tol: float = 0.03      # a leg from rest turns on the spot, propeller off, until the
+    turn_rate: float = 0.05     # ... bow is this close [rad] and turning this slowly [rad/s]
+    leg_tilt: float = 0.005     # on the leg to a waypoint the bow keeps this close to the
+    leg_tilt_gain: float = 0.3  # ... leg's bearing [rad], plus this much per metre off it [rad/m]
+    final_tilt: float = 0.2     # the same limit on the final leg [rad] ...
+    final_radius: float = 1.0   # ... until this close to the target [m]
 
 
 @dataclass(frozen=True)
@@ -104,6 +116,7 @@ class GuidanceOutput:
     dist: float         # distance to the set-point [m]
     cross_track: float  # signed distance from the line through the set-point along psi_d [m]
     reverse: bool       # thrusting astern
+    coast: bool = False  # turning on the spot before a leg: the surge input is zero
 
 
 class ThrustDirectionGuidance:
@@ -131,48 +144,63 @@ class ThrustDirectionGuidance:
         self.reverse = False
         self.plan_key = ()
         self.waypoint = None
+        self.turning = False
+        self.wp_bearing = 0.0
+        self.wp_astern = False
 
     def _leg(self, eta: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray,
              vel: np.ndarray) -> np.ndarray:
-        """The target of the present leg: a fixed set-point that the vehicle is not already
-        lined up for is reached in two legs, each like case 1. The first runs straight to a
-        waypoint W on L, d_wp behind the target (or ahead of it, to back in, whichever W is
-        nearer), and stops there. The second turns onto L and runs it to the target. A target
-        closer than d_wp / 2 is approached directly."""
+        """The target of the present leg.
+
+        A fixed set-point farther than d_wp / 2 is reached in legs that each start from rest
+        with a turn on the spot, the propeller off (``turn_tol``), and then run straight:
+
+        - unless the start is lined up with L (within ``wp_cone``), the first leg runs to a
+          waypoint W on L, d_wp behind the target (or ahead of it, to back in, whichever is
+          nearer), with the bow held on the leg's bearing (``leg_tilt``), and stops there;
+        - the final leg turns onto L and runs it to the target.
+
+        Why the turn comes first, with no thrust: a turn while thrusting, or with the surge
+        channel holding the pivot's surge at zero, leaves sway that only a bow swing past the
+        leg's bearing removes later; a turn with the propeller off leaves almost none.
+        A closer set-point, or a moving one, is approached directly.
+        """
         p = self.p
         static = abs(float(eta_d_dot[0])) + abs(float(eta_d_dot[1])) < 1e-12
         key = (float(eta_d[0]), float(eta_d[1]), float(eta_d[3])) if static else None
         px, py = self.pivot
+        here = _pivot_at(px, py, eta[0], eta[1], eta[3])
         if key != self.plan_key:
-            self.plan_key, self.waypoint = key, None
+            self.plan_key, self.waypoint, self.turning = key, None, False
             if static and p.d_wp > 0.0:
                 psid = float(eta_d[3])
                 t_d = np.array([math.cos(psid), math.sin(psid)])
                 n_d = np.array([-t_d[1], t_d[0]])
-                start = _pivot_at(px, py, eta[0], eta[1], eta[3])
                 goal = _pivot_at(px, py, eta_d[0], eta_d[1], psid)
-                s0, c0 = float((start - goal) @ t_d), float((start - goal) @ n_d)
-                near = math.hypot(s0, c0) < 0.5 * p.d_wp
-                lined_up = abs(s0) > 0.5 * p.d_wp and abs(c0) < math.tan(p.wp_cone) * abs(s0)
-                if not (near or lined_up):
-                    options = [goal - p.d_wp * t_d, goal + p.d_wp * t_d]
-                    wp = min(options, key=lambda w: float(np.hypot(*(w - start))))
-                    brg = math.atan2(wp[1] - start[1], wp[0] - start[0])
-                    if abs(wrap_angle(brg - eta[3])) > 0.5 * math.pi:
-                        brg = wrap_angle(brg + math.pi)     # back onto the waypoint
-                    c, s = math.cos(brg), math.sin(brg)
-                    self.waypoint = np.array([wp[0] - c * px + s * py, wp[1] - s * px - c * py,
-                                              float(eta_d[2]), brg])
-        if self.waypoint is not None:
-            here = _pivot_at(px, py, eta[0], eta[1], eta[3])
-            there = _pivot_at(px, py, self.waypoint[0], self.waypoint[1], self.waypoint[3])
-            if float(np.hypot(*(here - there))) < p.wp_radius and \
-                    float(np.hypot(*vel)) < p.wp_speed:
-                self.waypoint = None                        # on L: the final leg
-                self.integral = np.zeros(2)
-            else:
-                return self.waypoint
-        return eta_d
+                s0, c0 = float((here - goal) @ t_d), float((here - goal) @ n_d)
+                if math.hypot(s0, c0) >= 0.5 * p.d_wp:
+                    self.turning = True
+                    if abs(c0) >= math.tan(p.wp_cone) * abs(s0):
+                        options = [goal - p.d_wp * t_d, goal + p.d_wp * t_d]
+                        wp = min(options, key=lambda w: float(np.hypot(*(w - here))))
+                        brg = _bearing(here, wp)
+                        self.waypoint = wp
+                        self.wp_astern = abs(wrap_angle(brg - eta[3])) > 0.5 * math.pi
+        if self.waypoint is None:
+            return eta_d
+        if self.turning:
+            # the leg runs from wherever the turn leaves the pivot
+            brg = _bearing(here, self.waypoint)
+            self.wp_bearing = wrap_angle(brg + math.pi) if self.wp_astern else brg
+        if float(np.hypot(*(here - self.waypoint))) < p.wp_radius and \
+                float(np.hypot(*vel)) < p.wp_speed:
+            self.waypoint = None                    # on L: the final leg, from a turn again
+            self.turning = True
+            self.integral = np.zeros(2)
+            return eta_d
+        c, s = math.cos(self.wp_bearing), math.sin(self.wp_bearing)
+        return np.array([self.waypoint[0] - c * px + s * py, self.waypoint[1] - s * px - c * py,
+                         float(eta_d[2]), self.wp_bearing])
 
     def step(self, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
              eta_d_dot: np.ndarray, hold: bool = False) -> GuidanceOutput:
@@ -197,19 +225,23 @@ class ThrustDirectionGuidance:
         e = _pivot_at(px, py, x, y, psi) - _pivot_at(px, py, eta_d[0], eta_d[1], psid)
         s, c = float(e @ t_d), float(e @ n_d)
         U = p.u_max
-        th_s = math.tanh(p.k_s * s / U)
+        # the leg to a waypoint, a stop on the way, is run with its own along-track gain
+        k_s = p.k_s_leg if self.waypoint is not None else p.k_s
+        th_s = math.tanh(k_s * s / U)
         # the approach to L is no steeper than chi_max while the along-track speed is high
         U_c = min(U, max(p.u_c_min, math.tan(p.chi_max) * U * abs(th_s)))
         th_c = math.tanh(p.k_c * c / U_c)
         v_field = np.asarray(eta_d_dot[:2], dtype=float) - U * th_s * t_d - U_c * th_c * n_d
         # its rate along the motion (the deceleration of the approach)
-        f_dot = -(p.k_s * (1.0 - th_s * th_s) * float(vel @ t_d) * t_d
+        f_dot = -(k_s * (1.0 - th_s * th_s) * float(vel @ t_d) * t_d
                   + p.k_c * (1.0 - th_c * th_c) * float(vel @ n_d) * n_d)
         # 2. desired world acceleration with a bounded integral
         dist = float(np.hypot(*e))
         rel_speed = float(np.hypot(*(vel - np.asarray(eta_d_dot[:2], dtype=float))))
         if not hold and dist < p.i_radius and rel_speed < p.i_speed:
-            self.integral = self.integral + e * self.dt
+            # only the error along the bow: the thrust can act on nothing else, and a lateral
+            # integral would wind up at rest and swing the bow (the heading lead grows with it)
+            self.integral = self.integral + float(e @ bow) * bow * self.dt
         i_lim = p.i_max / p.k_i if p.k_i > 0 else 0.0
         n_int = float(np.hypot(*self.integral))
         if n_int > i_lim:
@@ -238,19 +270,43 @@ class ThrustDirectionGuidance:
                 psi_a = wrap_angle(psi_a + math.pi)
             w = q / (q + 1.0)
             off = (1.0 - w) * lead + w * wrap_angle(psi_a - psid)
+        # The tilt of the bow off the leg's line is limited while the leg runs. A leg starts on
+        # its line (the turn on the spot leaves almost no sway), so a tilt is all that would
+        # take it off; without the limit, a lateral error at speed swings the bow across.
+        # On the leg to a waypoint the bow keeps to the leg's bearing; on the final leg the
+        # limit is wider and ends within final_radius of the target, for the endgame.
+        tilt = None
+        if self.waypoint is not None:
+            tilt = p.leg_tilt
+        elif self.plan_key and dist > p.final_radius:
+            tilt = p.final_tilt
+        if tilt is not None:
+            tilt += p.leg_tilt_gain * abs(c)
+            off = max(-tilt, min(tilt, off))
+        coast = self.turning
+        if coast:
+            off = 0.0
+            if abs(wrap_angle(psid - psi)) < p.turn_tol and abs(r) < p.turn_rate:
+                self.turning = coast = False
         psi_ref = wrap_angle(psid + off)
         r_ref = float(eta_d_dot[3]) + p.k_psi * wrap_angle(psi_ref - psi)
         r_ref = max(-p.r_max, min(p.r_max, r_ref))
         # surge: the bow component of a_d as the body-frame acceleration reference
         # thrust along the bow only once the bow points where the thrust is wanted
-        align = math.exp(-(wrap_angle(psi_ref - psi) / p.align_width) ** 2)
+        align = 0.0 if coast else math.exp(-(wrap_angle(psi_ref - psi) / p.align_width) ** 2)
         u_dot_ref = align * float(a_d @ bow) + r * (v + r * px)
-        if self.u_ref is None:
+        if self.u_ref is None or coast:
             self.u_ref = u_p
         self.u_ref = min(max(self.u_ref + u_dot_ref * self.dt, u_p - p.u_band), u_p + p.u_band)
-        return GuidanceOutput(self.u_ref, u_dot_ref, r_ref, psi_ref,
-                              float(v_field @ port) - r * px, dist, c,
-                              self.reverse)
+        # the sway the field asks for; none while turning on the spot (a pure turn)
+        v_ref = v if coast else float(v_field @ port) - r * px
+        return GuidanceOutput(self.u_ref, u_dot_ref, r_ref, psi_ref, v_ref, dist, c,
+                              self.reverse, coast)
+
+
+def _bearing(a: np.ndarray, b: np.ndarray) -> float:
+    """Bearing of point b seen from point a [rad]."""
+    return math.atan2(float(b[1] - a[1]), float(b[0] - a[0]))
 
 
 def _pivot_at(px: float, py: float, x: float, y: float, psi: float) -> np.ndarray:

@@ -147,7 +147,7 @@ class SlidingLaw(ControlLaw):
         acc_u = S_dot[0] + du_r - self.k1 * (u_p - gd.u_ref)
         acc_w = S_dot[1] - self.k2 * (1.0 - th * th) * ez_dot
         acc_S = S_dot[2] + self.lam * (dr_r - self.k1 * (r - gd.r_ref))
-        a, limited = self._allocate(eta, nu, acc_u, acc_w, acc_S, beta)
+        a, limited = self._allocate(eta, nu, acc_u, acc_w, acc_S, beta, gd.coast)
         self.limited = limited[0]
         # integrals and adaptation, frozen while a channel is limited (no wind-up)
         if not limited[0]:
@@ -166,12 +166,13 @@ class SlidingLaw(ControlLaw):
                         sat_N=float(limited[2]), **self.guidance_diagnostics(gd))
         return ControlOutput(wrench, d)
 
-    def _allocate(self, eta, nu, acc_u, acc_w, acc_S, beta):
+    def _allocate(self, eta, nu, acc_u, acc_w, acc_S, beta, coast=False):
         """Solve the nominal model and the surface-rate equations for the actuator commands.
 
         Unknowns z = [nu_dot (4), a (n)]: M nu_dot - B a = n(nu) and one equation per channel.
         The commands are affine in the surge demand; when an input would exceed its limit the
-        surge demand is moved to the nearest value that keeps every input feasible.
+        surge demand is moved to the nearest value that keeps every input feasible. ``coast``
+        (the guidance turns on the spot) replaces the surge equation by X = 0.
         Returns (a, limited flags for X, Z, N).
         """
         m = self.model
@@ -191,6 +192,10 @@ class SlidingLaw(ControlLaw):
         if self.sway_actuated:
             A[7, 1] = 1.0
             rhs[7, 0] = -(self.k / m.M[1, 1]) * nu[1]  # sway: damp it (v_ref = 0)
+        if coast:
+            A[4, :] = 0.0
+            A[4, 4 + self.cols[0]] = 1.0                # the propeller off
+            rhs[4, :] = 0.0
         sol = np.linalg.solve(A, rhs)
         a0, a1 = sol[4:, 0], sol[4:, 1]
         lim = m.limits
