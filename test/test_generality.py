@@ -36,8 +36,8 @@ def test_case1_converges_with_the_vehicle_20_percent_off_the_nominal_model(scale
     assert np.all(np.abs(e) <= TOL), e
 
 
-@pytest.mark.xfail(strict=True, reason='issue 3 open: set-points far off the line through the '
-                   'target along its heading are not reached (see docs/controller.md)')
+@pytest.mark.xfail(strict=True, reason='issue 3 open: the station-keeping endgame cannot remove '
+                   'a lateral error at rest after a long turn (see docs/controller.md)')
 def test_random_setpoints_within_30_m_and_any_heading_converge():
     rng = np.random.default_rng(7)
     for _ in range(2):
