@@ -1,4 +1,4 @@
-"""The real graph over DDS: the lockstep bring-up agrees with the headless sim."""
+"""The real graph over DDS: the lockstep bring-up agrees with the headless sim and meets case 1."""
 from collections import Counter
 import os
 import signal
@@ -52,6 +52,30 @@ def test_lockstep_bringup_matches_the_headless_sim(tmp_path, mcap_validate):
     # publish time = the header stamp (read by the recorder from the serialized bytes)
     poses = [m for m in bag.messages if m.topic == '/auv/pose']
     assert [m.publish_time * 1e-9 for m in poses] == pytest.approx(list(t_pose), abs=1e-9)
+
+
+def test_lockstep_bringup_of_case1_meets_the_controller_figures(tmp_path):
+    """Issue 4's acceptance: the whole case 1 over DDS, measured from the recording."""
+    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + (os.getpid() + 29) % 80))
+    os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
+    config = run_config('case1', overrides={'plant': {'mode': 'lockstep'}})
+    out = str(tmp_path / 'case1.mcap')
+    codes = bringup.run(config, 120.0, out, env=env)
+    assert all(c in (0, -2) for c in codes.values()), codes
+    run = load_run(out)
+    t_pose, eta = _clip(*run['pose'], 120.0)
+    assert t_pose[-1] >= 119.9
+    m = run_metrics(t_pose, eta, *run['setpoint'])
+    for dof, paper in (('x', 36.0), ('y', 46.0), ('z', 12.0), ('psi', 39.0)):
+        assert m[dof]['settling_s'] is not None and m[dof]['settling_s'] <= paper, dof
+    assert m['psi']['overshoot_pct'] <= 21.67 and m['y']['overshoot_pct'] <= 11.25
+    assert m['x']['overshoot_pct'] <= 5.0 and m['z']['overshoot_pct'] <= 5.0
+    for dof, tol in (('x', 0.05), ('y', 0.05), ('z', 0.02), ('psi', 0.01)):
+        assert abs(m[dof]['final_error']) <= tol, dof
+    ref = simulate(config, 120.0)
+    m_sim = run_metrics(ref.t, ref.eta, ref.t, ref.eta_d)
+    for dof in ('x', 'y', 'z', 'psi'):
+        assert m[dof]['iae'] == pytest.approx(m_sim[dof]['iae'], rel=1e-3), dof
 
 
 def _stamps(t, t_end):
