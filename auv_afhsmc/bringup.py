@@ -168,10 +168,13 @@ class Graph:
                 raise NodeFailed(f'node {name} exited with status {code}: ' + ' | '.join(last))
 
     def stop(self, timeout: float = 15.0) -> Dict[str, Optional[int]]:
-        """SIGINT to the plants, controllers and trajectories, then the recorder; wait for all."""
+        """SIGINT to the controllers, then the plants and trajectories, then the recorder; wait
+        for each group before the next. The command sources stop first, so no node is torn down
+        while a peer it talks to is half gone."""
         codes: Dict[str, Optional[int]] = {}
-        nodes = [n for n in self.procs if n != 'recorder']
-        for group in (nodes, ['recorder'] if 'recorder' in self.procs else []):
+        controllers = [n for n in self.procs if n.startswith('controller')]
+        others = [n for n in self.procs if n != 'recorder' and n not in controllers]
+        for group in (controllers, others, ['recorder'] if 'recorder' in self.procs else []):
             for name in group:
                 if self.procs[name].poll() is None:
                     self.procs[name].send_signal(signal.SIGINT)
@@ -179,6 +182,9 @@ class Graph:
                 try:
                     codes[name] = self.procs[name].wait(timeout)
                 except subprocess.TimeoutExpired:
+                    # stuck: its Python stacks go to its log (faulthandler), then it is killed
+                    self.procs[name].send_signal(signal.SIGUSR1)
+                    time.sleep(1.0)
                     self.procs[name].kill()
                     codes[name] = self.procs[name].wait()
         return codes

@@ -1,6 +1,7 @@
 """Helpers every node uses: schema-driven parameter declaration and validation, and main()."""
 from __future__ import annotations
 
+import faulthandler
 import signal
 import sys
 from typing import Any, Callable, Dict, List, Mapping, Optional
@@ -140,6 +141,8 @@ def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> i
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, request_stop)
+    # a supervisor that finds the node stuck asks for its stacks before it kills it
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     node = None
     code = 0
     executor = SingleThreadedExecutor()
