@@ -150,3 +150,13 @@ def test_the_world_integral_only_grows_along_the_bow():
     for _ in range(3000):
         g.step(eta, np.zeros(4), target, np.zeros(4))
     assert g.integral[0] > 0.5 and abs(g.integral[1]) < 1e-12, g.integral
+
+
+def test_a_turn_on_the_spot_that_cannot_finish_gives_up_after_turn_timeout():
+    """A bow that never settles (here: a yaw rate the gate never sees below turn_rate) must not
+    hold the propeller off for ever."""
+    g = ThrustDirectionGuidance(GuidanceParams(turn_timeout=2.0), mass=18.5, dt=0.01)
+    target = np.array([10.0, 0.0, 0.0, 0.0])
+    spinning = np.array([0.0, 0.0, 0.0, 0.2])          # turning at 0.2 rad/s all the time
+    coasts = [g.step(np.zeros(4), spinning, target, np.zeros(4)).coast for _ in range(400)]
+    assert coasts[0] and coasts[150] and not coasts[250] and not coasts[-1]

@@ -182,6 +182,7 @@ for _key, _desc, _check in (
         ('turn_tol', 'a leg from rest turns on the spot, propeller off, until the bow is this '
          'close to its bearing [rad]', schema.positive),
         ('turn_rate', '... and turns slower than this [rad/s]', schema.positive),
+        ('turn_timeout', '... or for this long at most [s]', schema.positive),
         ('leg_tilt', 'on the leg to the waypoint the bow keeps this close to the leg bearing '
          '[rad]', schema.non_negative),
         ('leg_tilt_gain', '... plus this much per metre of cross-track error [rad/m]',

@@ -97,7 +97,8 @@ class GuidanceParams:
     hysteresis: float = 0.35    # forward/astern switching margin beyond pi/2 [rad]
     align_width: float = 0.3    # heading error that cuts the surge acceleration to 1/e [rad]
     turn_tol: float = 0.03      # a leg from rest turns on the spot, propeller off, until the
-    turn_rate: float = 0.05     # ... bow is this close [rad] and turning this slowly [rad/s]
+    turn_rate: float = 0.05     # ... bow is this close [rad] and turning this slowly [rad/s],
+    turn_timeout: float = 20.0  # ... or for this long at most [s]
     leg_tilt: float = 0.005     # on the leg to a waypoint the bow keeps this close to the
     leg_tilt_gain: float = 0.3  # ... leg's bearing [rad], plus this much per metre off it [rad/m]
     final_tilt: float = 0.2     # the same limit on the final leg [rad] ...
@@ -145,6 +146,7 @@ class ThrustDirectionGuidance:
         self.plan_key = ()
         self.waypoint = None
         self.turning = False
+        self.turn_time = 0.0
         self.wp_bearing = 0.0
         self.wp_astern = False
 
@@ -286,8 +288,12 @@ class ThrustDirectionGuidance:
         coast = self.turning
         if coast:
             off = 0.0
-            if abs(wrap_angle(psid - psi)) < p.turn_tol and abs(r) < p.turn_rate:
+            self.turn_time += self.dt
+            if (abs(wrap_angle(psid - psi)) < p.turn_tol and abs(r) < p.turn_rate) or \
+                    self.turn_time > p.turn_timeout:
                 self.turning = coast = False
+        else:
+            self.turn_time = 0.0
         psi_ref = wrap_angle(psid + off)
         r_ref = float(eta_d_dot[3]) + p.k_psi * wrap_angle(psi_ref - psi)
         r_ref = max(-p.r_max, min(p.r_max, r_ref))
