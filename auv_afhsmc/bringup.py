@@ -168,13 +168,14 @@ class Graph:
                 raise NodeFailed(f'node {name} exited with status {code}: ' + ' | '.join(last))
 
     def stop(self, timeout: float = 15.0) -> Dict[str, Optional[int]]:
-        """SIGINT to the controllers, then the plants and trajectories, then the recorder; wait
-        for each group before the next. The command sources stop first, so no node is torn down
-        while a peer it talks to is half gone."""
+        """SIGINT to the plants and trajectories, then the controllers, then the recorder; wait
+        for each group before the next. The simulated world stops first, so a real-time plant
+        runs no period without its controller, and no node is torn down while a peer it talks
+        to is half gone."""
         codes: Dict[str, Optional[int]] = {}
         controllers = [n for n in self.procs if n.startswith('controller')]
         others = [n for n in self.procs if n != 'recorder' and n not in controllers]
-        for group in (controllers, others, ['recorder'] if 'recorder' in self.procs else []):
+        for group in (others, controllers, ['recorder'] if 'recorder' in self.procs else []):
             for name in group:
                 if self.procs[name].poll() is None:
                     self.procs[name].send_signal(signal.SIGINT)

@@ -60,6 +60,28 @@ def headless() -> None:
           f'speed-up {us_naive / us_core:.1f}x')
 
 
+def _missed(log_dir: str) -> float:
+    """Fraction of control periods without their own command, over every plant's log."""
+    import glob
+    import re
+    periods = stale = 0
+    for path in glob.glob(os.path.join(log_dir, 'plant*.log')):
+        m = re.search(r'plant: (\d+) periods in .* wall .*?, (\d+) without', open(path).read())
+        if m:
+            periods, stale = periods + int(m.group(1)), stale + int(m.group(2))
+    return stale / periods if periods else 1.0
+
+
+def _fleet_run(vehicles: int, executor: str, duration: float, out: str) -> float:
+    """A real-time fleet at 100 Hz with the given node executor; its missed periods."""
+    from auv_afhsmc import bringup
+    cfg = run_config('case1', overrides={'plant': {'mode': 'realtime'}})
+    env = dict(os.environ, ROS_DOMAIN_ID=str(200 + os.getpid() % 30),
+               AUV_AFHSMC_EXECUTOR=executor)
+    bringup.run(cfg, duration, out, env=env, vehicles=vehicles)
+    return _missed(os.path.dirname(out))
+
+
 def _graph_run(mode: str, rate: float, duration: float, out: str) -> dict:
     """One bring-up; latency from the recorder's wall log times, timing from the plant's log."""
     import re
@@ -117,6 +139,14 @@ def graph(quick: bool) -> None:
                 break
         print(f'highest control rate with < 1 % missed periods: '
               f'{"none tried" if best is None else f"{best:.0f} Hz"}')
+        # the node executor, measured in this run: a real-time fleet of four at 100 Hz
+        missed = {}
+        for ex in ('single', 'events'):
+            d = os.path.join(tmp, f'fleet_{ex}')
+            os.makedirs(d)
+            missed[ex] = _fleet_run(4, ex, dur, os.path.join(d, 'fleet.mcap'))
+        print(f'4 vehicles real time 100 Hz, missed periods: SingleThreadedExecutor '
+              f'{100 * missed["single"]:.1f} %, EventsExecutor {100 * missed["events"]:.1f} %')
 
 
 def main() -> int:
