@@ -1,0 +1,47 @@
+"""The set-point generator: the paper's cases and a waypoint list."""
+import math
+
+import numpy as np
+import pytest
+
+from auv_afhsmc.core.config import run_config
+from auv_afhsmc.core.simulation import simulate
+from auv_afhsmc.core.trajectory import Trajectory
+
+WPS = [6.0, 0.0, -2.0, 0.0, 6.0, 6.0, -2.0, 1.57]
+
+
+def test_case2_reference_and_its_rate_agree():
+    tr = Trajectory({'case': 'case2'})
+    (p0, v0), (p1, _) = tr.reference(100.0), tr.reference(100.01)
+    assert p0[2] == -10.0 and p0[3] == 0.0
+    assert np.allclose((p1 - p0) / 0.01, v0, atol=1e-5)
+    assert p0[0] == pytest.approx(3.0 * math.sin(1.0))
+    assert p0[1] == pytest.approx(2.0 * math.cos(1.0))
+
+
+def test_waypoints_advance_only_when_the_vehicle_is_near_and_stop_at_the_last():
+    tr = Trajectory({'case': 'waypoints', 'waypoints': WPS, 'waypoint_radius': 0.5})
+    far, first, second = np.zeros(4), np.array(WPS[:4]), np.array(WPS[4:])
+    assert np.array_equal(tr.reference(0.0, far)[0], first)
+    assert np.array_equal(tr.reference(1.0, far)[0], first)
+    assert np.array_equal(tr.reference(2.0, first + [0.3, 0.0, 0.0, 0.0])[0], second)
+    assert np.array_equal(tr.reference(3.0, second)[0], second)     # the last one holds
+    assert not np.any(tr.reference(4.0, far)[1])                     # fixed set-points
+
+
+def test_waypoints_not_a_multiple_of_four_are_refused():
+    with pytest.raises(ValueError, match='4 values per waypoint'):
+        Trajectory({'case': 'waypoints', 'waypoints': WPS[:6]})
+
+
+def test_a_waypoint_mission_is_flown_to_its_last_waypoint():
+    """Through the first waypoint and to the second, a 90 degree turn away. Within the switch
+    radius only: the endgame after a long turn is not yet precise (test_generality xfail)."""
+    cfg = run_config('case1', overrides={'trajectory': {
+        'case': 'waypoints', 'waypoints': WPS, 'waypoint_radius': 0.5}})
+    r = simulate(cfg, 150.0)
+    passed_first = np.min(np.linalg.norm(r.eta[:, :3] - WPS[:3], axis=1))
+    assert passed_first < 0.5
+    e = r.eta[-1] - WPS[4:]
+    assert np.hypot(e[0], e[1]) < 0.5 and abs(e[2]) < 0.02, e
