@@ -130,9 +130,9 @@ def make_executor() -> Executor:
     SingleThreadedExecutor; ``AUV_AFHSMC_EXECUTOR=single`` forces the latter.
 
     The EventsExecutor dispatches in C++ instead of rebuilding a Python wait set per callback.
-    Measured here: four vehicles in real time at 100 Hz missed 85 % of their control periods
-    with the SingleThreadedExecutor and about 6 % with the EventsExecutor; one vehicle's state
-    to command latency fell from 1.7 to 1.1 ms (p50) in lockstep.
+    Measured here: four vehicles in real time at 100 Hz missed 82-97 % of their control periods
+    with the SingleThreadedExecutor and 1-41 % with the EventsExecutor (five runs each); one
+    vehicle's state to command latency fell from 1.7 to 1.1-1.3 ms (p50) in lockstep.
     """
     if os.environ.get('AUV_AFHSMC_EXECUTOR', 'events') != 'single':
         try:
