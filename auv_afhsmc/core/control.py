@@ -179,6 +179,9 @@ for _key, _desc, _check in (
         ('f0', 'along force below which the small-demand heading lead fades out [N]',
          schema.positive),
         ('f_big', 'demanded force above which the bow turns along it [N]', schema.positive),
+        ('hold_radius', 'within this of the set-point the bow never turns along the demand '
+         '(0: off) [m]', schema.non_negative),
+        ('lead_max', 'limit of the small-demand heading lead [rad]', schema.positive),
         ('turn_tol', 'a leg from rest turns on the spot, propeller off, until the bow is this '
          'close to its bearing [rad]', schema.positive),
         ('turn_rate', '... and turns slower than this [rad/s]', schema.positive),

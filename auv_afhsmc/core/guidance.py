@@ -91,6 +91,8 @@ class GuidanceParams:
     a_max: float = 0.6          # limit of the demanded acceleration [m/s^2]
     f0: float = 0.5             # along force below which the small-demand lead fades [N]
     f_big: float = 2.0          # force above which the bow turns along the demand [N]
+    hold_radius: float = 0.0    # the bow never turns along the demand this close (0: off) [m]
+    lead_max: float = 1.5708    # limit of the small-demand lead [rad]
     k_psi: float = 3.0          # heading gain [1/s]
     r_max: float = 0.5          # yaw-rate reference limit [rad/s]
     u_band: float = 0.3         # |u_ref - u| limit (anti-windup of the surge reference) [m/s]
@@ -262,8 +264,10 @@ class ThrustDirectionGuidance:
         f_a, f_l = float(force @ t_d), float(force @ n_d)
         f = math.hypot(f_a, f_l)
         lead = math.atan(f_l * f_a / (f_a * f_a + p.f0 * p.f0))
+        lead = max(-p.lead_max, min(p.lead_max, lead))
         off = lead
-        q = (f / p.f_big) ** 4
+        # in the hold, wave forces would swing the bow back and forth along the demand
+        q = 0.0 if dist < p.hold_radius else (f / p.f_big) ** 4
         if q > 1e-9:
             psi_a = math.atan2(force[1], force[0])
             margin = p.hysteresis if self.reverse else -p.hysteresis
