@@ -19,13 +19,19 @@ from auv_afhsmc.core.simulation import simulate
 from auv_afhsmc.report import load_run
 
 
-def test_lockstep_bringup_matches_the_headless_sim(tmp_path, mcap_validate):
-    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + os.getpid() % 80))
+def _lockstep_case1(tmp_path, name, duration, domain_offset, vehicles=1):
+    """Run the lockstep case 1 graph in its own DDS domain; (config, recording path)."""
+    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + (os.getpid() + domain_offset) % 80))
     os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
     config = run_config('case1', overrides={'plant': {'mode': 'lockstep'}})
-    out = str(tmp_path / 'case1.mcap')
-    codes = bringup.run(config, 8.0, out, env=env)
+    out = str(tmp_path / f'{name}.mcap')
+    codes = bringup.run(config, duration, out, env=env, vehicles=vehicles)
     assert all(c in (0, -2) for c in codes.values()), codes
+    return config, out
+
+
+def test_lockstep_bringup_matches_the_headless_sim(tmp_path, mcap_validate):
+    config, out = _lockstep_case1(tmp_path, 'case1', 8.0, 0)
     run = load_run(out)
     ref = simulate(config, 8.0)
     t_pose, eta = run['pose']
@@ -56,12 +62,7 @@ def test_lockstep_bringup_matches_the_headless_sim(tmp_path, mcap_validate):
 
 def test_lockstep_bringup_of_case1_meets_the_controller_figures(tmp_path):
     """Issue 4's acceptance: the whole case 1 over DDS, measured from the recording."""
-    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + (os.getpid() + 29) % 80))
-    os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
-    config = run_config('case1', overrides={'plant': {'mode': 'lockstep'}})
-    out = str(tmp_path / 'case1.mcap')
-    codes = bringup.run(config, 120.0, out, env=env)
-    assert all(c in (0, -2) for c in codes.values()), codes
+    config, out = _lockstep_case1(tmp_path, 'case1', 120.0, 29)
     run = load_run(out)
     t_pose, eta = _clip(*run['pose'], 120.0)
     assert t_pose[-1] >= 119.9
@@ -113,11 +114,7 @@ def test_a_node_killed_mid_run_stops_the_graph_and_is_named(tmp_path):
 
 
 def test_a_fleet_of_two_runs_each_vehicle_to_its_own_set_point_in_one_file(tmp_path):
-    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + (os.getpid() + 13) % 80))
-    config = run_config('case1', overrides={'plant': {'mode': 'lockstep'}})
-    out = str(tmp_path / 'fleet.mcap')
-    codes = bringup.run(config, 6.0, out, env=env, vehicles=2)
-    assert all(c in (0, -2) for c in codes.values()), codes
+    _, out = _lockstep_case1(tmp_path, 'fleet', 6.0, 13, vehicles=2)
     targets = []
     for k, ns in enumerate(('/auv1', '/auv2')):
         run = load_run(out, ns)
