@@ -14,6 +14,7 @@ import os
 import sys
 import tempfile
 import time
+from typing import Optional
 
 import numpy as np
 
@@ -60,15 +61,23 @@ def headless() -> None:
           f'speed-up {us_naive / us_core:.1f}x')
 
 
+def _plant_stats(path: str) -> Optional[tuple]:
+    """(periods, periods per wall second, periods without their own command) from the stats
+    line of a plant's log, or None if it has none."""
+    import re
+    m = re.search(r'plant: (\d+) periods in ([\d.]+) s wall \(([\d.]+) per s\), (\d+)',
+                  open(path).read())
+    return (int(m.group(1)), float(m.group(3)), int(m.group(4))) if m else None
+
+
 def _missed(log_dir: str) -> float:
     """Fraction of control periods without their own command, over every plant's log."""
     import glob
-    import re
     periods = stale = 0
     for path in glob.glob(os.path.join(log_dir, 'plant*.log')):
-        m = re.search(r'plant: (\d+) periods in .* wall .*?, (\d+) without', open(path).read())
-        if m:
-            periods, stale = periods + int(m.group(1)), stale + int(m.group(2))
+        st = _plant_stats(path)
+        if st:
+            periods, stale = periods + st[0], stale + st[2]
     return stale / periods if periods else 1.0
 
 
@@ -84,7 +93,6 @@ def _fleet_run(vehicles: int, executor: str, duration: float, out: str) -> float
 
 def _graph_run(mode: str, rate: float, duration: float, out: str) -> dict:
     """One bring-up; latency from the recorder's wall log times, timing from the plant's log."""
-    import re
     from auv_afhsmc import bringup
     from auv_afhsmc.core.bag import read_bag
     from auv_afhsmc.report import load_run
@@ -108,10 +116,8 @@ def _graph_run(mode: str, rate: float, duration: float, out: str) -> dict:
             first[rel].setdefault(round(stamp, 6), lt)
     lat = [first['cmd_wrench'][s] - lt for s, lt in first['pose'].items()
            if s in first['cmd_wrench']]
-    log = open(os.path.join(os.path.dirname(out), 'plant.log')).read()
-    m = re.search(r'plant: (\d+) periods in ([\d.]+) s wall \(([\d.]+) per s\), (\d+)', log)
-    periods, rate_got, stale = (int(m.group(1)), float(m.group(3)), int(m.group(4))) if m \
-        else (1, 0.0, 1)
+    periods, rate_got, stale = _plant_stats(os.path.join(os.path.dirname(out), 'plant.log')) \
+        or (1, 0.0, 1)
     return {'latency_ms': np.array(lat) * 1e-6, 'missed': stale / max(periods, 1),
             'rate': rate_got, 'msgs': len(bag.messages), 'wall': wall}
 
