@@ -153,7 +153,7 @@ class ThrustDirectionGuidance:
         self.wp_astern = False
 
     def _leg(self, eta: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray,
-             vel: np.ndarray) -> np.ndarray:
+             here: np.ndarray, vel: np.ndarray) -> np.ndarray:
         """The target of the present leg.
 
         A fixed set-point farther than d_wp / 2 is reached in legs that each start from rest
@@ -168,12 +168,13 @@ class ThrustDirectionGuidance:
         channel holding the pivot's surge at zero, leaves sway that only a bow swing past the
         leg's bearing removes later; a turn with the propeller off leaves almost none.
         A closer set-point, or a moving one, is approached directly.
+
+        :param here: the pivot's world position now [m]; ``vel``: its world velocity [m/s].
         """
         p = self.p
         static = abs(float(eta_d_dot[0])) + abs(float(eta_d_dot[1])) < 1e-12
         key = (float(eta_d[0]), float(eta_d[1]), float(eta_d[3])) if static else None
         px, py = self.pivot
-        here = _pivot_at(px, py, eta[0], eta[1], eta[3])
         if key != self.plan_key:
             self.plan_key, self.waypoint, self.turning = key, None, False
             if static and p.d_wp > 0.0:
@@ -221,12 +222,13 @@ class ThrustDirectionGuidance:
         px, py = self.pivot
         u_p = u - r * py                                 # pivot velocity, body frame [m/s]
         vel = u_p * bow + (v + r * px) * port            # pivot velocity, world frame [m/s]
-        eta_d = self._leg(eta, eta_d, eta_d_dot, vel)
+        here = _pivot_at(px, py, x, y, psi)              # pivot position, world frame [m]
+        eta_d = self._leg(eta, eta_d, eta_d_dot, here, vel)
         psid = float(eta_d[3])
         t_d = np.array([math.cos(psid), math.sin(psid)])
         n_d = np.array([-t_d[1], t_d[0]])
         # pivot position error against the pivot's place at the set-point pose
-        e = _pivot_at(px, py, x, y, psi) - _pivot_at(px, py, eta_d[0], eta_d[1], psid)
+        e = here - _pivot_at(px, py, eta_d[0], eta_d[1], psid)
         s, c = float(e @ t_d), float(e @ n_d)
         U = p.u_max
         # the leg to a waypoint, a stop on the way, is run with its own along-track gain
