@@ -13,6 +13,7 @@ $(STAMP): requirements.txt setup.py
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -r requirements.txt
 	$(BIN)/python -m pip install --quiet --no-deps -e .
+	$(BIN)/python -m auv_afhsmc.core.jit
 	touch $(STAMP)
 
 test: $(STAMP)

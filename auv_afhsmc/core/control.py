@@ -7,15 +7,15 @@ vector of diagnostics (:data:`STATE_FIELDS`), which the controller node publishe
 """
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
-from typing import Any, Dict, Mapping, Optional
+from typing import Any, Dict, Mapping, NamedTuple, Optional, Tuple
 
 import numpy as np
 
 from . import schema
-from .dynamics import wrap_angle
-from .guidance import GuidanceOutput, GuidanceParams, pivot_point, ThrustDirectionGuidance
+from .dynamics import pack_vehicle, wrap_angle
+from .guidance import guidance_kernel, GuidanceParams, pivot_point, ThrustDirectionGuidance
+from .jit import njit
 from .vehicle import VehicleParams
 
 #: Layout of ``/auv/controller/state`` (std_msgs/Float64MultiArray, one dimension labelled with
@@ -33,6 +33,68 @@ STATE_FIELDS = (
 )
 FIELD_INDEX = {n: i for i, n in enumerate(STATE_FIELDS)}
 STATUS_OK, STATUS_NO_SETPOINT, STATUS_BAD_STATE, STATUS_STALE = 0, 1, 2, 3
+
+
+#: STATE_FIELDS positions, for the kernels
+(D_S_U, D_S_Z, D_S_R, D_S_V, D_SX, D_SZ, D_SN, D_FUZZY_K, D_ADAPTIVE_NORM, D_SAT_X, D_SAT_Z,
+ D_SAT_N, D_U_REF, D_R_REF, D_PSI_REF, D_DIST, D_CROSS_TRACK, D_REVERSE,
+ D_STATUS) = range(len(STATE_FIELDS))
+#: Layout of a law's state vector (``ControlLaw.state``): the sliding laws' integrals, the
+#: previous period's yaw reference and heading error, the surge-limited flag, the fuzzy weight
+#: and the adaptive weights (3 x 3, one row per channel X, Z, N); the PID's integrals and
+#: saturation flags (surge, depth, yaw)
+(L_INT_U, L_INT_R, L_PREV_SET, L_PREV_R, L_PREV_E, L_LIMITED, L_KF) = range(7)
+L_THETA = 7
+L_PID_INT = 16
+L_PID_SAT = 19
+N_LAW_STATE = 22
+KIND_SLIDING, KIND_PID = 0.0, 1.0
+
+
+class LawParams(NamedTuple):
+    """Every constant a law's kernel reads, as floats (flags 0/1); built by :class:`ControlLaw`
+    from the controller parameters and the nominal model."""
+
+    kind: float = KIND_SLIDING   # which kernel: sliding (0) or PID (1)
+    dt: float = 0.01             # control period [s]
+    py: float = 0.0              # pivot's body y [m] (guidance.pivot_point)
+    k: float = 100.0             # reaching gain [N per unit of S]
+    delta: float = 5.0           # switching gain [N]
+    phi: float = 0.05            # boundary-layer width [unit of S]
+    k1: float = 0.05             # first-layer gain of surge and yaw [1/s]
+    k2: float = 5.0              # first-layer gain of depth [1/s]
+    lam: float = 1.0             # second-layer weight lambda [-]
+    c_v: float = 0.2             # scale of beta [s]
+    k_fixed: float = 2.5         # fixed layer weight [-]
+    w_max: float = 1.5           # depth approach speed limit [m/s]
+    e_scale: float = 0.5         # fuzzy e normalization [rad]
+    edot_scale: float = 0.5      # fuzzy e_dot normalization [rad/s]
+    gamma: float = 2.0           # adaptation rate
+    sigma: float = 0.05          # leakage [1/s]
+    a_scale: float = 0.2         # adaptive basis normalization [unit of S]
+    hierarchical: float = 0.0    # flags of the sliding variants
+    fuzzy_weight: float = 0.0
+    adaptive: float = 0.0
+    sgn: float = 0.0
+    sway_actuated: float = 0.0
+    sigma_v: float = 1.0         # sign of the sway's response to the yaw input
+    m_eff_x: float = 1.0         # effective inertia of X, Z, N [kg, kg m^2]
+    m_eff_z: float = 1.0
+    m_eff_n: float = 1.0
+    col_x: float = 0.0           # actuator column of X, Z, N, Y
+    col_z: float = 1.0
+    col_n: float = 2.0
+    col_y: float = 0.0
+    kp_u: float = 40.0           # PID gains (pid.*)
+    kp_z: float = 30.0
+    kp_r: float = 20.0
+    ki_u: float = 4.0
+    ki_z: float = 1.0
+    ki_r: float = 10.0
+    kd_z: float = 40.0
+    lim_x: float = 0.0           # per-DOF force limits of the layout [N, N m]
+    lim_z: float = 0.0
+    lim_n: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -56,12 +118,55 @@ def safe_output(status: int) -> ControlOutput:
     return ControlOutput(np.zeros(4), diagnostics(status=float(status)))
 
 
+@njit
+def guidance_diagnostics_kernel(go: np.ndarray, diag: np.ndarray) -> None:
+    """The guidance entries of :data:`STATE_FIELDS` from a guidance output vector."""
+    diag[D_U_REF], diag[D_R_REF], diag[D_PSI_REF] = go[0], go[2], go[3]
+    diag[D_DIST], diag[D_CROSS_TRACK], diag[D_REVERSE] = go[5], go[6], go[7]
+
+
+@njit
+def pid_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple, gs: np.ndarray,
+               vp: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
+               eta_d_dot: np.ndarray, go: np.ndarray, wrench: np.ndarray,
+               diag: np.ndarray) -> None:
+    """One period of the PID baseline (:class:`PidLaw`) into ``wrench`` and ``diag``."""
+    guidance_kernel(gp, geo, gs, eta, nu, eta_d, eta_d_dot, ls[L_PID_SAT] != 0.0, go)
+    # the origin's surge reference: the pivot's plus the swing r y_P of the origin
+    u_ref = go[0] + nu[3] * lp.py
+    err = (u_ref - nu[0], eta_d[2] - eta[2], go[2] - nu[3])
+    derr = (0.0, lp.kd_z * (eta_d_dot[2] - nu[2]), 0.0)
+    kp, ki = (lp.kp_u, lp.kp_z, lp.kp_r), (lp.ki_u, lp.ki_z, lp.ki_r)
+    lim = (lp.lim_x, lp.lim_z, lp.lim_n)
+    out = np.empty(3)
+    diag[:] = 0.0
+    for i in range(3):
+        raw = kp[i] * err[i] + ki[i] * ls[L_PID_INT + i] + derr[i]
+        out[i] = min(max(raw, -lim[i]), lim[i])
+        sat = abs(raw) > lim[i]
+        ls[L_PID_SAT + i] = 1.0 if sat else 0.0
+        diag[D_SAT_X + i] = ls[L_PID_SAT + i]
+        # conditional integration: no wind-up while an input is saturated
+        if not sat:
+            ls[L_PID_INT + i] += err[i] * lp.dt
+    if go[8] != 0.0:
+        out[0] = 0.0                        # turning on the spot: the propeller off
+    wrench[0], wrench[1], wrench[2], wrench[3] = out[0], 0.0, out[1], out[2]
+    guidance_diagnostics_kernel(go, diag)
+
+
 class ControlLaw:
-    """Base class of the laws: holds the nominal model, the guidance and the period."""
+    """Base class of the laws: the nominal model, the guidance, the period, and the kernel
+    (``kernel(params, state, guidance..., model, eta, nu, eta_d, eta_d_dot, ...)``) that
+    computes one period from the law's constants :attr:`params` and its state :attr:`state`.
+    """
 
     name = 'base'
+    kind = KIND_SLIDING
+    kernel: Any = None
 
-    def __init__(self, model: VehicleParams, gains: Mapping[str, Any], dt: float) -> None:
+    def __init__(self, model: VehicleParams, gains: Mapping[str, Any], dt: float,
+                 extra: Optional[Mapping[str, float]] = None) -> None:
         self.model = model
         self.gains = dict(gains)
         self.dt = float(dt)
@@ -70,26 +175,48 @@ class ControlLaw:
             mass=model.M[0, 0], dt=dt,
             pivot=pivot_point(model.M_inv))
         self.limits = model.B @ model.limits  # per-DOF force limit of the layout [N, N m]
+        self.model_packed = pack_vehicle(model)
+        g = self.gains
+        values = {'kind': self.kind, 'dt': self.dt, 'py': self.guidance.pivot[1],
+                  'm_eff_x': model.M[0, 0], 'm_eff_z': model.M[2, 2], 'm_eff_n': model.M[3, 3],
+                  'lim_x': self.limits[0], 'lim_z': self.limits[2], 'lim_n': self.limits[3]}
+        for name, key in (('k', 'sliding.k'), ('delta', 'sliding.delta'),
+                          ('phi', 'sliding.phi'), ('k1', 'sliding.k1'), ('k2', 'sliding.k2'),
+                          ('lam', 'sliding.lambda'), ('c_v', 'sliding.c_v'),
+                          ('k_fixed', 'sliding.k_fixed'), ('w_max', 'sliding.w_max'),
+                          ('e_scale', 'fuzzy.e_scale'), ('edot_scale', 'fuzzy.edot_scale'),
+                          ('gamma', 'adaptive.gamma'), ('sigma', 'adaptive.sigma'),
+                          ('a_scale', 'adaptive.scale'), ('kp_u', 'pid.kp_u'),
+                          ('kp_z', 'pid.kp_z'), ('kp_r', 'pid.kp_r'), ('ki_u', 'pid.ki_u'),
+                          ('ki_z', 'pid.ki_z'), ('ki_r', 'pid.ki_r'), ('kd_z', 'pid.kd_z')):
+            if key in g:
+                values[name] = g[key]
+        values.update(extra or {})
+        self.params = LawParams(**{k: float(v) for k, v in values.items()})
+        self._wrench = np.zeros(4)
+        self._diag = np.zeros(len(STATE_FIELDS))
+        self.reset()
 
     def reset(self) -> None:
         """Forget integrator, adaptation and guidance state."""
         self.guidance.reset()
+        self.state = np.zeros(N_LAW_STATE)
+        self.state[L_KF] = self.params.k_fixed
 
     def step(self, t: float, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
              eta_d_dot: np.ndarray) -> ControlOutput:
         """The command for the state (eta, nu) and the reference (eta_d, eta_d_dot)."""
-        raise NotImplementedError
+        g = self.guidance
+        f = np.asarray
+        self.kernel(self.params, self.state, g.p, g.geo, g.state, self.model_packed,
+                    f(eta, dtype=float), f(nu, dtype=float), f(eta_d, dtype=float),
+                    f(eta_d_dot, dtype=float), g.out, self._wrench, self._diag)
+        return ControlOutput(self._wrench.copy(), self._diag.copy())
 
-    def guide(self, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray,
-              hold: bool = False) -> GuidanceOutput:
-        """The guidance references (``guidance.py``); ``hold`` freezes its integral."""
-        return self.guidance.step(eta, nu, eta_d, eta_d_dot, hold)
-
-    @staticmethod
-    def guidance_diagnostics(g: GuidanceOutput) -> Dict[str, float]:
-        """The guidance entries of :data:`STATE_FIELDS`."""
-        return dict(u_ref=g.u_ref, r_ref=g.r_ref, psi_ref=g.psi_ref, dist=g.dist,
-                    cross_track=g.cross_track, reverse=float(g.reverse))
+    @property
+    def theta(self) -> np.ndarray:
+        """The adaptive weights, one row per channel X, Z, N (sliding laws)."""
+        return self.state[L_THETA:L_THETA + 9].reshape(3, 3).copy()
 
 
 class PidLaw(ControlLaw):
@@ -99,39 +226,8 @@ class PidLaw(ControlLaw):
     """
 
     name = 'pid'
-
-    def __init__(self, model: VehicleParams, gains: Mapping[str, Any], dt: float) -> None:
-        super().__init__(model, gains, dt)
-        g = self.gains
-        self.kp = np.array([g['pid.kp_u'], g['pid.kp_z'], g['pid.kp_r']], dtype=float)
-        self.ki = np.array([g['pid.ki_u'], g['pid.ki_z'], g['pid.ki_r']], dtype=float)
-        self.kd = float(g['pid.kd_z'])
-        self.reset()
-
-    def reset(self) -> None:
-        super().reset()
-        self.integral = np.zeros(3)
-        self.sat = np.zeros(3, dtype=bool)
-
-    def step(self, t, eta, nu, eta_d, eta_d_dot) -> ControlOutput:
-        g = self.guide(eta, nu, eta_d, eta_d_dot, hold=bool(self.sat[0]))
-        # the origin's surge reference: the pivot's plus the swing r y_P of the origin
-        u_ref = g.u_ref + nu[3] * self.guidance.pivot[1]
-        err = np.array([u_ref - nu[0], eta_d[2] - eta[2], g.r_ref - nu[3]])
-        derr_z = eta_d_dot[2] - nu[2]
-        raw = self.kp * err + self.ki * self.integral + np.array([0.0, self.kd * derr_z, 0.0])
-        lim = self.limits[[0, 2, 3]]
-        out = np.clip(raw, -lim, lim)
-        if g.coast:
-            out[0] = 0.0                    # turning on the spot: the propeller off
-        sat = np.abs(raw) > lim
-        self.sat = sat
-        # conditional integration: no wind-up while an input is saturated
-        self.integral = np.where(sat, self.integral, self.integral + err * self.dt)
-        wrench = np.array([out[0], 0.0, out[1], out[2]])
-        d = diagnostics(sat_X=float(sat[0]), sat_Z=float(sat[1]), sat_N=float(sat[2]),
-                        **self.guidance_diagnostics(g))
-        return ControlOutput(wrench, d)
+    kind = KIND_PID
+    kernel = staticmethod(pid_kernel)
 
 
 #: Controller parameters (besides ``model.*``). Gains in the units of the channel they act on.
@@ -195,7 +291,7 @@ for _key, _desc, _check in (
     CONTROLLER[f'guidance.{_key}'] = schema.Param(getattr(_G, _key), 'guidance: ' + _desc,
                                                   _check)
 # every GuidanceParams field is a parameter (the law builds GuidanceParams from them all)
-if {f'guidance.{f.name}' for f in dataclasses.fields(GuidanceParams)} != \
+if {f'guidance.{f}' for f in GuidanceParams._fields} != \
         {k for k in CONTROLLER if k.startswith('guidance.')}:
     raise RuntimeError('the guidance.* parameters do not match GuidanceParams')
 CONTROLLER.update({

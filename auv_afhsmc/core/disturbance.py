@@ -13,6 +13,7 @@ from typing import Any, Mapping, Tuple
 import numpy as np
 
 from . import schema
+from .jit import njit
 
 
 @dataclass(frozen=True)
@@ -44,11 +45,47 @@ class EnvironmentParams:
                    velocity_std=p['noise.velocity_std'], seed=p['seed'])
 
 
+#: Layout of :meth:`Environment.packed`: speed, direction, vertical, gm_sigma, gm_tau, k (the
+#: sinusoids per DOF), then the amplitudes (4), the frequencies (4 k) and the phases (4 k).
+_K, _AMP, _OMEGA = 5, 6, 10
+
+
+@njit
+def env_advance_kernel(ep: np.ndarray, es: np.ndarray, t: float, z: float) -> None:
+    """Move the Gauss-Markov variation ``es = [v, t_v]`` to time ``t`` with the normal draw z.
+
+    The exact discretisation of ``dv = -v/tau dt + sigma sqrt(2/tau) dW``.
+    """
+    dt = t - es[1]
+    if dt > 0.0 and ep[3] > 0.0:
+        phi = math.exp(-dt / ep[4])
+        es[0] = phi * es[0] + ep[3] * math.sqrt(1.0 - phi * phi) * z
+    es[1] = max(es[1], t)
+
+
+@njit
+def env_input_kernel(ep: np.ndarray, es: np.ndarray, t: float, u: np.ndarray, n: int) -> None:
+    """The environment part of the plant input at time ``t``: ``u[n:n + 3]`` the current in the
+    world frame [m/s], ``u[n + 3:n + 7]`` the wave force in the body frame [N, N m]."""
+    speed = max(0.0, ep[0] + es[0])
+    u[n] = speed * math.cos(ep[1])
+    u[n + 1] = speed * math.sin(ep[1])
+    u[n + 2] = ep[2]
+    k = int(ep[_K])
+    phase0 = _OMEGA + 4 * k
+    for i in range(4):
+        w = 0.0
+        for j in range(k):
+            w += ep[_AMP + i] * math.sin(ep[_OMEGA + i * k + j] * t + ep[phase0 + i * k + j])
+        u[n + 3 + i] = w
+
+
 class Environment:
     """Samples the environment at successive times; one instance per run.
 
-    :meth:`advance` must be called with non-decreasing times; the Gauss-Markov process is
-    updated with the exact discretisation of ``dv = -v/tau dt + sigma sqrt(2/tau) dW``.
+    :meth:`advance` must be called with non-decreasing times. The state (the Gauss-Markov
+    variation and its time) is the array :attr:`state`; the plant's kernels advance it too,
+    with normal draws taken from :attr:`rng_current` in the same order as :meth:`advance`.
     """
 
     def __init__(self, params: EnvironmentParams) -> None:
@@ -56,40 +93,49 @@ class Environment:
         rng = np.random.default_rng(params.seed)
         k = max(1, params.wave_components)
         # wave spectrum: periods spread +-40 % around the mean, random phases, equal energy
-        self._omega = 2.0 * math.pi / (params.wave_period * rng.uniform(0.6, 1.4, (4, k)))
-        self._phase = rng.uniform(0.0, 2.0 * math.pi, (4, k))
-        self._amp = np.asarray(params.wave_amplitude, dtype=float)[:, None] / math.sqrt(k)
-        self._rng_current = np.random.default_rng([params.seed, 1])
+        omega = 2.0 * math.pi / (params.wave_period * rng.uniform(0.6, 1.4, (4, k)))
+        phase = rng.uniform(0.0, 2.0 * math.pi, (4, k))
+        amp = np.asarray(params.wave_amplitude, dtype=float) / math.sqrt(k)
+        self.packed = np.concatenate(([params.current_speed, params.current_direction,
+                                       params.current_vertical, params.gm_sigma, params.gm_tau,
+                                       k], amp, omega.ravel(), phase.ravel()))
+        self.packed.setflags(write=False)
+        self.rng_current = np.random.default_rng([params.seed, 1])
         self._rng_noise = np.random.default_rng([params.seed, 2])
-        self._gm = 0.0
-        self._t = 0.0
+        self.state = np.zeros(2)
+        self._u = np.zeros(7)
+        p = params
+        self._noisy = not (p.position_std == 0.0 and p.yaw_std == 0.0 and p.velocity_std == 0.0)
+        self._std = np.array([p.position_std] * 3 + [p.yaw_std] + [p.velocity_std] * 4)
+
+    def draws(self, n: int) -> np.ndarray:
+        """The next n normal draws of the current's variation (zeros when it has none)."""
+        if self.params.gm_sigma > 0.0:
+            return self.rng_current.standard_normal(n)
+        return np.zeros(n)
 
     def advance(self, t: float) -> None:
         """Move the Gauss-Markov current variation to time ``t`` [s]."""
-        p = self.params
-        dt = t - self._t
-        if dt > 0.0 and p.gm_sigma > 0.0:
-            phi = math.exp(-dt / p.gm_tau)
-            self._gm = phi * self._gm + p.gm_sigma * math.sqrt(1.0 - phi * phi) * \
-                self._rng_current.standard_normal()
-        self._t = max(self._t, t)
+        z = self.draws(1)[0] if t > self.state[1] else 0.0
+        env_advance_kernel(self.packed, self.state, float(t), z)
 
     def current(self) -> np.ndarray:
         """Current velocity in the world frame [Vx, Vy, Vz] [m/s] at the last advanced time."""
-        p = self.params
-        speed = max(0.0, p.current_speed + self._gm)
-        return np.array([speed * math.cos(p.current_direction),
-                         speed * math.sin(p.current_direction), p.current_vertical])
+        env_input_kernel(self.packed, self.state, self.state[1], self._u, 0)
+        return self._u[:3].copy()
 
     def waves(self, t: float) -> np.ndarray:
         """Wave force/moment in the body frame [X, Y, Z, N] at time ``t`` [N, N m]."""
-        return np.sum(self._amp * np.sin(self._omega * t + self._phase), axis=1)
+        env_input_kernel(self.packed, self.state, float(t), self._u, 0)
+        return self._u[3:].copy()
+
+    def noise_draws(self, n: int) -> np.ndarray:
+        """The measurement noise of the next n outputs, (n, 8): eta then nu (zeros if none)."""
+        if not self._noisy:
+            return np.zeros((n, 8))
+        return self._rng_noise.standard_normal((n, 8)) * self._std
 
     def noise(self) -> Tuple[np.ndarray, np.ndarray]:
         """Measurement noise for (eta, nu): position/yaw and velocities."""
-        p = self.params
-        if p.position_std == 0.0 and p.yaw_std == 0.0 and p.velocity_std == 0.0:
-            return np.zeros(4), np.zeros(4)
-        g = self._rng_noise.standard_normal(8)
-        std_eta = np.array([p.position_std] * 3 + [p.yaw_std])
-        return g[:4] * std_eta, g[4:] * p.velocity_std
+        g = self.noise_draws(1)[0]
+        return g[:4], g[4:]

@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 
+from .jit import njit
 from .vehicle import VehicleParams
 
 N_ETA = 4
@@ -26,9 +27,7 @@ N_NU = 4
 def wrap_angle(a):
     """Wrap an angle (or array of angles) to (-pi, pi] [rad]."""
     if isinstance(a, float):                     # the hot path of the control loop
-        w = math.fmod(a + math.pi, 2.0 * math.pi)
-        w = (w + 2.0 * math.pi if w < 0.0 else w) - math.pi
-        return math.pi if w == -math.pi else w
+        return wrap_kernel(a)
     w = np.mod(np.asarray(a, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
     w = np.where(w == -np.pi, np.pi, w)
     return float(w) if np.ndim(w) == 0 else w
@@ -108,73 +107,170 @@ def nu_c_dot(nu: np.ndarray, nu_c: np.ndarray) -> np.ndarray:
     return np.array([r * nu_c[1], -r * nu_c[0], 0.0, 0.0])
 
 
-def _constants(p: VehicleParams) -> tuple:
-    """The parameters plant_rhs needs, as plain floats, computed once per parameter object."""
-    c = p.__dict__.get('_rhs_constants')
+#: Layout of :func:`pack_vehicle` (offsets into the packed vector; n actuators)
+_N, _DVR, _Z0, _MRB, _MA, _MINV, _M, _DLIN, _DQUAD, _B = 0, 1, 2, 3, 19, 35, 51, 67, 71, 75
+
+
+def pack_vehicle(p: VehicleParams) -> np.ndarray:
+    """The parameters the kernels need as one read-only float vector, built once per object.
+
+    Layout: n, d_vr, Z_0, M_RB (16), M_A (16), M_inv (16), M (16), d_lin (4), d_quad (4), then
+    B (4 n), B_pinv (4 n), limits (n), lag (n), all row-major.
+    """
+    c = p.__dict__.get('_packed')
     if c is None:
-        n = p.n_act
-        c = (n, p.M_RB.tolist(), p.M_A.tolist(), p.M_inv.tolist(), p.B.tolist(),
-             p.d_lin.tolist(), p.d_quad.tolist(), float(p.d_vr), float(p.Z_0),
-             p.limits.tolist(), p.lag.tolist())
-        object.__setattr__(p, '_rhs_constants', c)    # a cache on the frozen dataclass
+        c = np.concatenate(([p.n_act, p.d_vr, p.Z_0], p.M_RB.ravel(), p.M_A.ravel(),
+                            p.M_inv.ravel(), p.M.ravel(), p.d_lin, p.d_quad, p.B.ravel(),
+                            p.B_pinv.ravel(), p.limits, p.lag)).astype(float)
+        c.setflags(write=False)
+        object.__setattr__(p, '_packed', c)    # a cache on the frozen dataclass
     return c
 
 
-def plant_rhs(t: float, x: np.ndarray, u: np.ndarray, p: VehicleParams) -> np.ndarray:
-    """x_dot = f(t, x, u, params): the full plant with actuators (module docstring).
+@njit
+def wrap_kernel(a: float) -> float:
+    """Wrap an angle to (-pi, pi] [rad] (the kernels' scalar form of :func:`wrap_angle`)."""
+    w = np.fmod(a + math.pi, 2.0 * math.pi)
+    w = (w + 2.0 * math.pi if w < 0.0 else w) - math.pi
+    return math.pi if w == -math.pi else w
+
+
+@njit
+def _sub_coriolis(vp: np.ndarray, m0: int, w: np.ndarray, rhs: np.ndarray) -> None:
+    """rhs -= C(w) w of the mass matrix at ``vp[m0:m0 + 16]`` (:func:`coriolis`)."""
+    a0 = vp[m0] * w[0] + vp[m0 + 1] * w[1] + vp[m0 + 2] * w[2] + vp[m0 + 3] * w[3]
+    a1 = vp[m0 + 4] * w[0] + vp[m0 + 5] * w[1] + vp[m0 + 6] * w[2] + vp[m0 + 7] * w[3]
+    rhs[0] += w[3] * a1
+    rhs[1] -= w[3] * a0
+    rhs[3] -= w[0] * a1 - w[1] * a0
+
+
+@njit
+def rhs_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, out: np.ndarray) -> None:
+    """x_dot of the full plant (module docstring) into ``out``; ``vp`` from :func:`pack_vehicle`.
 
     Written out with floats (the terms of ``coriolis``, ``damping``, ``current_body``,
     ``nu_c_dot`` and ``actuator_output``, in that order), because it runs four times per step.
     ``core/reference.py`` builds the same model from matrices, and a test holds the two equal.
     """
-    n, M_RB, M_A, M_inv, B, d_lin, d_quad, d_vr, Z_0, lim, lag = _constants(p)
-    xs = x.tolist() if isinstance(x, np.ndarray) else list(x)
-    us = u.tolist() if isinstance(u, np.ndarray) else list(u)
-    psi = xs[3]
-    nu = xs[4:8]
-    a = xs[8:8 + n]
-    a_cmd, vc, wave = us[:n], us[n:n + 3], us[n + 3:n + 7]
+    n = int(vp[_N])
+    d_vr, Z_0 = vp[_DVR], vp[_Z0]
+    b0 = _B
+    lim0 = _B + 8 * n
+    lag0 = lim0 + n
+    psi = x[3]
     cs, sn = math.cos(psi), math.sin(psi)
+    vc0, vc1, vc2 = u[n], u[n + 1], u[n + 2]
     # current in the body frame and its body-frame rate
-    nuc = (cs * vc[0] + sn * vc[1], -sn * vc[0] + cs * vc[1], vc[2], 0.0)
-    r = nu[3]
-    ncd = (r * nuc[1], -r * nuc[0], 0.0, 0.0)
-    # actuator output (lag state, or the saturated command where T = 0) and its rate
-    out, a_dot = [], []
-    for j in range(n):
-        cmd = min(max(a_cmd[j], -lim[j]), lim[j])
-        if lag[j] > 0.0:
-            out.append(a[j])
-            a_dot.append((cmd - a[j]) / lag[j])
-        else:
-            out.append(cmd)
-            a_dot.append(0.0)
-    nur = (nu[0] - nuc[0], nu[1] - nuc[1], nu[2] - nuc[2], nu[3] - nuc[3])
-    rhs = []
+    nuc0, nuc1, nuc2 = cs * vc0 + sn * vc1, -sn * vc0 + cs * vc1, vc2
+    r = x[7]
+    ncd0, ncd1 = r * nuc1, -r * nuc0
+    nu = x[4:8]
+    nur = np.empty(4)
+    nur[0], nur[1], nur[2], nur[3] = nu[0] - nuc0, nu[1] - nuc1, nu[2] - nuc2, nu[3]
+    rhs = np.empty(4)
     for i in range(4):
-        tau = wave[i]
-        for j in range(n):
-            tau += B[i][j] * out[j]
-        for j in range(2):                   # M_A nu_c_dot (only u, v components)
-            tau += M_A[i][j] * ncd[j]
-        rhs.append(tau)
+        rhs[i] = u[n + 3 + i]
+    # actuator output (lag state, or the saturated command where T = 0) and its rate
+    for j in range(n):
+        lim, lag = vp[lim0 + j], vp[lag0 + j]
+        cmd = min(max(u[j], -lim), lim)
+        if lag > 0.0:
+            o = x[8 + j]
+            out[8 + j] = (cmd - o) / lag
+        else:
+            o = cmd
+            out[8 + j] = 0.0
+        for i in range(4):
+            rhs[i] += vp[b0 + i * n + j] * o
+    for i in range(4):                       # M_A nu_c_dot (only u, v components)
+        rhs[i] += vp[_MA + 4 * i] * ncd0 + vp[_MA + 4 * i + 1] * ncd1
     # C(nu) nu of M_RB (with nu) and of M_A (with nu_r), Fossen's 4-DOF form
-    for M, w in ((M_RB, nu), (M_A, nur)):
-        a0 = M[0][0] * w[0] + M[0][1] * w[1] + M[0][2] * w[2] + M[0][3] * w[3]
-        a1 = M[1][0] * w[0] + M[1][1] * w[1] + M[1][2] * w[2] + M[1][3] * w[3]
-        rw = w[3]
-        rhs[0] -= -rw * a1
-        rhs[1] -= rw * a0
-        rhs[3] -= w[0] * a1 - w[1] * a0
+    _sub_coriolis(vp, _MRB, nu, rhs)
+    _sub_coriolis(vp, _MA, nur, rhs)
     # D(nu_r) nu_r and g(eta)
     for i in range(4):
-        rhs[i] -= (d_lin[i] + d_quad[i] * abs(nur[i])) * nur[i]
+        rhs[i] -= (vp[_DLIN + i] + vp[_DQUAD + i] * abs(nur[i])) * nur[i]
     rhs[1] -= d_vr * nur[3]
     rhs[2] += Z_0
-    nu_dot = [M_inv[i][0] * rhs[0] + M_inv[i][1] * rhs[1] + M_inv[i][2] * rhs[2]
-              + M_inv[i][3] * rhs[3] for i in range(4)]
-    eta_dot = [cs * nu[0] - sn * nu[1], sn * nu[0] + cs * nu[1], nu[2], nu[3]]
-    return np.array(eta_dot + nu_dot + a_dot)
+    for i in range(4):
+        out[4 + i] = (vp[_MINV + 4 * i] * rhs[0] + vp[_MINV + 4 * i + 1] * rhs[1]
+                      + vp[_MINV + 4 * i + 2] * rhs[2] + vp[_MINV + 4 * i + 3] * rhs[3])
+    out[0] = cs * nu[0] - sn * nu[1]
+    out[1] = sn * nu[0] + cs * nu[1]
+    out[2] = nu[2]
+    out[3] = nu[3]
+
+
+@njit
+def rk4_kernel(x: np.ndarray, u: np.ndarray, h: float, vp: np.ndarray) -> np.ndarray:
+    """One RK4 step of :func:`rhs_kernel` with the input held (``integrators.rk4_step``)."""
+    k1, k2, k3, k4 = np.empty_like(x), np.empty_like(x), np.empty_like(x), np.empty_like(x)
+    rhs_kernel(x, u, vp, k1)
+    rhs_kernel(x + 0.5 * h * k1, u, vp, k2)
+    rhs_kernel(x + 0.5 * h * k2, u, vp, k3)
+    rhs_kernel(x + h * k3, u, vp, k4)
+    return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+def plant_rhs(t: float, x: np.ndarray, u: np.ndarray, p: VehicleParams) -> np.ndarray:
+    """x_dot = f(t, x, u, params): the full plant with actuators (module docstring)."""
+    x = np.asarray(x, dtype=float)
+    out = np.empty(x.shape[0])
+    rhs_kernel(x, np.asarray(u, dtype=float), pack_vehicle(p), out)
+    return out
+
+
+@njit
+def _hydro_kernel(vp: np.ndarray, nu: np.ndarray, nuc0: float, nuc1: float, nuc2: float,
+                  out: np.ndarray) -> None:
+    """C_A(nu_r) nu_r + D(nu_r) nu_r [N, N m] (:func:`hydrodynamic`) into ``out``."""
+    w = np.empty(4)
+    w[0], w[1], w[2], w[3] = nu[0] - nuc0, nu[1] - nuc1, nu[2] - nuc2, nu[3]
+    a0 = vp[_MA] * w[0] + vp[_MA + 1] * w[1] + vp[_MA + 2] * w[2] + vp[_MA + 3] * w[3]
+    a1 = vp[_MA + 4] * w[0] + vp[_MA + 5] * w[1] + vp[_MA + 6] * w[2] + vp[_MA + 7] * w[3]
+    out[0], out[1], out[2] = -w[3] * a1, w[3] * a0, 0.0
+    out[3] = w[0] * a1 - w[1] * a0
+    for i in range(4):
+        out[i] += (vp[_DLIN + i] + vp[_DQUAD + i] * abs(w[i])) * w[i]
+    out[1] += vp[_DVR] * w[3]
+
+
+@njit
+def measure_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, noise: np.ndarray,
+                   out: np.ndarray) -> None:
+    """What the plant publishes, into the rows of ``out`` (5 x 4).
+
+    Rows: measured eta (plus ``noise[:4]``, yaw wrapped), measured nu (plus ``noise[4:]``),
+    the wrench the actuators produce, the environmental wrench (:func:`disturbance_wrench`)
+    and the noise-free eta.
+    """
+    n = int(vp[_N])
+    lim0 = _B + 8 * n
+    for i in range(4):
+        out[4, i] = x[i]
+        out[0, i] = x[i] + noise[i]
+        out[1, i] = x[4 + i] + noise[4 + i]
+        out[2, i] = 0.0
+    out[0, 3] = wrap_kernel(out[0, 3])
+    for j in range(n):
+        lim = vp[lim0 + j]
+        o = x[8 + j] if vp[lim0 + n + j] > 0.0 else min(max(u[j], -lim), lim)
+        for i in range(4):
+            out[2, i] += vp[_B + i * n + j] * o
+    # waves plus what the current adds: the relative-flow forces minus those in still water
+    nu = x[4:8]
+    cs, sn = math.cos(x[3]), math.sin(x[3])
+    vc0, vc1, vc2 = u[n], u[n + 1], u[n + 2]
+    nuc0, nuc1 = cs * vc0 + sn * vc1, -sn * vc0 + cs * vc1
+    still, moving = np.empty(4), np.empty(4)
+    _hydro_kernel(vp, nu, 0.0, 0.0, 0.0, still)
+    _hydro_kernel(vp, nu, nuc0, nuc1, vc2, moving)
+    r = nu[3]
+    ncd0, ncd1 = r * nuc1, -r * nuc0
+    for i in range(4):
+        out[3, i] = (u[n + 3 + i] + still[i] - moving[i] + vp[_MA + 4 * i] * ncd0
+                     + vp[_MA + 4 * i + 1] * ncd1)
 
 
 def disturbance_wrench(x: np.ndarray, u: np.ndarray, p: VehicleParams) -> np.ndarray:

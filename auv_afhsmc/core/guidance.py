@@ -63,15 +63,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+from typing import NamedTuple, Tuple
 
 import numpy as np
 
-from .dynamics import wrap_angle
+from .dynamics import wrap_kernel
+from .jit import njit
 
 
-@dataclass(frozen=True)
-class GuidanceParams:
-    """Gains of the thrust-direction guidance (controller parameters ``guidance.*``)."""
+class GuidanceParams(NamedTuple):
+    """Gains of the thrust-direction guidance (controller parameters ``guidance.*``).
+
+    A named tuple of floats, so the compiled kernel reads it directly.
+    """
 
     k_s: float = 0.25           # along-track gain of the velocity field [1/s]
     k_s_leg: float = 0.4        # ... on the leg to a waypoint [1/s]
@@ -122,8 +126,222 @@ class GuidanceOutput:
     coast: bool = False  # turning on the spot before a leg: the surge input is zero
 
 
+#: Layout of the guidance state vector (``ThrustDirectionGuidance.state``)
+(_INT_X, _INT_Y, _UREF, _UREF_SET, _REVERSE, _KEY_KIND, _KEY_X, _KEY_Y, _KEY_PSI, _WP_SET,
+ _WP_X, _WP_Y, _TURNING, _TURN_TIME, _WP_BEARING, _WP_ASTERN) = range(16)
+N_STATE = 16
+#: plan key kinds: none yet, a moving set-point, a fixed one (KEY_X.. hold it)
+_KEY_NONE, _KEY_MOVING, _KEY_STATIC = 0.0, 1.0, 2.0
+#: Layout of the guidance output vector: GuidanceOutput's fields in order
+N_OUT = 9
+
+
+@njit
+def _pivot_at(px: float, py: float, x: float, y: float, psi: float) -> Tuple[float, float]:
+    """World position of the pivot (px, py) of a body at (x, y, psi)."""
+    c, s = math.cos(psi), math.sin(psi)
+    return x + c * px - s * py, y + s * px + c * py
+
+
+@njit
+def _leg_kernel(p: GuidanceParams, px: float, py: float, gs: np.ndarray, psi: float,
+                eta_d: np.ndarray, eta_d_dot: np.ndarray, hx: float, hy: float, vx: float,
+                vy: float, target: np.ndarray) -> None:
+    """The target of the present leg into ``target``.
+
+    A fixed set-point farther than d_wp / 2 is reached in legs that each start from rest
+    with a turn on the spot, the propeller off (``turn_tol``), and then run straight:
+
+    - unless the start is lined up with L (within ``wp_cone``), the first leg runs to a
+      waypoint W on L, d_wp behind the target (or ahead of it, to back in, whichever is
+      nearer), with the bow held on the leg's bearing (``leg_tilt``), and stops there;
+    - the final leg turns onto L and runs it to the target.
+
+    Why the turn comes first, with no thrust: a turn while thrusting, or with the surge
+    channel holding the pivot's surge at zero, leaves sway that only a bow swing past the
+    leg's bearing removes later; a turn with the propeller off leaves almost none.
+    A closer set-point, or a moving one, is approached directly.
+
+    (hx, hy) is the pivot's world position now [m], (vx, vy) its world velocity [m/s].
+    """
+    static = abs(eta_d_dot[0]) + abs(eta_d_dot[1]) < 1e-12
+    kind = _KEY_STATIC if static else _KEY_MOVING
+    changed = kind != gs[_KEY_KIND] or (static and (
+        eta_d[0] != gs[_KEY_X] or eta_d[1] != gs[_KEY_Y] or eta_d[3] != gs[_KEY_PSI]))
+    if changed:
+        gs[_KEY_KIND] = kind
+        gs[_KEY_X], gs[_KEY_Y], gs[_KEY_PSI] = eta_d[0], eta_d[1], eta_d[3]
+        gs[_WP_SET] = 0.0
+        gs[_TURNING] = 0.0
+        if static and p.d_wp > 0.0:
+            psid = eta_d[3]
+            tx, ty = math.cos(psid), math.sin(psid)
+            gx, gy = _pivot_at(px, py, eta_d[0], eta_d[1], psid)
+            s0 = (hx - gx) * tx + (hy - gy) * ty
+            c0 = -(hx - gx) * ty + (hy - gy) * tx
+            if math.hypot(s0, c0) >= 0.5 * p.d_wp:
+                gs[_TURNING] = 1.0
+                if abs(c0) >= math.tan(p.wp_cone) * abs(s0):
+                    wx, wy = gx - p.d_wp * tx, gy - p.d_wp * ty
+                    if math.hypot(gx + p.d_wp * tx - hx, gy + p.d_wp * ty - hy) < \
+                            math.hypot(wx - hx, wy - hy):
+                        wx, wy = gx + p.d_wp * tx, gy + p.d_wp * ty
+                    brg = math.atan2(wy - hy, wx - hx)
+                    gs[_WP_SET], gs[_WP_X], gs[_WP_Y] = 1.0, wx, wy
+                    gs[_WP_ASTERN] = 1.0 if abs(wrap_kernel(brg - psi)) > 0.5 * math.pi \
+                        else 0.0
+    target[:] = eta_d
+    if gs[_WP_SET] == 0.0:
+        return
+    wx, wy = gs[_WP_X], gs[_WP_Y]
+    if gs[_TURNING] != 0.0:
+        # the leg runs from wherever the turn leaves the pivot
+        brg = math.atan2(wy - hy, wx - hx)
+        gs[_WP_BEARING] = wrap_kernel(brg + math.pi) if gs[_WP_ASTERN] != 0.0 else brg
+    if math.hypot(hx - wx, hy - wy) < p.wp_radius and math.hypot(vx, vy) < p.wp_speed:
+        gs[_WP_SET] = 0.0                   # on L: the final leg, from a turn again
+        gs[_TURNING] = 1.0
+        gs[_INT_X] = gs[_INT_Y] = 0.0
+        return
+    b = gs[_WP_BEARING]
+    c, s = math.cos(b), math.sin(b)
+    target[0] = wx - c * px + s * py
+    target[1] = wy - s * px - c * py
+    target[3] = b
+
+
+@njit
+def guidance_kernel(p: GuidanceParams, geo: Tuple[float, float, float, float], gs: np.ndarray,
+                    eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
+                    eta_d_dot: np.ndarray, hold: bool, go: np.ndarray) -> None:
+    """One guidance period (module docstring) into ``go`` (GuidanceOutput's fields in order).
+
+    :param geo: (mass [kg], dt [s], x_P [m], y_P [m]); ``gs`` the state, updated.
+    :param hold: freeze the integral this period (the surge input is saturated).
+    """
+    mass, dt, px, py = geo
+    psi = eta[3]
+    u, v, r = nu[0], nu[1], nu[3]
+    cp, sp = math.cos(psi), math.sin(psi)
+    u_p = u - r * py                                 # pivot velocity, body frame [m/s]
+    vx = u_p * cp - (v + r * px) * sp                # pivot velocity, world frame [m/s]
+    vy = u_p * sp + (v + r * px) * cp
+    hx, hy = _pivot_at(px, py, eta[0], eta[1], psi)  # pivot position, world frame [m]
+    tgt = np.empty(4)
+    _leg_kernel(p, px, py, gs, psi, eta_d, eta_d_dot, hx, hy, vx, vy, tgt)
+    psid = tgt[3]
+    tx, ty = math.cos(psid), math.sin(psid)
+    nx, ny = -ty, tx
+    # pivot position error against the pivot's place at the set-point pose
+    gx, gy = _pivot_at(px, py, tgt[0], tgt[1], psid)
+    ex, ey = hx - gx, hy - gy
+    s = ex * tx + ey * ty
+    c = ex * nx + ey * ny
+    U = p.u_max
+    on_leg = gs[_WP_SET] != 0.0
+    # the leg to a waypoint, a stop on the way, is run with its own along-track gain
+    k_s = p.k_s_leg if on_leg else p.k_s
+    th_s = math.tanh(k_s * s / U)
+    # the approach to L is no steeper than chi_max while the along-track speed is high
+    U_c = min(U, max(p.u_c_min, math.tan(p.chi_max) * U * abs(th_s)))
+    th_c = math.tanh(p.k_c * c / U_c)
+    vfx = eta_d_dot[0] - U * th_s * tx - U_c * th_c * nx
+    vfy = eta_d_dot[1] - U * th_s * ty - U_c * th_c * ny
+    # its rate along the motion (the deceleration of the approach)
+    g_t = k_s * (1.0 - th_s * th_s) * (vx * tx + vy * ty)
+    g_n = p.k_c * (1.0 - th_c * th_c) * (vx * nx + vy * ny)
+    fdx, fdy = -(g_t * tx + g_n * nx), -(g_t * ty + g_n * ny)
+    # 2. desired world acceleration with a bounded integral
+    dist = math.hypot(ex, ey)
+    rel_speed = math.hypot(vx - eta_d_dot[0], vy - eta_d_dot[1])
+    if not hold and dist < p.i_radius and rel_speed < p.i_speed:
+        # only the error along the bow: the thrust can act on nothing else, and a lateral
+        # integral would wind up at rest and swing the bow (the heading lead grows with it)
+        e_b = ex * cp + ey * sp
+        gs[_INT_X] += e_b * cp * dt
+        gs[_INT_Y] += e_b * sp * dt
+    i_lim = p.i_max / p.k_i if p.k_i > 0 else 0.0
+    n_int = math.hypot(gs[_INT_X], gs[_INT_Y])
+    if n_int > i_lim:
+        gs[_INT_X] *= i_lim / n_int
+        gs[_INT_Y] *= i_lim / n_int
+    adx = fdx + p.k_v * (vfx - vx) - p.k_i * gs[_INT_X]
+    ady = fdy + p.k_v * (vfy - vy) - p.k_i * gs[_INT_Y]
+    n_a = math.hypot(adx, ady)
+    if n_a > p.a_max:
+        adx *= p.a_max / n_a
+        ady *= p.a_max / n_a
+    # 3. heading. For a large demand: along a_d (the net force of a puck whose drag acts
+    # along its bow too), on the bow or astern, whichever is nearer psi_d. For a small one:
+    # psi_d plus the lead that turns the along-psi_d force F_a into the lateral one F_l,
+    # atan(F_l F_a / (F_a^2 + f0^2)), which fades out with F_a, so near the set-point the
+    # bow does not swing for a lateral demand it could only meet by turning across.
+    fx, fy = mass * adx, mass * ady
+    f_a, f_l = fx * tx + fy * ty, fx * nx + fy * ny
+    f = math.hypot(f_a, f_l)
+    lead = math.atan(f_l * f_a / (f_a * f_a + p.f0 * p.f0))
+    lead = max(-p.lead_max, min(p.lead_max, lead))
+    off = lead
+    # in the hold, wave forces would swing the bow back and forth along the demand
+    q = 0.0 if dist < p.hold_radius else (f / p.f_big) ** 4
+    if q > 1e-9:
+        psi_a = math.atan2(fy, fx)
+        margin = p.hysteresis if gs[_REVERSE] != 0.0 else -p.hysteresis
+        reverse = abs(wrap_kernel(psi_a - psid)) > 0.5 * math.pi - margin
+        gs[_REVERSE] = 1.0 if reverse else 0.0
+        if reverse:
+            psi_a = wrap_kernel(psi_a + math.pi)
+        w = q / (q + 1.0)
+        off = (1.0 - w) * lead + w * wrap_kernel(psi_a - psid)
+    # The tilt of the bow off the leg's line is limited while the leg runs. A leg starts on
+    # its line (the turn on the spot leaves almost no sway), so a tilt is all that would
+    # take it off; without the limit, a lateral error at speed swings the bow across.
+    # On the leg to a waypoint the bow keeps to the leg's bearing; on the final leg the
+    # limit is wider and ends within final_radius of the target, for the endgame.
+    tilt = -1.0
+    if on_leg:
+        tilt = p.leg_tilt
+    elif gs[_KEY_KIND] == _KEY_STATIC and dist > p.final_radius:
+        tilt = p.final_tilt
+    if tilt >= 0.0:
+        tilt += p.leg_tilt_gain * abs(c)
+        off = max(-tilt, min(tilt, off))
+    coast = gs[_TURNING] != 0.0
+    if coast:
+        off = 0.0
+        gs[_TURN_TIME] += dt
+        if (abs(wrap_kernel(psid - psi)) < p.turn_tol and abs(r) < p.turn_rate) or \
+                gs[_TURN_TIME] > p.turn_timeout:
+            gs[_TURNING] = 0.0
+            coast = False
+    else:
+        gs[_TURN_TIME] = 0.0
+    psi_ref = wrap_kernel(psid + off)
+    r_ref = eta_d_dot[3] + p.k_psi * wrap_kernel(psi_ref - psi)
+    r_ref = max(-p.r_max, min(p.r_max, r_ref))
+    # surge: the bow component of a_d as the body-frame acceleration reference
+    # thrust along the bow only once the bow points where the thrust is wanted
+    align = 0.0 if coast else math.exp(-(wrap_kernel(psi_ref - psi) / p.align_width) ** 2)
+    u_dot_ref = align * (adx * cp + ady * sp) + r * (v + r * px)
+    if gs[_UREF_SET] == 0.0 or coast:
+        gs[_UREF] = u_p
+        gs[_UREF_SET] = 1.0
+    gs[_UREF] = min(max(gs[_UREF] + u_dot_ref * dt, u_p - p.u_band), u_p + p.u_band)
+    # the sway the field asks for; none while turning on the spot (a pure turn)
+    v_ref = v if coast else (-vfx * sp + vfy * cp) - r * px
+    go[0], go[1], go[2], go[3], go[4] = gs[_UREF], u_dot_ref, r_ref, psi_ref, v_ref
+    go[5], go[6], go[7], go[8] = dist, c, gs[_REVERSE], 1.0 if coast else 0.0
+
+
+def output_of(go: np.ndarray) -> GuidanceOutput:
+    """The :class:`GuidanceOutput` of a kernel output vector."""
+    return GuidanceOutput(float(go[0]), float(go[1]), float(go[2]), float(go[3]), float(go[4]),
+                          float(go[5]), float(go[6]), bool(go[7]), bool(go[8]))
+
+
 class ThrustDirectionGuidance:
-    """Stateful in the world-frame integral, the surge reference and the astern mode.
+    """Stateful in the world-frame integral, the surge reference and the astern mode
+    (:attr:`state`, see :func:`guidance_kernel`).
 
     :param params: the gains.
     :param mass: surge inertia of the nominal model (M[0, 0]) [kg].
@@ -134,78 +352,22 @@ class ThrustDirectionGuidance:
 
     def __init__(self, params: GuidanceParams, mass: float, dt: float,
                  pivot: tuple = (0.0, 0.0)) -> None:
-        self.p = params
+        self.p = GuidanceParams(*(float(v) for v in params))
         self.pivot = (float(pivot[0]), float(pivot[1]))
         self.mass = float(mass)
         self.dt = float(dt)
+        self.geo = (self.mass, self.dt, self.pivot[0], self.pivot[1])
         self.reset()
 
     def reset(self) -> None:
-        """Forget the integral, the surge reference and the astern mode."""
-        self.integral = np.zeros(2)
-        self.u_ref = None
-        self.reverse = False
-        self.plan_key = ()
-        self.waypoint = None
-        self.turning = False
-        self.turn_time = 0.0
-        self.wp_bearing = 0.0
-        self.wp_astern = False
+        """Forget the integral, the surge reference, the astern mode and the legs."""
+        self.state = np.zeros(N_STATE)
+        self.out = np.zeros(N_OUT)
 
-    def _leg(self, eta: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray,
-             here: np.ndarray, vel: np.ndarray) -> np.ndarray:
-        """The target of the present leg.
-
-        A fixed set-point farther than d_wp / 2 is reached in legs that each start from rest
-        with a turn on the spot, the propeller off (``turn_tol``), and then run straight:
-
-        - unless the start is lined up with L (within ``wp_cone``), the first leg runs to a
-          waypoint W on L, d_wp behind the target (or ahead of it, to back in, whichever is
-          nearer), with the bow held on the leg's bearing (``leg_tilt``), and stops there;
-        - the final leg turns onto L and runs it to the target.
-
-        Why the turn comes first, with no thrust: a turn while thrusting, or with the surge
-        channel holding the pivot's surge at zero, leaves sway that only a bow swing past the
-        leg's bearing removes later; a turn with the propeller off leaves almost none.
-        A closer set-point, or a moving one, is approached directly.
-
-        :param here: the pivot's world position now [m]; ``vel``: its world velocity [m/s].
-        """
-        p = self.p
-        static = abs(float(eta_d_dot[0])) + abs(float(eta_d_dot[1])) < 1e-12
-        key = (float(eta_d[0]), float(eta_d[1]), float(eta_d[3])) if static else None
-        px, py = self.pivot
-        if key != self.plan_key:
-            self.plan_key, self.waypoint, self.turning = key, None, False
-            if static and p.d_wp > 0.0:
-                psid = float(eta_d[3])
-                t_d = np.array([math.cos(psid), math.sin(psid)])
-                n_d = np.array([-t_d[1], t_d[0]])
-                goal = _pivot_at(px, py, eta_d[0], eta_d[1], psid)
-                s0, c0 = float((here - goal) @ t_d), float((here - goal) @ n_d)
-                if math.hypot(s0, c0) >= 0.5 * p.d_wp:
-                    self.turning = True
-                    if abs(c0) >= math.tan(p.wp_cone) * abs(s0):
-                        options = [goal - p.d_wp * t_d, goal + p.d_wp * t_d]
-                        wp = min(options, key=lambda w: float(np.hypot(*(w - here))))
-                        brg = _bearing(here, wp)
-                        self.waypoint = wp
-                        self.wp_astern = abs(wrap_angle(brg - eta[3])) > 0.5 * math.pi
-        if self.waypoint is None:
-            return eta_d
-        if self.turning:
-            # the leg runs from wherever the turn leaves the pivot
-            brg = _bearing(here, self.waypoint)
-            self.wp_bearing = wrap_angle(brg + math.pi) if self.wp_astern else brg
-        if float(np.hypot(*(here - self.waypoint))) < p.wp_radius and \
-                float(np.hypot(*vel)) < p.wp_speed:
-            self.waypoint = None                    # on L: the final leg, from a turn again
-            self.turning = True
-            self.integral = np.zeros(2)
-            return eta_d
-        c, s = math.cos(self.wp_bearing), math.sin(self.wp_bearing)
-        return np.array([self.waypoint[0] - c * px + s * py, self.waypoint[1] - s * px - c * py,
-                         float(eta_d[2]), self.wp_bearing])
+    @property
+    def integral(self) -> np.ndarray:
+        """The world-frame integral of the position error along the bow [m s]."""
+        return self.state[_INT_X:_INT_Y + 1].copy()
 
     def step(self, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
              eta_d_dot: np.ndarray, hold: bool = False) -> GuidanceOutput:
@@ -213,118 +375,14 @@ class ThrustDirectionGuidance:
 
         :param hold: freeze the integral this period (the surge input is saturated).
         """
-        p = self.p
-        x, y, _, psi = eta
-        u, v, _, r = nu
-        cp, sp = math.cos(psi), math.sin(psi)
-        bow = np.array([cp, sp])
-        port = np.array([-sp, cp])
-        px, py = self.pivot
-        u_p = u - r * py                                 # pivot velocity, body frame [m/s]
-        vel = u_p * bow + (v + r * px) * port            # pivot velocity, world frame [m/s]
-        here = _pivot_at(px, py, x, y, psi)              # pivot position, world frame [m]
-        eta_d = self._leg(eta, eta_d, eta_d_dot, here, vel)
-        psid = float(eta_d[3])
-        t_d = np.array([math.cos(psid), math.sin(psid)])
-        n_d = np.array([-t_d[1], t_d[0]])
-        # pivot position error against the pivot's place at the set-point pose
-        e = here - _pivot_at(px, py, eta_d[0], eta_d[1], psid)
-        s, c = float(e @ t_d), float(e @ n_d)
-        U = p.u_max
-        # the leg to a waypoint, a stop on the way, is run with its own along-track gain
-        k_s = p.k_s_leg if self.waypoint is not None else p.k_s
-        th_s = math.tanh(k_s * s / U)
-        # the approach to L is no steeper than chi_max while the along-track speed is high
-        U_c = min(U, max(p.u_c_min, math.tan(p.chi_max) * U * abs(th_s)))
-        th_c = math.tanh(p.k_c * c / U_c)
-        v_field = np.asarray(eta_d_dot[:2], dtype=float) - U * th_s * t_d - U_c * th_c * n_d
-        # its rate along the motion (the deceleration of the approach)
-        f_dot = -(k_s * (1.0 - th_s * th_s) * float(vel @ t_d) * t_d
-                  + p.k_c * (1.0 - th_c * th_c) * float(vel @ n_d) * n_d)
-        # 2. desired world acceleration with a bounded integral
-        dist = float(np.hypot(*e))
-        rel_speed = float(np.hypot(*(vel - np.asarray(eta_d_dot[:2], dtype=float))))
-        if not hold and dist < p.i_radius and rel_speed < p.i_speed:
-            # only the error along the bow: the thrust can act on nothing else, and a lateral
-            # integral would wind up at rest and swing the bow (the heading lead grows with it)
-            self.integral = self.integral + float(e @ bow) * bow * self.dt
-        i_lim = p.i_max / p.k_i if p.k_i > 0 else 0.0
-        n_int = float(np.hypot(*self.integral))
-        if n_int > i_lim:
-            self.integral = self.integral * (i_lim / n_int)
-        a_d = f_dot + p.k_v * (v_field - vel) - p.k_i * self.integral
-        n_a = float(np.hypot(*a_d))
-        if n_a > p.a_max:
-            a_d = a_d * (p.a_max / n_a)
-            n_a = p.a_max
-        # 3. heading. For a large demand: along a_d (the net force of a puck whose drag acts
-        # along its bow too), on the bow or astern, whichever is nearer psi_d. For a small one:
-        # psi_d plus the lead that turns the along-psi_d force F_a into the lateral one F_l,
-        # atan(F_l F_a / (F_a^2 + f0^2)), which fades out with F_a, so near the set-point the
-        # bow does not swing for a lateral demand it could only meet by turning across.
-        force = self.mass * a_d
-        f_a, f_l = float(force @ t_d), float(force @ n_d)
-        f = math.hypot(f_a, f_l)
-        lead = math.atan(f_l * f_a / (f_a * f_a + p.f0 * p.f0))
-        lead = max(-p.lead_max, min(p.lead_max, lead))
-        off = lead
-        # in the hold, wave forces would swing the bow back and forth along the demand
-        q = 0.0 if dist < p.hold_radius else (f / p.f_big) ** 4
-        if q > 1e-9:
-            psi_a = math.atan2(force[1], force[0])
-            margin = p.hysteresis if self.reverse else -p.hysteresis
-            self.reverse = abs(wrap_angle(psi_a - psid)) > 0.5 * math.pi - margin
-            if self.reverse:
-                psi_a = wrap_angle(psi_a + math.pi)
-            w = q / (q + 1.0)
-            off = (1.0 - w) * lead + w * wrap_angle(psi_a - psid)
-        # The tilt of the bow off the leg's line is limited while the leg runs. A leg starts on
-        # its line (the turn on the spot leaves almost no sway), so a tilt is all that would
-        # take it off; without the limit, a lateral error at speed swings the bow across.
-        # On the leg to a waypoint the bow keeps to the leg's bearing; on the final leg the
-        # limit is wider and ends within final_radius of the target, for the endgame.
-        tilt = None
-        if self.waypoint is not None:
-            tilt = p.leg_tilt
-        elif self.plan_key and dist > p.final_radius:
-            tilt = p.final_tilt
-        if tilt is not None:
-            tilt += p.leg_tilt_gain * abs(c)
-            off = max(-tilt, min(tilt, off))
-        coast = self.turning
-        if coast:
-            off = 0.0
-            self.turn_time += self.dt
-            if (abs(wrap_angle(psid - psi)) < p.turn_tol and abs(r) < p.turn_rate) or \
-                    self.turn_time > p.turn_timeout:
-                self.turning = coast = False
-        else:
-            self.turn_time = 0.0
-        psi_ref = wrap_angle(psid + off)
-        r_ref = float(eta_d_dot[3]) + p.k_psi * wrap_angle(psi_ref - psi)
-        r_ref = max(-p.r_max, min(p.r_max, r_ref))
-        # surge: the bow component of a_d as the body-frame acceleration reference
-        # thrust along the bow only once the bow points where the thrust is wanted
-        align = 0.0 if coast else math.exp(-(wrap_angle(psi_ref - psi) / p.align_width) ** 2)
-        u_dot_ref = align * float(a_d @ bow) + r * (v + r * px)
-        if self.u_ref is None or coast:
-            self.u_ref = u_p
-        self.u_ref = min(max(self.u_ref + u_dot_ref * self.dt, u_p - p.u_band), u_p + p.u_band)
-        # the sway the field asks for; none while turning on the spot (a pure turn)
-        v_ref = v if coast else float(v_field @ port) - r * px
-        return GuidanceOutput(self.u_ref, u_dot_ref, r_ref, psi_ref, v_ref, dist, c,
-                              self.reverse, coast)
+        guidance_kernel(self.p, self.geo, self.state, _floats(eta), _floats(nu),
+                        _floats(eta_d), _floats(eta_d_dot), bool(hold), self.out)
+        return output_of(self.out)
 
 
-def _bearing(a: np.ndarray, b: np.ndarray) -> float:
-    """Bearing of point b seen from point a [rad]."""
-    return math.atan2(float(b[1] - a[1]), float(b[0] - a[0]))
-
-
-def _pivot_at(px: float, py: float, x: float, y: float, psi: float) -> np.ndarray:
-    """World position of the pivot (px, py) of a body at (x, y, psi)."""
-    c, s = math.cos(psi), math.sin(psi)
-    return np.array([x + c * px - s * py, y + s * px + c * py])
+def _floats(a) -> np.ndarray:
+    """A float64 array of ``a`` (no copy when it already is one)."""
+    return np.asarray(a, dtype=np.float64)
 
 
 def pivot_point(M_inv: np.ndarray) -> tuple:

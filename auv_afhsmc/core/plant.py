@@ -5,14 +5,15 @@ The plant node and the headless simulator both drive this class, so they run the
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping, Optional
+from typing import Any, Mapping, Optional, Tuple
 
 import numpy as np
 
 from . import schema
-from .disturbance import Environment, EnvironmentParams
-from .dynamics import actuator_output, disturbance_wrench, plant_rhs, state_vector, wrap_angle
-from .integrators import rk4_step
+from .disturbance import env_advance_kernel, env_input_kernel, Environment, EnvironmentParams
+from .dynamics import measure_kernel, pack_vehicle, rk4_kernel, state_vector, wrap_angle, \
+    wrap_kernel
+from .jit import njit
 from .vehicle import VehicleParams
 
 
@@ -28,6 +29,40 @@ class PlantOutput:
     eta_true: np.ndarray      # noise-free eta
 
 
+@njit
+def advance_kernel(x: np.ndarray, u: np.ndarray, t: float, n: int, h: float, vp: np.ndarray,
+                   ep: np.ndarray, es: np.ndarray, z: np.ndarray) -> Tuple[np.ndarray, float]:
+    """n RK4 steps of h [s] from (x, t) with the command ``u[:n_act]`` held; returns (x, t).
+
+    The environment (state ``es``, normal draws ``z``, one per step) is sampled at the start of
+    each step and at the end, into ``u[n_act:]``. ``x`` is not modified.
+    """
+    na = int(vp[0])
+    for i in range(n):
+        if i > 0:
+            env_advance_kernel(ep, es, t, z[i - 1])
+        env_input_kernel(ep, es, t, u, na)
+        x = rk4_kernel(x, u, h, vp)
+        t += h
+    x[3] = wrap_kernel(x[3])
+    env_advance_kernel(ep, es, t, z[n - 1])
+    env_input_kernel(ep, es, t, u, na)
+    return x, t
+
+
+@njit
+def command_kernel(wrench: np.ndarray, vp: np.ndarray, u: np.ndarray) -> None:
+    """Actuator commands ``u[:n]`` for a generalized force through the least-squares inverse
+    of B [N, N m]."""
+    n = int(vp[0])
+    bp = 75 + 4 * n                          # B_pinv in dynamics.pack_vehicle
+    for j in range(n):
+        a = 0.0
+        for i in range(4):
+            a += vp[bp + 4 * j + i] * wrench[i]
+        u[j] = a
+
+
 class Plant:
     """A 4-DOF AUV simulated with fixed-step RK4 (``physics_dt``) and a ZOH command.
 
@@ -39,17 +74,22 @@ class Plant:
         p = schema.resolve(schema.PLANT, params or {})
         self.params = p
         self.vehicle = VehicleParams.from_dict(schema.section(p, 'vehicle'))
+        self.packed = pack_vehicle(self.vehicle)
         self.env = Environment(EnvironmentParams.from_plant(p))
         self.dt = float(p['physics_dt'])
         self.t = 0.0
         self.x = state_vector(p['initial_pose'], p['initial_twist'], n_act=self.vehicle.n_act)
         self.x[3] = wrap_angle(self.x[3])
-        self.a_cmd = np.zeros(self.vehicle.n_act)
-        self._u = self._input(0.0)
+        n = self.vehicle.n_act
+        # the held input: [actuator commands (n), current (3), waves (4)]
+        self._u = np.zeros(n + 7)
+        self.env.advance(0.0)
+        env_input_kernel(self.env.packed, self.env.state, 0.0, self._u, n)
 
-    def _input(self, t: float) -> np.ndarray:
-        self.env.advance(t)
-        return np.concatenate((self.a_cmd, self.env.current(), self.env.waves(t)))
+    @property
+    def a_cmd(self) -> np.ndarray:
+        """The held actuator commands [N, N m]."""
+        return self._u[:self.vehicle.n_act].copy()
 
     def set_command(self, wrench: np.ndarray) -> None:
         """Hold a commanded generalized force [X, Y, Z, N] until the next call.
@@ -60,30 +100,22 @@ class Plant:
         w = np.asarray(wrench, dtype=float)
         if w.shape != (4,) or not np.all(np.isfinite(w)):
             raise ValueError(f'wrench must be 4 finite numbers, got {wrench!r}')
-        self.a_cmd = self.vehicle.B_pinv @ w
-        self._u = np.concatenate((self.a_cmd, self._u[self.vehicle.n_act:]))
+        command_kernel(w, self.packed, self._u)
+
+    def substeps(self, duration: float) -> Tuple[int, float]:
+        """How :meth:`advance` splits ``duration``: n steps of h <= ``physics_dt`` [s]."""
+        n = max(1, int(round(duration / self.dt)))
+        return n, duration / n
 
     def advance(self, duration: float) -> None:
         """Integrate ``duration`` seconds in steps of at most ``physics_dt``."""
-        n = max(1, int(round(duration / self.dt)))
-        h = duration / n
-        x = self.x
-        for _ in range(n):
-            self._u = self._input(self.t)
-            x = rk4_step(plant_rhs, self.t, x, self._u, h, self.vehicle)
-            self.t += h
-        x[3] = wrap_angle(x[3])
-        self.x = x
-        self._u = self._input(self.t)
+        n, h = self.substeps(duration)
+        self.x, self.t = advance_kernel(self.x, self._u, self.t, n, h, self.packed,
+                                        self.env.packed, self.env.state, self.env.draws(n))
 
     def output(self) -> PlantOutput:
         """The state and forces at the current time."""
-        n = self.vehicle.n_act
-        eta, nu = self.x[:4].copy(), self.x[4:8].copy()
-        d_eta, d_nu = self.env.noise()
-        applied = self.vehicle.B @ actuator_output(self.x[8:8 + n], self.a_cmd, self.vehicle)
-        meas = eta + d_eta
-        meas[3] = wrap_angle(meas[3])
-        return PlantOutput(t=self.t, eta=meas, nu=nu + d_nu, applied=applied,
-                           disturbance=disturbance_wrench(self.x, self._u, self.vehicle),
-                           eta_true=eta)
+        out = np.empty((5, 4))
+        measure_kernel(self.x, self._u, self.packed, self.env.noise_draws(1)[0], out)
+        return PlantOutput(t=self.t, eta=out[0], nu=out[1], applied=out[2],
+                           disturbance=out[3], eta_true=out[4])

@@ -13,9 +13,14 @@ from typing import Any, Callable, Dict, List, Mapping, Optional
 
 import numpy as np
 
-from .control import ControlOutput, make_law
-from .plant import Plant, PlantOutput
-from .trajectory import Trajectory
+from .control import ControlLaw, ControlOutput, KIND_PID, LawParams, make_law, pid_kernel, \
+    STATE_FIELDS
+from .dynamics import measure_kernel
+from .guidance import GuidanceParams
+from .jit import njit
+from .plant import advance_kernel, command_kernel, Plant, PlantOutput
+from .sliding import sliding_kernel
+from .trajectory import reference_kernel, Trajectory
 
 StepHook = Callable[['StepRecord'], None]
 
@@ -46,19 +51,110 @@ class SimResult:
     config: Dict[str, Any] = field(default_factory=dict)
 
 
+@njit
+def run_kernel(k0: int, k1: int, period: float, nsub: int, h: float, lp: LawParams,
+               ls: np.ndarray, gp: GuidanceParams, geo: tuple, gs: np.ndarray, vm: np.ndarray,
+               vp: np.ndarray, x: np.ndarray, u: np.ndarray, ep: np.ndarray, es: np.ndarray,
+               gm_z: np.ndarray, noise: np.ndarray, ref_kind: int, ref_fixed: np.ndarray,
+               ref_period: float, loop: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray,
+               rec_eta: np.ndarray, rec_nu: np.ndarray, rec_eta_d: np.ndarray,
+               rec_wrench: np.ndarray, rec_applied: np.ndarray, rec_dist: np.ndarray,
+               rec_diag: np.ndarray) -> None:
+    """Control periods k0 .. k1 - 1 of :func:`simulate`, compiled, recorded into ``rec_*``.
+
+    The same steps as the Python loop, with the same kernels: the plant's output (noise row
+    ``noise[k]``), the reference when due, the law, the command, and the plant's advance (the
+    current's draws ``gm_z[k nsub:(k + 1) nsub]``) except after the last period. ``loop``
+    holds [reference held (0/1), next reference time, plant time]; it, x, u and the states
+    carry over between calls.
+    """
+    meas = np.empty((5, 4))
+    go = np.zeros(9)
+    wrench = np.zeros(4)
+    steps = rec_eta.shape[0] - 1
+    for k in range(k0, k1):
+        t = k * period
+        measure_kernel(x, u, vp, noise[k], meas)
+        if loop[0] == 0.0 or t >= loop[1] - 1e-9:
+            reference_kernel(ref_kind, ref_fixed, t, eta_d, eta_d_dot)
+            loop[0] = 1.0
+            loop[1] += ref_period
+        if lp.kind == KIND_PID:
+            pid_kernel(lp, ls, gp, geo, gs, vm, meas[0], meas[1], eta_d, eta_d_dot, go, wrench,
+                       rec_diag[k])
+        else:
+            sliding_kernel(lp, ls, gp, geo, gs, vm, meas[0], meas[1], eta_d, eta_d_dot, go,
+                           wrench, rec_diag[k])
+        command_kernel(wrench, vp, u)
+        rec_eta[k], rec_nu[k], rec_eta_d[k] = meas[4], meas[1], eta_d
+        rec_wrench[k], rec_applied[k], rec_dist[k] = wrench, meas[2], meas[3]
+        if k < steps:
+            xn, loop[2] = advance_kernel(x, u, loop[2], nsub, h, vp, ep, es,
+                                         gm_z[k * nsub:(k + 1) * nsub])
+            x[:] = xn
+
+
 def simulate(config: Mapping[str, Mapping[str, Any]], duration: float,
              hook: Optional[StepHook] = None,
-             progress: Optional[Callable[[float], None]] = None) -> SimResult:
+             progress: Optional[Callable[[float], None]] = None,
+             compiled: Optional[bool] = None) -> SimResult:
     """Run the closed loop for ``duration`` seconds [s] with a run configuration
-    (``{'plant': {...}, 'controller': {...}, 'trajectory': {...}}``, see ``config.py``)."""
+    (``{'plant': {...}, 'controller': {...}, 'trajectory': {...}}``, see ``config.py``).
+
+    Without a ``hook`` the whole loop runs in :func:`run_kernel` (``compiled``: None picks it
+    where it can, True demands it, False forces the Python loop); both give the same result.
+    """
     plant = Plant(config.get('plant', {}))
     ctrl_cfg = dict(config.get('controller', {}))
     period = float(plant.params['control_period'])
     ctrl_cfg['rate'] = 1.0 / period
     law = make_law(ctrl_cfg)
     traj = Trajectory(config.get('trajectory', {}))
-    traj_period = 1.0 / float(traj.params['rate'])
     steps = int(round(duration / period))
+    kind = traj.compiled_kind()
+    if compiled is None:
+        compiled = hook is None and kind is not None
+    if compiled:
+        if hook is not None or kind is None:
+            raise ValueError('the compiled loop takes no hook and no waypoint list')
+        return _simulate_compiled(config, plant, law, traj, kind, period, steps, progress)
+    return _simulate_python(config, plant, law, traj, period, steps, hook, progress)
+
+
+def _simulate_compiled(config, plant: Plant, law: ControlLaw, traj: Trajectory, kind: tuple,
+                       period: float, steps: int,
+                       progress: Optional[Callable[[float], None]]) -> SimResult:
+    """:func:`simulate` by :func:`run_kernel`, in chunks of 500 periods (for ``progress``)."""
+    nsub, h = plant.substeps(period)
+    env = plant.env
+    noise = env.noise_draws(steps + 1)
+    gm_z = env.draws(max(1, steps * nsub))
+    n = steps + 1
+    rec = {k: np.zeros((n, 4)) for k in ('eta', 'nu', 'eta_d', 'wrench', 'applied',
+                                         'disturbance')}
+    rec['diagnostics'] = np.zeros((n, len(STATE_FIELDS)))
+    loop = np.array([0.0, 0.0, plant.t])
+    eta_d, eta_d_dot = np.zeros(4), np.zeros(4)
+    g = law.guidance
+    x = plant.x.copy()
+    for k0 in range(0, n, 500):
+        k1 = min(n, k0 + 500)
+        run_kernel(k0, k1, period, nsub, h, law.params, law.state, g.p, g.geo, g.state,
+                   law.model_packed, plant.packed, x, plant._u, env.packed, env.state, gm_z,
+                   noise, kind[0], kind[1], 1.0 / float(traj.params['rate']), loop, eta_d,
+                   eta_d_dot, rec['eta'], rec['nu'], rec['eta_d'], rec['wrench'],
+                   rec['applied'], rec['disturbance'], rec['diagnostics'])
+        if progress is not None:
+            progress(k0 * period)
+    plant.x, plant.t = x, loop[2]
+    return SimResult(t=np.arange(n) * period, config=dict(config), **rec)
+
+
+def _simulate_python(config, plant: Plant, law: ControlLaw, traj: Trajectory, period: float,
+                     steps: int, hook: Optional[StepHook],
+                     progress: Optional[Callable[[float], None]]) -> SimResult:
+    """:func:`simulate` step by step in Python, with the recording hook."""
+    traj_period = 1.0 / float(traj.params['rate'])
     rows: Dict[str, List[np.ndarray]] = {k: [] for k in (
         't', 'eta', 'nu', 'eta_d', 'wrench', 'applied', 'disturbance', 'diagnostics')}
     held = None

@@ -28,14 +28,248 @@ still beyond it is held at the limit and the others are solved for the force it 
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping
+from typing import Any, Mapping, Tuple
 
 import numpy as np
 
-from . import fuzzy
-from .control import ControlLaw, ControlOutput, diagnostics
-from .dynamics import coriolis, damping, restoring, wrap_angle
+from .control import (ControlLaw, D_ADAPTIVE_NORM, D_FUZZY_K, D_S_R, D_S_U, D_S_V, D_S_Z,
+                      D_SAT_X, D_SN, D_SX, D_SZ, guidance_diagnostics_kernel, L_INT_R,
+                      L_INT_U, L_KF, L_LIMITED, L_PREV_E, L_PREV_R, L_PREV_SET, L_THETA,
+                      LawParams)
+from .dynamics import _B, _DLIN, _DQUAD, _DVR, _M, _N, _sub_coriolis, _Z0, wrap_kernel
+from .fuzzy import basis_kernel, layer_weight_kernel
+from .guidance import guidance_kernel, GuidanceParams
+from .jit import njit
 from .vehicle import VehicleParams
+
+
+@njit
+def _solve_kernel(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x of A x = b (b with several columns) by Gaussian elimination with partial pivoting.
+
+    A and b are not modified. The systems here are 7 x 7 or 8 x 8 and well conditioned.
+    """
+    A = A.copy()
+    x = b.copy()
+    m = A.shape[0]
+    for k in range(m):
+        piv = k
+        for i in range(k + 1, m):
+            if abs(A[i, k]) > abs(A[piv, k]):
+                piv = i
+        if A[piv, k] == 0.0:
+            raise ValueError('singular allocation system')
+        if piv != k:
+            for j in range(m):
+                A[k, j], A[piv, j] = A[piv, j], A[k, j]
+            for j in range(x.shape[1]):
+                x[k, j], x[piv, j] = x[piv, j], x[k, j]
+        for i in range(k + 1, m):
+            f = A[i, k] / A[k, k]
+            if f != 0.0:
+                for j in range(k, m):
+                    A[i, j] -= f * A[k, j]
+                for j in range(x.shape[1]):
+                    x[i, j] -= f * x[k, j]
+    for k in range(m - 1, -1, -1):
+        for j in range(x.shape[1]):
+            acc = x[k, j]
+            for i in range(k + 1, m):
+                acc -= A[k, i] * x[i, j]
+            x[k, j] = acc / A[k, k]
+    return x
+
+
+@njit
+def _allocate_kernel(lp: LawParams, vp: np.ndarray, nu: np.ndarray, acc_u: float,
+                     acc_w: float, acc_S: float, beta: float, coast: bool,
+                     a_out: np.ndarray, limited: np.ndarray) -> None:
+    """Solve the nominal model and the surface-rate equations for the actuator commands.
+
+    Unknowns z = [nu_dot (4), a (n)]: M nu_dot - B a = n(nu) and one equation per channel.
+    The commands are affine in the surge demand; when an input would exceed its limit the
+    surge demand is moved to the nearest value that keeps every input feasible. ``coast``
+    (the guidance turns on the spot) replaces the surge equation by X = 0.
+    Writes the commands into ``a_out`` and the limited flags of X, Z, N into ``limited``.
+    """
+    n = int(vp[_N])
+    m = 4 + n
+    A = np.zeros((m, m))
+    rhs = np.zeros((m, 2))
+    for i in range(4):
+        for j in range(4):
+            A[i, j] = vp[_M + 4 * i + j]
+        for j in range(n):
+            A[i, 4 + j] = -vp[_B + i * n + j]
+    A[4, 0] = 1.0                                  # u_p_dot = u_dot - y_P r_dot
+    A[4, 3] = -lp.py
+    A[5, 2] = 1.0                                  # w_dot
+    A[6, 3] = lp.lam                               # lambda r_dot + beta sigma v_dot
+    A[6, 1] = beta * lp.sigma_v
+    # n(nu) of M nu_dot = B a + n(nu), the nominal model (no current knowledge):
+    # -(C(nu) nu + D(nu) nu + g), C of M = M_RB + M_A (C is linear in M)
+    nom = np.zeros(4)
+    _sub_coriolis(vp, _M, nu, nom)
+    for i in range(4):
+        nom[i] -= (vp[_DLIN + i] + vp[_DQUAD + i] * abs(nu[i])) * nu[i]
+    nom[1] -= vp[_DVR] * nu[3]
+    nom[2] += vp[_Z0]
+    for i in range(4):
+        rhs[i, 0] = nom[i]
+    rhs[5, 0] = acc_w
+    rhs[6, 0] = acc_S
+    rhs[4, 1] = 1.0                                # sensitivity to the surge demand
+    cols = (int(lp.col_x), int(lp.col_z), int(lp.col_n))
+    if lp.sway_actuated != 0.0:
+        A[7, 1] = 1.0
+        rhs[7, 0] = -(lp.k / vp[_M + 5]) * nu[1]   # sway: damp it (v_ref = 0)
+    if coast:
+        for j in range(m):
+            A[4, j] = 0.0
+        A[4, 4 + cols[0]] = 1.0                    # the propeller off
+        rhs[4, 0] = rhs[4, 1] = 0.0
+    sol = _solve_kernel(A, rhs)
+    lim0 = _B + 8 * n
+    lo, hi = -math.inf, math.inf
+    for j in range(n):
+        a1 = sol[4 + j, 1]
+        if abs(a1) > 1e-12:
+            lim = vp[lim0 + j]
+            b1 = (-lim - sol[4 + j, 0]) / a1
+            b2 = (lim - sol[4 + j, 0]) / a1
+            lo, hi = max(lo, min(b1, b2)), min(hi, max(b1, b2))
+    au = acc_u
+    if lo <= hi:
+        au = min(max(acc_u, lo), hi)
+    # the surge demand may be reduced to zero for the other channels, never reversed
+    au = min(max(au, min(0.0, acc_u)), max(0.0, acc_u))
+    a = np.empty(n)
+    for j in range(n):
+        a[j] = sol[4 + j, 0] + sol[4 + j, 1] * au
+    # an input still beyond its limit is held there and its channel equation dropped, so
+    # the other inputs are solved for the force it really gives (no hidden cancellation)
+    rows = np.full(n, -1)
+    for i in range(3):
+        rows[cols[i]] = 4 + i
+    if lp.sway_actuated != 0.0:
+        rows[int(lp.col_y)] = 7
+    fixed = np.zeros(n, dtype=np.bool_)
+    for _ in range(n):
+        worst, ratio = -1, 0.0
+        for j in range(n):
+            lim = vp[lim0 + j]
+            if abs(a[j]) > lim + 1e-9 and not fixed[j] and abs(a[j]) / lim > ratio:
+                worst, ratio = j, abs(a[j]) / lim
+        if worst < 0:
+            break
+        fixed[worst] = True
+        row = rows[worst]
+        for j in range(m):
+            A[row, j] = 0.0
+        A[row, 4 + worst] = 1.0
+        rhs[row, 0] = math.copysign(vp[lim0 + worst], a[worst])
+        rhs[row, 1] = 0.0
+        sol = _solve_kernel(A, rhs)
+        for j in range(n):
+            a[j] = sol[4 + j, 0] + sol[4 + j, 1] * au
+    for j in range(n):
+        lim = vp[lim0 + j]
+        a_out[j] = min(max(a[j], -lim), lim)
+    for i in range(3):
+        c = cols[i]
+        limited[i] = fixed[c] or abs(a[c] - a_out[c]) > 1e-9
+    limited[0] = limited[0] or abs(au - acc_u) > 1e-9
+
+
+@njit
+def sliding_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple, gs: np.ndarray,
+                   vp: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
+                   eta_d_dot: np.ndarray, go: np.ndarray, wrench: np.ndarray,
+                   diag: np.ndarray) -> None:
+    """One period of the sliding laws (module docstring) into ``wrench`` and ``diag``.
+
+    ``ls`` is the law state (layout in ``control.py``), ``vp`` the packed nominal model.
+    """
+    dt = lp.dt
+    guidance_kernel(gp, geo, gs, eta, nu, eta_d, eta_d_dot, ls[L_LIMITED] != 0.0, go)
+    u_ref, du_r, r_ref, psi_ref, v_ref = go[0], go[1], go[2], go[3], go[4]
+    u, v, w, r = nu[0], nu[1], nu[2], nu[3]
+    # reference rates: the surge one from the guidance, the yaw one by a bounded difference
+    e_psi = wrap_kernel(eta[3] - psi_ref)
+    if ls[L_PREV_SET] == 0.0:
+        dr_r, de_psi = 0.0, 0.0
+    else:
+        dr_r = max(-1.0, min(1.0, (r_ref - ls[L_PREV_R]) / dt))
+        de_psi = wrap_kernel(e_psi - ls[L_PREV_E]) / dt
+    ls[L_PREV_SET], ls[L_PREV_R], ls[L_PREV_E] = 1.0, r_ref, e_psi
+    # first layer (eq. 7)
+    e_z = eta[2] - eta_d[2]
+    ez_dot = w - eta_d_dot[2]
+    W = lp.w_max
+    th = math.tanh(lp.k2 * e_z / W)
+    # surge of the pivot (guidance.pivot_point): a yaw moment does not accelerate it
+    u_p = u - r * lp.py
+    s_u = (u_p - u_ref) + lp.k1 * ls[L_INT_U]
+    s_z = ez_dot + W * th
+    s_r = (r - r_ref) + lp.k1 * ls[L_INT_R]
+    s_v = lp.sigma_v * (v - v_ref)
+    # second layer (eq. 7, 14) with the fuzzy weight (Table 2)
+    beta = 0.0
+    if lp.hierarchical != 0.0 and lp.sway_actuated == 0.0:
+        if lp.fuzzy_weight != 0.0:
+            ls[L_KF] = layer_weight_kernel(e_psi / lp.e_scale, de_psi / lp.edot_scale)
+        beta = ls[L_KF] * lp.lam * lp.c_v
+    S = np.array([s_u, s_z, lp.lam * s_r + beta * s_v])
+    # reaching law in force units, plus the adaptive estimate
+    xi = np.empty((3, 3))
+    scale = (1.0, 1.0, lp.lam)
+    m_eff = (lp.m_eff_x, lp.m_eff_z, lp.m_eff_n)
+    S_dot = np.empty(3)
+    for j in range(3):
+        basis_kernel(S[j] / lp.a_scale, xi[j])
+        d_hat = 0.0
+        if lp.adaptive != 0.0:
+            for i in range(3):
+                d_hat += ls[L_THETA + 3 * j + i] * xi[j, i]
+        if lp.sgn != 0.0:
+            sw = 1.0 if S[j] > 0.0 else (-1.0 if S[j] < 0.0 else 0.0)
+        else:
+            sw = min(1.0, max(-1.0, S[j] / lp.phi))
+        S_dot[j] = -(lp.k * S[j] + lp.delta * sw) * scale[j] / m_eff[j] - d_hat
+    # surface-rate equations -> desired accelerations
+    acc_u = S_dot[0] + du_r - lp.k1 * (u_p - u_ref)
+    acc_w = S_dot[1] - lp.k2 * (1.0 - th * th) * ez_dot
+    acc_S = S_dot[2] + lp.lam * (dr_r - lp.k1 * (r - r_ref))
+    n = int(vp[_N])
+    a = np.empty(n)
+    limited = np.zeros(3, dtype=np.bool_)
+    _allocate_kernel(lp, vp, nu, acc_u, acc_w, acc_S, beta, go[8] != 0.0, a, limited)
+    ls[L_LIMITED] = 1.0 if limited[0] else 0.0
+    # integrals and adaptation, frozen while a channel is limited (no wind-up)
+    if not limited[0]:
+        ls[L_INT_U] += (u_p - u_ref) * dt
+    if not limited[2]:
+        ls[L_INT_R] += (r - r_ref) * dt
+    norm2 = 0.0
+    for j in range(3):
+        for i in range(3):
+            k = L_THETA + 3 * j + i
+            if lp.adaptive != 0.0 and not limited[j]:
+                ls[k] += dt * (lp.gamma * S[j] * xi[j, i] - lp.sigma * ls[k])
+            norm2 += ls[k] * ls[k]
+    for i in range(4):
+        acc = 0.0
+        for j in range(n):
+            acc += vp[_B + i * n + j] * a[j]
+        wrench[i] = acc
+    diag[:] = 0.0
+    diag[D_S_U], diag[D_S_Z], diag[D_S_R], diag[D_S_V] = s_u, s_z, s_r, s_v
+    diag[D_SX], diag[D_SZ], diag[D_SN] = S[0], S[1], S[2]
+    diag[D_FUZZY_K] = ls[L_KF] if beta != 0.0 else 0.0
+    diag[D_ADAPTIVE_NORM] = math.sqrt(norm2)
+    for i in range(3):
+        diag[D_SAT_X + i] = 1.0 if limited[i] else 0.0
+    guidance_diagnostics_kernel(go, diag)
 
 
 class SlidingLaw(ControlLaw):
@@ -46,196 +280,29 @@ class SlidingLaw(ControlLaw):
     fuzzy_weight = True
     adaptive = True
     switching = 'sat'     # boundary layer; 'sgn' is the paper's sign function
+    kernel = staticmethod(sliding_kernel)
 
     def __init__(self, model: VehicleParams, gains: Mapping[str, Any], dt: float) -> None:
-        super().__init__(model, gains, dt)
-        g = self.gains
-        self.k = float(g['sliding.k'])
-        self.delta = float(g['sliding.delta'])
-        self.phi = float(g['sliding.phi'])
-        self.k1 = float(g['sliding.k1'])
-        self.k2 = float(g['sliding.k2'])
-        self.lam = float(g['sliding.lambda'])
-        self.c_v = float(g['sliding.c_v'])
-        self.k_fixed = float(g['sliding.k_fixed'])
-        self.w_max = float(g['sliding.w_max'])
-        self.e_scale = float(g['fuzzy.e_scale'])
-        self.edot_scale = float(g['fuzzy.edot_scale'])
-        self.gamma = float(g['adaptive.gamma'])
-        self.sigma = float(g['adaptive.sigma'])
-        self.a_scale = float(g['adaptive.scale'])
         B = model.B
-        cols = {dof: int(np.argmax(np.abs(B[dof]))) for dof in (0, 2, 3)
+        cols = {dof: int(np.argmax(np.abs(B[dof]))) for dof in (0, 1, 2, 3)
                 if np.any(np.abs(B[dof]) > 1e-9)}
-        if len(cols) != 3:
+        if not {0, 2, 3} <= set(cols):
             raise ValueError('the sliding laws need an actuator layout with surge (X), heave '
                              '(Z) and yaw (N) inputs')
-        self.sway_actuated = bool(np.any(np.abs(B[1]) > 1e-9))
+        self.sway_actuated = 1 in cols
         n = model.n_act
         if n != 3 + int(self.sway_actuated):
             raise ValueError(f'the sliding laws support 3 (X, Z, N) or 4 (X, Y, Z, N) '
                              f'actuators, got {n}')
-        # effective inertia of each channel [kg, kg m^2] for the force-unit gains
-        self.m_eff = np.array([model.M[0, 0], model.M[2, 2], model.M[3, 3]])
         # sign of the unactuated sway's response to the yaw input: keeps lambda g1 + beta g2
         # away from zero (eq. 12-13)
-        self.cols = [cols[0], cols[2], cols[3]]   # actuator column of X, Z, N
         g_v = model.M_inv[1] @ B[:, cols[3]]
-        self.sigma_v = -1.0 if g_v < 0 else 1.0
-        self.py = self.guidance.pivot[1]
-        self.reset()
-
-    def reset(self) -> None:
-        super().reset()
-        self.int_u = 0.0
-        self.int_r = 0.0
-        self.theta = np.zeros((3, 3))     # adaptive weights, one row per channel X, Z, N
-        self.prev = None                  # (r_ref, heading error) of the previous period
-        self.limited = False              # the surge input was limited last period
-        self.k_f = self.k_fixed
-
-    # -- the law ---------------------------------------------------------------------------
-    def _switch(self, S: np.ndarray) -> np.ndarray:
-        if self.switching == 'sgn':
-            return np.sign(S)
-        return np.clip(S / self.phi, -1.0, 1.0)
-
-    def _nominal(self, eta: np.ndarray, nu: np.ndarray) -> np.ndarray:
-        """n(nu) of M nu_dot = B a + n(nu) for the nominal model (no current knowledge)."""
-        m = self.model
-        # C_RB(nu) nu + C_A(nu) nu = C(nu) nu of M = M_RB + M_A (C is linear in M)
-        return -(coriolis(m.M, nu) + damping(nu, m) + restoring(eta, m))
-
-    def step(self, t, eta, nu, eta_d, eta_d_dot) -> ControlOutput:
-        dt = self.dt
-        gd = self.guide(eta, nu, eta_d, eta_d_dot, hold=self.limited)
-        u, v, w, r = nu
-        # reference rates: the surge one from the guidance, the yaw one by a bounded difference
-        du_r = gd.u_dot_ref
-        e_psi = wrap_angle(eta[3] - gd.psi_ref)
-        if self.prev is None:
-            dr_r, de_psi = 0.0, 0.0
-        else:
-            dr_r = max(-1.0, min(1.0, (gd.r_ref - self.prev[0]) / dt))
-            de_psi = wrap_angle(e_psi - self.prev[1]) / dt
-        self.prev = (gd.r_ref, e_psi)
-        # first layer (eq. 7)
-        e_z = eta[2] - eta_d[2]
-        ez_dot = w - eta_d_dot[2]
-        W = self.w_max
-        th = math.tanh(self.k2 * e_z / W)
-        # surge of the pivot (guidance.pivot_point): a yaw moment does not accelerate it
-        u_p = u - r * self.py
-        s_u = (u_p - gd.u_ref) + self.k1 * self.int_u
-        s_z = ez_dot + W * th
-        s_r = (r - gd.r_ref) + self.k1 * self.int_r
-        s_v = self.sigma_v * (v - gd.v_ref)
-        # second layer (eq. 7, 14) with the fuzzy weight (Table 2)
-        if self.hierarchical and not self.sway_actuated:
-            if self.fuzzy_weight:
-                self.k_f = fuzzy.layer_weight(e_psi / self.e_scale, de_psi / self.edot_scale)
-            beta = self.k_f * self.lam * self.c_v
-        else:
-            beta = 0.0
-        S = np.array([s_u, s_z, self.lam * s_r + beta * s_v])
-        # reaching law in force units, plus the adaptive estimate
-        xi = np.array([fuzzy.basis(s / self.a_scale) for s in S])
-        d_hat = np.sum(self.theta * xi, axis=1) if self.adaptive else np.zeros(3)
-        scale = np.array([1.0, 1.0, self.lam])
-        S_dot = -(self.k * S + self.delta * self._switch(S)) * scale / self.m_eff - d_hat
-        # surface-rate equations -> desired accelerations
-        acc_u = S_dot[0] + du_r - self.k1 * (u_p - gd.u_ref)
-        acc_w = S_dot[1] - self.k2 * (1.0 - th * th) * ez_dot
-        acc_S = S_dot[2] + self.lam * (dr_r - self.k1 * (r - gd.r_ref))
-        a, limited = self._allocate(eta, nu, acc_u, acc_w, acc_S, beta, gd.coast)
-        self.limited = limited[0]
-        # integrals and adaptation, frozen while a channel is limited (no wind-up)
-        if not limited[0]:
-            self.int_u += (u_p - gd.u_ref) * dt
-        if not limited[2]:
-            self.int_r += (r - gd.r_ref) * dt
-        if self.adaptive:
-            for j in range(3):
-                if not limited[j]:
-                    self.theta[j] += dt * (self.gamma * S[j] * xi[j] - self.sigma * self.theta[j])
-        wrench = self.model.B @ a
-        d = diagnostics(s_u=s_u, s_z=s_z, s_r=s_r, s_v=s_v, S_X=S[0], S_Z=S[1], S_N=S[2],
-                        fuzzy_k=self.k_f if beta else 0.0,
-                        adaptive_norm=float(np.linalg.norm(self.theta)),
-                        sat_X=float(limited[0]), sat_Z=float(limited[1]),
-                        sat_N=float(limited[2]), **self.guidance_diagnostics(gd))
-        return ControlOutput(wrench, d)
-
-    def _allocate(self, eta, nu, acc_u, acc_w, acc_S, beta, coast=False):
-        """Solve the nominal model and the surface-rate equations for the actuator commands.
-
-        Unknowns z = [nu_dot (4), a (n)]: M nu_dot - B a = n(nu) and one equation per channel.
-        The commands are affine in the surge demand; when an input would exceed its limit the
-        surge demand is moved to the nearest value that keeps every input feasible. ``coast``
-        (the guidance turns on the spot) replaces the surge equation by X = 0.
-        Returns (a, limited flags for X, Z, N).
-        """
-        m = self.model
-        n = m.n_act
-        A = np.zeros((4 + n, 4 + n))
-        A[:4, :4] = m.M
-        A[:4, 4:] = -m.B
-        A[4, 0] = 1.0                                  # u_p_dot = u_dot - y_P r_dot
-        A[4, 3] = -self.py
-        A[5, 2] = 1.0                                  # w_dot
-        A[6, 3] = self.lam                             # lambda r_dot + beta sigma v_dot
-        A[6, 1] = beta * self.sigma_v
-        rhs = np.zeros((4 + n, 2))
-        rhs[:4, 0] = self._nominal(eta, nu)
-        rhs[4:7, 0] = [0.0, acc_w, acc_S]
-        rhs[4, 1] = 1.0                                # sensitivity to the surge demand
-        if self.sway_actuated:
-            A[7, 1] = 1.0
-            rhs[7, 0] = -(self.k / m.M[1, 1]) * nu[1]  # sway: damp it (v_ref = 0)
-        if coast:
-            A[4, :] = 0.0
-            A[4, 4 + self.cols[0]] = 1.0                # the propeller off
-            rhs[4, :] = 0.0
-        sol = np.linalg.solve(A, rhs)
-        a0, a1 = sol[4:, 0], sol[4:, 1]
-        lim = m.limits
-        lo, hi = -math.inf, math.inf
-        for j in range(n):
-            if abs(a1[j]) > 1e-12:
-                b1 = (-lim[j] - a0[j]) / a1[j]
-                b2 = (lim[j] - a0[j]) / a1[j]
-                lo, hi = max(lo, min(b1, b2)), min(hi, max(b1, b2))
-        au = acc_u
-        if lo <= hi:
-            au = min(max(acc_u, lo), hi)
-        # the surge demand may be reduced to zero for the other channels, never reversed
-        au = min(max(au, min(0.0, acc_u)), max(0.0, acc_u))
-        a = a0 + a1 * au
-        # an input still beyond its limit is held there and its channel equation dropped, so
-        # the other inputs are solved for the force it really gives (no hidden cancellation)
-        rows = {c: 4 + i for i, c in enumerate(self.cols)}
-        if self.sway_actuated:
-            rows[int(np.argmax(np.abs(m.B[1])))] = 7
-        fixed = set()
-        for _ in range(n):
-            over = [j for j in range(n) if abs(a[j]) > lim[j] + 1e-9 and j not in fixed]
-            if not over:
-                break
-            j = max(over, key=lambda k: abs(a[k]) / lim[k])
-            fixed.add(j)
-            row = rows[j]
-            A[row, :] = 0.0
-            A[row, 4 + j] = 1.0
-            rhs[row, 0] = math.copysign(lim[j], a[j])
-            rhs[row, 1] = 0.0
-            if row == 4:
-                rhs[4, 1] = 0.0
-            sol = np.linalg.solve(A, rhs)
-            a = sol[4:, 0] + sol[4:, 1] * au
-        a_sat = np.clip(a, -lim, lim)
-        limited = [c in fixed or abs(a[c] - a_sat[c]) > 1e-9 for c in self.cols]
-        limited[0] = limited[0] or abs(au - acc_u) > 1e-9
-        return a_sat, limited
+        super().__init__(model, gains, dt, extra=dict(
+            hierarchical=float(self.hierarchical), fuzzy_weight=float(self.fuzzy_weight),
+            adaptive=float(self.adaptive), sgn=float(self.switching == 'sgn'),
+            sway_actuated=float(self.sway_actuated), sigma_v=-1.0 if g_v < 0 else 1.0,
+            col_x=float(cols[0]), col_z=float(cols[2]), col_n=float(cols[3]),
+            col_y=float(cols.get(1, 0))))
 
 
 class HsmcLaw(SlidingLaw):

@@ -11,6 +11,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 import numpy as np
 
 from . import schema
+from .jit import njit
 
 TRAJECTORY: Dict[str, schema.Param] = {
     'case': schema.Param('case1', 'reference: case1 (paper case 1), case2 (paper case 2), '
@@ -31,6 +32,23 @@ CASE1 = (11.0, 8.0, -5.0, 0.6)
 CASE2_OMEGA = 0.01
 
 Reference = Tuple[np.ndarray, np.ndarray]
+#: references the compiled loop computes itself (``reference_kernel``)
+KIND_FIXED, KIND_CASE2 = 0, 1
+
+
+@njit
+def reference_kernel(kind: int, fixed: np.ndarray, t: float, eta_d: np.ndarray,
+                     eta_d_dot: np.ndarray) -> None:
+    """eta_d and eta_d_dot at time t of a fixed set-point or of the paper's case 2."""
+    if kind == KIND_CASE2:
+        w = CASE2_OMEGA
+        eta_d[0], eta_d[1], eta_d[2], eta_d[3] = 3.0 * math.sin(w * t), 2.0 * math.cos(w * t), \
+            -10.0, 0.0
+        eta_d_dot[0], eta_d_dot[1] = 3.0 * w * math.cos(w * t), -2.0 * w * math.sin(w * t)
+        eta_d_dot[2] = eta_d_dot[3] = 0.0
+    else:
+        eta_d[:] = fixed
+        eta_d_dot[:] = 0.0
 
 
 class Trajectory:
@@ -55,9 +73,9 @@ class Trajectory:
         if self.case == 'case1':
             return np.array(CASE1), zero
         if self.case == 'case2':
-            w = CASE2_OMEGA
-            return (np.array([3.0 * math.sin(w * t), 2.0 * math.cos(w * t), -10.0, 0.0]),
-                    np.array([3.0 * w * math.cos(w * t), -2.0 * w * math.sin(w * t), 0.0, 0.0]))
+            eta_d, eta_d_dot = np.empty(4), np.empty(4)
+            reference_kernel(KIND_CASE2, zero, float(t), eta_d, eta_d_dot)
+            return eta_d, eta_d_dot
         if self.case == 'setpoint':
             return np.array(self.params['setpoint'], dtype=float), zero
         target = self.waypoints[self.index]
@@ -66,3 +84,12 @@ class Trajectory:
             self.index += 1
             target = self.waypoints[self.index]
         return target.copy(), zero
+
+    def compiled_kind(self) -> Optional[Tuple[int, np.ndarray]]:
+        """(kind, fixed set-point) for ``reference_kernel``, or None (waypoints depend on the
+        state, so they stay with :meth:`reference`)."""
+        if self.case == 'case2':
+            return KIND_CASE2, np.zeros(4)
+        if self.case in ('case1', 'setpoint'):
+            return KIND_FIXED, self.reference(0.0)[0]
+        return None

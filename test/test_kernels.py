@@ -1,0 +1,71 @@
+"""The compiled kernels: the compiled loop, the Python loop and plain Python agree."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from auv_afhsmc.core import jit
+from auv_afhsmc.core.config import run_config
+from auv_afhsmc.core.simulation import simulate
+
+FIELDS = ('eta', 'nu', 'eta_d', 'wrench', 'applied', 'disturbance', 'diagnostics')
+NOISY = {'current.speed': 0.2, 'current.direction': 1.0, 'current.gm_sigma': 0.02,
+         'noise.position_std': 0.01, 'noise.yaw_std': 0.002, 'noise.velocity_std': 0.005}
+
+
+@pytest.mark.parametrize('case,law,plant,duration', [
+    ('case1', 'afhsmc', {}, 40.0),
+    ('case1', 'afhsmc', NOISY, 40.0),
+    ('case1', 'pid', NOISY, 20.0),
+    ('case1', 'smc', {}, 20.0),
+    ('case2', 'hsmc', {}, 30.0),
+])
+def test_the_compiled_loop_is_the_python_loop(case, law, plant, duration):
+    """simulate() runs the whole loop in run_kernel unless a hook wants each step; the two
+    must give the same run, to the last bit (same kernels, same random draws, same order)."""
+    cfg = run_config(case, overrides={'plant': plant, 'controller': {'law': law}})
+    fast = simulate(cfg, duration, compiled=True)
+    seen = []
+    slow = simulate(cfg, duration, hook=seen.append)
+    assert len(seen) == len(slow.t) == len(fast.t)
+    assert np.array_equal(fast.t, slow.t)
+    for name in FIELDS:
+        assert np.array_equal(getattr(fast, name), getattr(slow, name)), name
+    assert np.any(fast.wrench != 0.0)
+
+
+def test_the_compiled_loop_refuses_what_it_cannot_run():
+    cfg = run_config('case1', overrides={'trajectory': {'case': 'waypoints',
+                                                        'waypoints': [1, 0, 0, 0]}})
+    with pytest.raises(ValueError, match='compiled loop'):
+        simulate(cfg, 1.0, compiled=True)
+    assert len(simulate(cfg, 1.0).t) == 101          # waypoints take the Python loop
+
+
+def test_progress_is_reported_from_the_compiled_loop():
+    seen = []
+    simulate(run_config('case1'), 20.0, progress=seen.append)
+    assert seen[0] == 0.0 and seen[-1] >= 15.0 and seen == sorted(seen)
+
+
+@pytest.mark.skipif(not jit.ENABLED, reason='numba is not installed: nothing to compare')
+def test_plain_python_kernels_give_the_compiled_result(tmp_path):
+    """AUV_AFHSMC_JIT=0 (or no numba) runs the same kernel source as Python."""
+    code = ('import json, sys; import numpy as np; from auv_afhsmc.core import jit; '
+            'from auv_afhsmc.core.config import run_config; '
+            'from auv_afhsmc.core.simulation import simulate; '
+            f'r = simulate(run_config("case1", overrides={{"plant": {NOISY!r}}}), 3.0); '
+            'np.save(sys.argv[1], np.hstack([r.eta, r.wrench, r.diagnostics])); '
+            'print(json.dumps(jit.ENABLED))')
+    out = tmp_path / 'py.npy'
+    env = dict(os.environ, AUV_AFHSMC_JIT='0')
+    res = subprocess.run([sys.executable, '-c', code, str(out)], env=env, capture_output=True,
+                         text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout) is False
+    r = simulate(run_config('case1', overrides={'plant': NOISY}), 3.0)
+    compiled = np.hstack([r.eta, r.wrench, r.diagnostics])
+    assert np.allclose(np.load(out), compiled, rtol=0, atol=1e-9)
