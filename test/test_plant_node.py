@@ -85,6 +85,10 @@ def test_realtime_watchdog_zeroes_and_parameters_are_validated(domain):
                                                        convert.wrench_from_msg(m))), qos)
     ccls, cqos = TOPICS['cmd_wrench']
     pub = node.create_publisher(ccls, '/auv/cmd_wrench', cqos)
+    clock = []
+    kcls, kqos = TOPICS['/clock']
+    node.create_subscription(kcls, '/clock', lambda m: clock.append(convert.from_time(m.clock)),
+                             kqos)
     try:
         deadline = time.monotonic() + 30
         while not applied and time.monotonic() < deadline:
@@ -100,6 +104,10 @@ def test_realtime_watchdog_zeroes_and_parameters_are_validated(domain):
         assert any(np.allclose(w, [10, 0, 5, 1]) for _t, w in got), 'command never applied'
         late = [w for t, w in got if t > t_cmd + 0.5 + 0.02]
         assert late and all(np.allclose(w, 0) for w in late)
+        # in real time /clock is thinned to clock_rate (50 Hz) of sim time; the state is not
+        steps = np.diff([t for t in clock if t > t_cmd])
+        assert len(steps) > 50 and np.allclose(np.median(steps), 0.02, atol=1e-6), steps[:10]
+        assert np.allclose(np.median(np.diff([t for t, _w in got])), 0.01, atol=1e-6)
         # run-time parameter validation: refused with a reason, accepted when valid
         cli = node.create_client(SetParameters, '/auv/plant/set_parameters')
         assert cli.wait_for_service(timeout_sec=10)
@@ -116,6 +124,7 @@ def test_realtime_watchdog_zeroes_and_parameters_are_validated(domain):
         assert not fixed.successful and 'restart' in fixed.reason
         rate = set_param(Parameter('rate_factor', Parameter.Type.DOUBLE, 2.0))
         assert not rate.successful and 'restart' in rate.reason   # the timer is fixed at start
+        assert not set_param(Parameter('clock_rate', Parameter.Type.DOUBLE, -5.0)).successful
         good = set_param(Parameter('watchdog_timeout', Parameter.Type.DOUBLE, 0.3))
         assert good.successful
     finally:

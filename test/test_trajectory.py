@@ -45,3 +45,31 @@ def test_a_waypoint_mission_is_flown_to_its_last_waypoint():
     assert passed_first < 0.5
     e = r.eta[-1] - WPS[4:]
     assert np.hypot(e[0], e[1]) < 0.5 and abs(e[2]) < 0.02, e
+
+
+def test_the_trajectory_node_listens_to_the_pose_only_for_waypoints():
+    """Every subscription wakes the node for each message: pose (100 Hz) only when a waypoint
+    list needs the vehicle's position."""
+    import os
+
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    from auv_afhsmc.ros.trajectory_node import TrajectoryNode
+    rclpy.init(domain_id=40 + os.getpid() % 50)
+    node = TrajectoryNode()
+    try:
+        def listeners():
+            return [i.node_name for i in node.get_subscriptions_info_by_topic('/auv/pose')]
+        assert node.pose_sub is None and 'trajectory' not in listeners()
+        res = node.set_parameters_atomically([
+            Parameter('waypoints', Parameter.Type.DOUBLE_ARRAY, WPS),
+            Parameter('case', Parameter.Type.STRING, 'waypoints')])
+        assert res.successful, res.reason
+        assert node.pose_sub is not None and 'trajectory' in listeners()
+        assert node.set_parameters([Parameter('case', Parameter.Type.STRING, 'case1')])[0] \
+            .successful
+        assert node.pose_sub is None and 'trajectory' not in listeners()
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()

@@ -130,6 +130,9 @@ PLANT: Dict[str, Param] = {
     'mode': Param('lockstep', 'timing: lockstep (waits for each command, publishes /clock) or '
                   'realtime (wall timer)', one_of('lockstep', 'realtime')),
     'rate_factor': Param(1.0, 'realtime mode: simulated seconds per wall second [-]', positive),
+    'clock_rate': Param(50.0, 'realtime mode: /clock is published at most this often, in sim '
+                        'time (0: every period; lockstep: always every period) [Hz]',
+                        non_negative),
     'watchdog_timeout': Param(0.5, 'a command older than this (sim time) is replaced by zero '
                               'force [s]', positive),
     'wait_for_command': Param(True, 'realtime: hold t = 0 until the first command (a run '

@@ -13,6 +13,7 @@ Watchdog: a command older than ``watchdog_timeout`` (sim time) is replaced by ze
 from __future__ import annotations
 
 import dataclasses
+import math
 import sys
 import time
 from typing import Any, Dict, Optional
@@ -28,7 +29,8 @@ from ..core import schema
 from ..core.plant import Plant
 
 #: parameters that can change while running (the rest need a restart)
-RUNTIME = ('watchdog_timeout', 'lockstep_timeout', 'current.speed', 'current.direction')
+RUNTIME = ('watchdog_timeout', 'lockstep_timeout', 'clock_rate', 'current.speed',
+           'current.direction')
 
 
 class PlantNode(Node):
@@ -53,6 +55,7 @@ class PlantNode(Node):
         self.periods = 0                          # periods integrated
         self.stale = 0                            # ... of them without this period's command
         self.started: Optional[float] = None      # wall time of the first period [s]
+        self.last_clock_tick: Optional[float] = None
         if self.lockstep:
             self.create_timer(0.05, self._lockstep_tick)   # re-publish if nothing came
         else:
@@ -80,8 +83,21 @@ class PlantNode(Node):
         self.pubs['odom'].publish(convert.odom_msg(t, out.eta, out.nu))
         self.pubs['applied_wrench'].publish(convert.wrench_msg(t, out.applied))
         self.pubs['disturbance'].publish(convert.wrench_msg(t, out.disturbance))
-        self.pubs['/clock'].publish(convert.clock_msg(t))
+        # every subscriber of /clock wakes for each message: in real time it is thinned out to
+        # clock_rate (the controller runs on the state messages, its timer only watches for
+        # stale state); lockstep moves the clock every period
+        tick = self._clock_tick(t)
+        if tick != self.last_clock_tick:
+            self.pubs['/clock'].publish(convert.clock_msg(t))
+            self.last_clock_tick = tick
         self.last_pub_wall = time.monotonic()
+
+    def _clock_tick(self, t: float) -> float:
+        """Which /clock slot sim time t falls in (a new slot: publish /clock)."""
+        rate = self.values['clock_rate']
+        if self.lockstep or rate <= 0.0:
+            return t
+        return math.floor(t * rate + 1e-6)
 
     # -- commands in -----------------------------------------------------------------------
     def _on_cmd(self, msg: WrenchStamped) -> None:

@@ -30,8 +30,8 @@ class TrajectoryNode(Node):
         self.eta: Optional[np.ndarray] = None
         self.pubs = {name: self.create_publisher(TOPICS[name][0], name, TOPICS[name][1])
                      for name in ('setpoint', 'setpoint_twist')}
-        cls, qos = TOPICS['pose']
-        self.create_subscription(cls, 'pose', self._on_pose, qos)
+        self.pose_sub = None
+        self._follow_pose(self.values['case'])
         self.timer = self.create_timer(1.0 / self.values['rate'], self._publish)
         self.get_logger().info(f"trajectory: {self.values['case']} at {self.values['rate']} Hz")
         self._publish()
@@ -42,10 +42,22 @@ class TrajectoryNode(Node):
         except ValueError as exc:
             return str(exc)
         self.traj = traj
+        self._follow_pose(new['case'])
         if new['rate'] != self.values['rate']:
             self.timer.cancel()
             self.timer = self.create_timer(1.0 / new['rate'], self._publish)
         return None
+
+    def _follow_pose(self, case: str) -> None:
+        """Subscribe ``pose`` only for a waypoint list (it advances on the vehicle's position):
+        a subscription wakes the node for every state, 100 times a second."""
+        if case == 'waypoints' and self.pose_sub is None:
+            cls, qos = TOPICS['pose']
+            self.pose_sub = self.create_subscription(cls, 'pose', self._on_pose, qos)
+        elif case != 'waypoints' and self.pose_sub is not None:
+            self.destroy_subscription(self.pose_sub)
+            self.pose_sub = None
+            self.eta = None
 
     def _on_pose(self, msg: PoseStamped) -> None:
         eta = convert.pose_from_msg(msg)
