@@ -4,7 +4,7 @@ from glob import glob
 from setuptools import find_packages, setup
 
 PACKAGE = 'auv_afhsmc'
-# nodes shipped so far; controller, trajectory, recorder and player join as they land
+# the nodes, one executable each
 NODES = ('plant', 'controller', 'trajectory', 'recorder', 'player')
 
 console_scripts = [f'auv-afhsmc = {PACKAGE}.cli:main']
@@ -13,6 +13,9 @@ for _node in NODES:
     # the venv gets the same entry point as auv-afhsmc-<node>.
     console_scripts.append(f'{_node} = {PACKAGE}.ros.{_node}_node:main')
     console_scripts.append(f'auv-afhsmc-{_node} = {PACKAGE}.ros.{_node}_node:main')
+# several vehicles' nodes in one process (bringup's fleets): `ros2 run auv_afhsmc container`
+console_scripts += [f'container = {PACKAGE}.ros.container:main',
+                    f'auv-afhsmc-container = {PACKAGE}.ros.container:main']
 
 setup(
     name=PACKAGE,

@@ -7,10 +7,17 @@ on /clock with a node of its own, and stops the nodes when ``--duration`` is rea
 recorder last, with SIGINT, so the file is finalized). If a node dies first, the others are
 stopped, the recording is finalized and the exit status is 1, naming the node. Ctrl-C stops
 everything cleanly.
+
+A fleet (``--vehicles N``) runs its vehicles' nodes in vehicle containers
+(``python -m auv_afhsmc.ros.container``), as many as there are cores, each holding the plant,
+trajectory and controller of its share of the vehicles on one executor; ``--per-process 0``
+gives every node its own process instead (the one-vehicle graph always does).
 """
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import os
 import signal
 import subprocess
@@ -68,6 +75,27 @@ def _num_list(values: List[float]) -> str:
     return '[' + ', '.join(f'{float(v)!r}' for v in values) + ']'
 
 
+#: the vehicle nodes in start order, with their own ROS arguments (the controller starts once
+#: the recorder hears the plant, and sends only when the plant and the recorder listen)
+NODE_ARGS = (('plant', []), ('trajectory', ['-p', 'use_sim_time:=true']),
+             ('controller', ['-p', 'use_sim_time:=true', '-p', 'min_subscribers:=2']))
+
+
+def vehicles_per_process(vehicles: int, per_process: Optional[int] = None) -> int:
+    """How many vehicles share a container process (0: every node its own process).
+
+    One vehicle: always 0 (the graph of docs/interfaces.md). A fleet: ``per_process`` if given,
+    else the vehicles spread evenly over the cores, one container per core.
+    """
+    if vehicles <= 1:
+        return 0
+    if per_process is not None:
+        if per_process < 0:
+            raise ValueError(f'per_process must be >= 0, got {per_process}')
+        return per_process
+    return math.ceil(vehicles / max(1, os.cpu_count() or 1))
+
+
 class Graph:
     """The processes of one run: a recorder and, per vehicle, plant, trajectory, controller.
 
@@ -77,7 +105,8 @@ class Graph:
 
     def __init__(self, params_file: str, output: str, env: Optional[Dict[str, str]] = None,
                  log_dir: Optional[str] = None, vehicles: int = 1,
-                 vehicle_args: Optional[Dict[str, Dict[str, List[str]]]] = None) -> None:
+                 vehicle_args: Optional[Dict[str, Dict[str, List[str]]]] = None,
+                 per_process: Optional[int] = None) -> None:
         self.params_file = params_file
         self.output = output
         self.env = dict(os.environ if env is None else env)
@@ -86,6 +115,9 @@ class Graph:
         self.namespaces = fleet_namespaces(vehicles)
         self.fleet = vehicles > 1
         self.vehicle_args = vehicle_args or {}
+        #: vehicles per container process (0: every node its own process)
+        self.per_process = vehicles_per_process(vehicles, per_process)
+        self.about: Dict[str, str] = {}     # what a container process holds
         #: log times on sim time (the default) or on the wall clock (latency measurements);
         #: a fleet records on the wall clock (each vehicle has its own sim clock)
         self.recorder_sim_time = not self.fleet
@@ -105,12 +137,35 @@ class Graph:
         self.procs[name] = proc
         return proc
 
-    def _vehicle(self, node: str, ns: str, extra: List[str]) -> None:
+    def _node_args(self, node: str, ns: str, extra: List[str]) -> List[str]:
         args = ['-r', f'__ns:={ns}', *extra]
         if self.fleet:
             args += ['-r', f'/clock:={clock_topic(ns, True)}']
-        args += self.vehicle_args.get(ns, {}).get(node, [])
-        self._start(self._name(node, ns), args, module=node)
+        return args + self.vehicle_args.get(ns, {}).get(node, [])
+
+    def _vehicle(self, node: str, ns: str, extra: List[str]) -> None:
+        self._start(self._name(node, ns), self._node_args(node, ns, extra), module=node)
+
+    def _containers(self) -> None:
+        """The vehicles in groups of ``per_process``, each group's nodes in one process."""
+        k = self.per_process
+        for i in range(0, len(self.namespaces), k):
+            group = self.namespaces[i:i + k]
+            nodes = []
+            for ns in group:
+                for node, extra in NODE_ARGS:
+                    args = ['--params-file', self.params_file, *self._node_args(node, ns, extra)]
+                    nodes.append({'node': node, 'args': args})
+            name = f'container{i // k + 1}'
+            spec = os.path.join(self.log_dir, f'{name}.json')
+            with open(spec, 'w') as fh:
+                json.dump({'nodes': nodes}, fh, indent=1)
+            log = os.path.join(self.log_dir, f'{name}.log')
+            self.logs[name] = log
+            self.about[name] = f'plant, trajectory, controller of {", ".join(group)}'
+            self.procs[name] = subprocess.Popen(
+                [sys.executable, '-m', 'auv_afhsmc.ros.container', spec], env=self.env,
+                stdout=open(log, 'w'), stderr=subprocess.STDOUT)
 
     def start(self, ready_timeout: float = 30.0) -> None:
         """Start the recorder, wait for it, then the other nodes."""
@@ -124,9 +179,12 @@ class Graph:
             if time.monotonic() > deadline:
                 raise NodeFailed('recorder did not get ready in time')
             time.sleep(0.05)
-        for ns in self.namespaces:
-            self._vehicle('plant', ns, [])
-            self._vehicle('trajectory', ns, ['-p', 'use_sim_time:=true'])
+        if self.per_process:
+            self._containers()          # they add their controllers once the recorder listens
+        else:
+            for ns in self.namespaces:
+                for node, extra in NODE_ARGS[:2]:
+                    self._vehicle(node, ns, extra)
         # the lockstep plant holds t = 0 until the first command: the controller starts once
         # the recorder has matched every publisher so far, and it sends its first command only
         # when the plant and the recorder both listen to it
@@ -135,9 +193,9 @@ class Graph:
             needles += [f'matched {ns}/{t}' for t in PLANT_TOPICS]
             needles.append(f'matched {clock_topic(ns, self.fleet)}')
         self._wait_log('recorder', needles, ready_timeout * max(1, len(self.namespaces)))
-        for ns in self.namespaces:
-            self._vehicle('controller', ns, ['-p', 'use_sim_time:=true',
-                                             '-p', 'min_subscribers:=2'])
+        if not self.per_process:
+            for ns in self.namespaces:
+                self._vehicle('controller', ns, NODE_ARGS[2][1])
 
     def _wait_log(self, name: str, needles: List[str], timeout: float) -> None:
         deadline = time.monotonic() + timeout
@@ -165,7 +223,9 @@ class Graph:
             code = proc.poll()
             if code is not None:
                 last = self.tail(name, 600).strip().splitlines()[-3:]
-                raise NodeFailed(f'node {name} exited with status {code}: ' + ' | '.join(last))
+                what = f' ({self.about[name]})' if name in self.about else ''
+                raise NodeFailed(f'node {name}{what} exited with status {code}: '
+                                 + ' | '.join(last))
 
     def stop(self, timeout: float = 15.0) -> Dict[str, Optional[int]]:
         """SIGINT to the plants and trajectories, then the controllers, then the recorder; wait
@@ -173,6 +233,7 @@ class Graph:
         runs no period without its controller, and no node is torn down while a peer it talks
         to is half gone."""
         codes: Dict[str, Optional[int]] = {}
+        # (a container holds plants: it stops with them)
         controllers = [n for n in self.procs if n.startswith('controller')]
         others = [n for n in self.procs if n != 'recorder' and n not in controllers]
         for group in (others, controllers, ['recorder'] if 'recorder' in self.procs else []):
@@ -196,6 +257,10 @@ def follow_clock(graph: Graph, duration: float, progress: Optional[Callable[[flo
     """Spin a small node on the clock(s) until every vehicle's sim time reaches ``duration``;
     returns the slowest vehicle's time.
 
+    A fleet's clocks are followed one at a time, each until it reaches ``duration``: every
+    /clock message wakes this process, and following all of them at once cost a fifth of a
+    core with eight vehicles in real time.
+
     :raises NodeFailed: when a node dies or a clock stops for ``stall_timeout`` wall seconds.
     """
     import rclpy
@@ -212,20 +277,22 @@ def follow_clock(graph: Graph, duration: float, progress: Optional[Callable[[flo
         if t > clocks[topic][0]:
             clocks[topic][:] = [t, time.monotonic()]
 
-    for topic in clocks:
-        node.create_subscription(Clock, topic, lambda m, c=topic: on_clock(m, c), CLOCK_QOS)
     shown = -1.0
     try:
-        while min(c[0] for c in clocks.values()) < duration - 1e-9:
-            rclpy.spin_once(node, timeout_sec=0.1)
-            graph.check()
-            slowest = min(c[0] for c in clocks.values())
-            if progress is not None and slowest >= shown + 1.0:
-                shown = slowest
-                progress(shown)
-            for topic, (t, wall) in clocks.items():
-                if t < duration - 1e-9 and time.monotonic() - wall > stall_timeout:
+        for topic in clocks:
+            clocks[topic][1] = time.monotonic()
+            sub = node.create_subscription(Clock, topic, lambda m, c=topic: on_clock(m, c),
+                                           CLOCK_QOS)
+            while clocks[topic][0] < duration - 1e-9:
+                rclpy.spin_once(node, timeout_sec=0.1)
+                graph.check()
+                t, wall = clocks[topic]
+                if progress is not None and t >= shown + 1.0:
+                    shown = t
+                    progress(shown)
+                if time.monotonic() - wall > stall_timeout:
                     raise NodeFailed(f'the simulated clock {topic} stopped at {t:.2f} s')
+            node.destroy_subscription(sub)
         return min(c[0] for c in clocks.values())
     finally:
         node.destroy_node()
@@ -235,12 +302,14 @@ def follow_clock(graph: Graph, duration: float, progress: Optional[Callable[[flo
 def run(config: Dict[str, Dict[str, Any]], duration: float, output: str,
         progress: Optional[Callable[[float], None]] = None,
         env: Optional[Dict[str, str]] = None,
-        wall_log_time: bool = False, vehicles: int = 1) -> Dict[str, Optional[int]]:
+        wall_log_time: bool = False, vehicles: int = 1,
+        per_process: Optional[int] = None) -> Dict[str, Optional[int]]:
     """Run the graph for ``duration`` simulated seconds; returns each node's exit status.
 
     With ``vehicles`` > 1 the vehicles run in /auv1 .. /auvN, each on its own lockstep clock
     (/auvK/clock), vehicle K started FLEET_SPACING * (K - 1) metres north of the first with its
-    set-point moved as much (case1 and setpoint references), all in one recording.
+    set-point moved as much (case1 and setpoint references), all in one recording;
+    ``per_process`` vehicles share a container process (:func:`vehicles_per_process`).
 
     :raises NodeFailed: when a node died (the others are stopped and the file finalized).
     """
@@ -250,7 +319,7 @@ def run(config: Dict[str, Dict[str, Any]], duration: float, output: str,
     with open(params, 'w') as fh:
         fh.write(to_params_yaml(config))
     graph = Graph(params, os.path.abspath(output), env, vehicles=vehicles,
-                  vehicle_args=fleet_args(config, vehicles))
+                  vehicle_args=fleet_args(config, vehicles), per_process=per_process)
     if wall_log_time:
         graph.recorder_sim_time = False
     failure: Optional[NodeFailed] = None
@@ -276,7 +345,7 @@ def cmd_bringup(a: argparse.Namespace, defaults: Callable, overrides_of: Callabl
     t0 = time.monotonic()
     try:
         codes = run(config, a.duration, a.output, _progress(a.duration),
-                    vehicles=a.vehicles)
+                    vehicles=a.vehicles, per_process=a.per_process)
     except NodeFailed as exc:
         sys.stderr.write(f'\nbringup: {exc}; the others were stopped, recording: {a.output}\n')
         return 1
@@ -300,4 +369,8 @@ def add_parser(sub: Any, run_args: Callable, defaults: Callable, overrides_of: C
     p.add_argument('--vehicles', type=int, default=1,
                    help='vehicles in /auv1 .. /auvN, each with its own set-point (default 1, '
                    'in /auv)')
+    p.add_argument('--per-process', type=int, default=None, metavar='K',
+                   help='a fleet: K vehicles share one process (their plant, trajectory and '
+                   'controller on one executor); 0: every node its own process (default: the '
+                   'vehicles spread over one process per core)')
     p.set_defaults(func=lambda a: cmd_bringup(a, defaults, overrides_of))

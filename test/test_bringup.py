@@ -19,13 +19,14 @@ from auv_afhsmc.core.simulation import simulate
 from auv_afhsmc.report import load_run
 
 
-def _lockstep_case1(tmp_path, name, duration, domain_offset, vehicles=1):
+def _lockstep_case1(tmp_path, name, duration, domain_offset, vehicles=1, per_process=None):
     """Run the lockstep case 1 graph in its own DDS domain; (config, recording path)."""
     env = dict(os.environ, ROS_DOMAIN_ID=str(150 + (os.getpid() + domain_offset) % 80))
     os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
     config = run_config('case1', overrides={'plant': {'mode': 'lockstep'}})
     out = str(tmp_path / f'{name}.mcap')
-    codes = bringup.run(config, duration, out, env=env, vehicles=vehicles)
+    codes = bringup.run(config, duration, out, env=env, vehicles=vehicles,
+                        per_process=per_process)
     assert all(c in (0, -2) for c in codes.values()), codes
     return config, out
 
@@ -113,8 +114,16 @@ def test_a_node_killed_mid_run_stops_the_graph_and_is_named(tmp_path):
     assert got.truncated is None and len(got.messages) > 100   # finalized and readable
 
 
-def test_a_fleet_of_two_runs_each_vehicle_to_its_own_set_point_in_one_file(tmp_path):
-    _, out = _lockstep_case1(tmp_path, 'fleet', 6.0, 13, vehicles=2)
+@pytest.mark.parametrize('per_process', [None, 0, 2])
+def test_a_fleet_of_two_runs_each_vehicle_to_its_own_set_point_in_one_file(
+        tmp_path, per_process):
+    """In vehicle containers (by default one per core; 2: both vehicles in one process) or
+    with every node in its own process (0)."""
+    _, out = _lockstep_case1(tmp_path, 'fleet', 6.0, 13 + (per_process or 0), vehicles=2,
+                             per_process=per_process)
+    logs = {os.path.basename(f) for f in os.listdir(tmp_path) if f.endswith('.log')}
+    expected = {None: {'container1.log', 'container2.log'}, 2: {'container1.log'}}
+    assert ({f for f in logs if f.startswith('container')} == expected.get(per_process, set()))
     targets = []
     for k, ns in enumerate(('/auv1', '/auv2')):
         run = load_run(out, ns)
@@ -126,3 +135,25 @@ def test_a_fleet_of_two_runs_each_vehicle_to_its_own_set_point_in_one_file(tmp_p
     assert abs(targets[1][1] - targets[0][1] - bringup.FLEET_SPACING) < 1e-9
     topics = {m.topic for m in read_bag(out).messages}
     assert {'/auv1/clock', '/auv2/clock', '/auv1/cmd_wrench', '/auv2/cmd_wrench'} <= topics
+
+
+def test_vehicles_share_processes_one_per_core_unless_told():
+    cores = os.cpu_count() or 1
+    assert bringup.vehicles_per_process(1) == 0 and bringup.vehicles_per_process(1, 4) == 0
+    assert bringup.vehicles_per_process(8) == -(-8 // cores)
+    assert bringup.vehicles_per_process(8, 0) == 0 and bringup.vehicles_per_process(8, 3) == 3
+    with pytest.raises(ValueError, match='per_process'):
+        bringup.vehicles_per_process(8, -1)
+
+
+@pytest.mark.parametrize('spec,why', [
+    (None, 'No such file'), ('{"nodes": []}', 'non-empty'),
+    ('{"nodes": [{"node": "robot"}]}', 'bad entry'), ('[1, 2', 'container spec')])
+def test_a_bad_container_spec_is_one_line_and_status_2(tmp_path, spec, why):
+    path = tmp_path / 'spec.json'
+    if spec is not None:
+        path.write_text(spec)
+    res = subprocess.run([sys.executable, '-m', 'auv_afhsmc.ros.container', str(path)],
+                         capture_output=True, text=True, timeout=60)
+    assert res.returncode == 2
+    assert res.stderr.count('\n') == 1 and why in res.stderr, res.stderr

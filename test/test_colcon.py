@@ -10,7 +10,7 @@ import time
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-NODES = ('plant', 'controller', 'trajectory', 'recorder', 'player')
+NODES = ('plant', 'controller', 'trajectory', 'recorder', 'player', 'container')
 SKIP = shutil.ignore_patterns('.venv', '.git', 'build', 'install', 'log', 'runs', '*.egg-info',
                               '__pycache__', '.pytest_cache')
 

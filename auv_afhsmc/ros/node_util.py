@@ -76,9 +76,17 @@ def declare_schema(node: Node, params: Mapping[str, schema.Param],
     return values
 
 
+#: the ROS arguments of the node being built in a container (``container.py``), else None:
+#: then the process's own arguments are the node's
+NODE_ARGS: Optional[List[str]] = None
+
+
 def params_files(argv: Optional[List[str]] = None) -> List[str]:
-    """The ``--params-file`` paths among the ROS arguments of ``argv`` (sys.argv by default)."""
-    argv = list(sys.argv if argv is None else argv)
+    """The ``--params-file`` paths among the ROS arguments of ``argv`` (by default those of the
+    node being built: :data:`NODE_ARGS` in a container, else sys.argv)."""
+    if argv is None:
+        argv = NODE_ARGS if NODE_ARGS is not None else sys.argv
+    argv = list(argv)
     out = []
     ros = False
     for i, a in enumerate(argv):
@@ -145,7 +153,17 @@ def make_executor() -> Executor:
 
 
 def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> int:
+    """Jazzy-safe main of one node: :func:`run_nodes` with it alone."""
+    return run_nodes([factory], args)
+
+
+def run_nodes(factories: List[Callable[[], Node]], args: Optional[List[str]] = None,
+              late: Optional[List[Callable[[], Node]]] = None,
+              late_when: Optional[Callable[[List[Node]], bool]] = None) -> int:
     """Jazzy-safe main: init, spin, clean shutdown on Ctrl-C, SIGTERM or external shutdown.
+
+    The nodes of ``factories`` share one executor (and one DDS participant); those of ``late``
+    are added once ``late_when(nodes so far)`` is true (checked every spin).
 
     SIGINT and SIGTERM only set a flag that the spin loop checks every 0.1 s. A
     KeyboardInterrupt raised inside rclpy's C++ message conversion would surface as a
@@ -163,13 +181,20 @@ def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> i
         signal.signal(sig, request_stop)
     # a supervisor that finds the node stuck asks for its stacks before it kills it
     faulthandler.register(signal.SIGUSR1, all_threads=True)
-    node = None
+    nodes: List[Node] = []
+    pending = list(late or [])
     code = 0
     executor = make_executor()
     try:
-        node = factory()
-        executor.add_node(node)
+        for factory in factories:
+            nodes.append(factory())
+            executor.add_node(nodes[-1])
         while not stop['requested'] and rclpy.ok():
+            if pending and (late_when is None or late_when(nodes)):
+                for factory in pending:
+                    nodes.append(factory())
+                    executor.add_node(nodes[-1])
+                pending = []
             executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -177,7 +202,7 @@ def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> i
         sys.stderr.write(f'error: {exc}\n')
         code = 2
     finally:
-        if node is not None:
+        for node in nodes:
             shutdown = getattr(node, 'on_shutdown', None)
             if shutdown is not None:
                 shutdown()
