@@ -69,10 +69,12 @@ def run_sweep(runs: int, laws: Sequence[str], seed: int = 0, duration: float = 1
     rows: List[Dict[str, Any]] = []
     start = time.monotonic()
     ctx = multiprocessing.get_context('spawn')
+    shown = 0.0
     with ctx.Pool(max(1, workers)) as pool:
-        for k, row in enumerate(pool.imap_unordered(one, jobs), 1):
+        for k, row in enumerate(pool.imap_unordered(one, jobs, chunksize=4), 1):
             rows.append(row)
-            if progress:
+            if progress and (k == len(jobs) or time.monotonic() - shown > 0.1):
+                shown = time.monotonic()
                 frac = k / len(jobs)
                 sys.stderr.write(f'\r  [{"#" * int(30 * frac):<30}] {k}/{len(jobs)} runs, '
                                  f'{time.monotonic() - start:5.1f} s')

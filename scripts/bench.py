@@ -7,7 +7,9 @@ the same process. For the ROS graph it prints the control-loop latency (state pu
 command received, as seen by the recorder) p50/p99 in lockstep and real time, the highest
 control rate with under 1 % missed periods, and the recorder's zero-loss throughput. Nothing
 here gates CI; the numbers are ratios and percentiles of this machine, this run.
-Options: --quick (shorter graph runs), --no-graph.
+It times a Monte-Carlo sweep (1000 runs of case 1, 200 with --quick) and compares eight
+real-time vehicles in vehicle containers with one process per node.
+Options: --quick (shorter graph runs, a smaller sweep), --no-graph.
 """
 import argparse
 import os
@@ -18,10 +20,10 @@ from typing import Optional
 
 import numpy as np
 
+from auv_afhsmc.core import jit
 from auv_afhsmc.core.config import run_config
 from auv_afhsmc.core.control import make_law
-from auv_afhsmc.core.integrators import rk4_step
-from auv_afhsmc.core.dynamics import plant_rhs
+from auv_afhsmc.core.dynamics import pack_vehicle, rk4_kernel
 from auv_afhsmc.core.plant import Plant
 from auv_afhsmc.core.reference import naive_rk4
 from auv_afhsmc.core.simulation import simulate
@@ -37,11 +39,18 @@ def per_step(fn, n=2000):
 
 def headless() -> None:
     cfg = run_config('case1')
+    simulate(cfg, 1.0)                          # kernels loaded from the cache before timing
     t0 = time.perf_counter()
     simulate(cfg, 120.0)
     wall = time.perf_counter() - t0
-    print(f'headless case 1 (afhsmc, 120 s): {wall:.2f} s wall')
+    t0 = time.perf_counter()
+    simulate(cfg, 120.0, hook=lambda rec: None)
+    wall_py = time.perf_counter() - t0
+    print(f'headless case 1 (afhsmc, 120 s): {wall:.2f} s wall in the compiled loop '
+          f'({wall / 12001 * 1e6:.1f} us per control period, plant and law), {wall_py:.2f} s '
+          f'stepped from Python (with the recording hook)')
     print(f'real-time factor: {120.0 / wall:.0f}')
+    print(f'real-time factor stepped from Python: {120.0 / wall_py:.0f}')
     plant = Plant(cfg['plant'])
     plant.set_command(np.array([10.0, 0.0, -5.0, 1.0]))
     us_plant = per_step(lambda: plant.advance(0.01))
@@ -49,45 +58,52 @@ def headless() -> None:
     eta, nu = np.zeros(4), np.array([0.3, 0.05, 0.0, 0.02])
     eta_d, zero = np.array([11.0, 8.0, -5.0, 0.6]), np.zeros(4)
     us_ctrl = per_step(lambda: law.step(0.0, eta, nu, eta_d, zero))
-    print(f'plant step: {us_plant:.1f} us; controller step (afhsmc): {us_ctrl:.1f} us')
+    print(f'plant step: {us_plant:.1f} us; controller step (afhsmc): {us_ctrl:.1f} us '
+          f'(one call each from Python, as the nodes make them)')
     # the same model, the plain way, in this process
     p = plant.vehicle
     x = np.concatenate((np.zeros(4), [0.3, 0.05, 0.0, 0.02], np.zeros(3)))
     u = np.concatenate(([10.0, -5.0, 1.0], [0.1, 0.05, 0.0], np.zeros(4)))
     xl, ul = list(x), list(u)
+    vp = pack_vehicle(p)
     us_naive = per_step(lambda: naive_rk4(xl, ul, p, 0.01), 500)
-    us_core = per_step(lambda: rk4_step(plant_rhs, 0.0, x, u, 0.01, p), 2000)
-    print(f'RK4 step: core {us_core:.1f} us, naive reference {us_naive:.1f} us; '
-          f'speed-up {us_naive / us_core:.1f}x')
+    us_core = per_step(lambda: rk4_kernel(x, u, 0.01, vp), 20000)
+    print(f'RK4 step: core {us_core:.2f} us ({"numba" if jit.ENABLED else "plain Python"}), '
+          f'naive reference {us_naive:.1f} us; speed-up {us_naive / us_core:.0f}x')
 
 
 def _plant_stats(path: str) -> Optional[tuple]:
     """(periods, periods per wall second, periods without their own command) from the stats
-    line of a plant's log, or None if it has none."""
+    lines of a log (summed over the plants of a vehicle container), or None if it has none."""
     import re
-    m = re.search(r'plant: (\d+) periods in ([\d.]+) s wall \(([\d.]+) per s\), (\d+)',
-                  open(path).read())
-    return (int(m.group(1)), float(m.group(3)), int(m.group(4))) if m else None
+    found = re.findall(r'plant: (\d+) periods in ([\d.]+) s wall \(([\d.]+) per s\), (\d+)',
+                       open(path).read())
+    if not found:
+        return None
+    return (sum(int(m[0]) for m in found), min(float(m[2]) for m in found),
+            sum(int(m[3]) for m in found))
 
 
 def _missed(log_dir: str) -> float:
     """Fraction of control periods without their own command, over every plant's log."""
     import glob
     periods = stale = 0
-    for path in glob.glob(os.path.join(log_dir, 'plant*.log')):
+    for path in glob.glob(os.path.join(log_dir, '*.log')):      # plants and containers
         st = _plant_stats(path)
         if st:
             periods, stale = periods + st[0], stale + st[2]
     return stale / periods if periods else 1.0
 
 
-def _fleet_run(vehicles: int, executor: str, duration: float, out: str) -> float:
-    """A real-time fleet at 100 Hz with the given node executor; its missed periods."""
+def _fleet_run(vehicles: int, executor: str, duration: float, out: str,
+               per_process: Optional[int] = None) -> float:
+    """A real-time fleet at 100 Hz with the given node executor and vehicles per process
+    (bringup.vehicles_per_process); its missed periods."""
     from auv_afhsmc import bringup
     cfg = run_config('case1', overrides={'plant': {'mode': 'realtime'}})
     env = dict(os.environ, ROS_DOMAIN_ID=str(200 + os.getpid() % 30),
                AUV_AFHSMC_EXECUTOR=executor)
-    bringup.run(cfg, duration, out, env=env, vehicles=vehicles)
+    bringup.run(cfg, duration, out, env=env, vehicles=vehicles, per_process=per_process)
     return _missed(os.path.dirname(out))
 
 
@@ -145,14 +161,27 @@ def graph(quick: bool) -> None:
                 break
         print(f'highest control rate with < 1 % missed periods: '
               f'{"none tried" if best is None else f"{best:.0f} Hz"}')
-        # the node executor, measured in this run: a real-time fleet of four at 100 Hz
+        # the process layout of a fleet, measured in this run: eight real-time vehicles at
+        # 100 Hz in vehicle containers (bringup's default) and with a process per node
         missed = {}
-        for ex in ('single', 'events'):
-            d = os.path.join(tmp, f'fleet_{ex}')
+        for layout, per in (('containers', None), ('per node', 0)):
+            d = os.path.join(tmp, f'fleet_{per}')
             os.makedirs(d)
-            missed[ex] = _fleet_run(4, ex, dur, os.path.join(d, 'fleet.mcap'))
-        print(f'4 vehicles real time 100 Hz, missed periods: SingleThreadedExecutor '
-              f'{100 * missed["single"]:.1f} %, EventsExecutor {100 * missed["events"]:.1f} %')
+            missed[layout] = _fleet_run(8, 'events', dur, os.path.join(d, 'fleet.mcap'), per)
+        print(f'8 vehicles real time 100 Hz, missed periods: in vehicle containers (one per '
+              f'core) {100 * missed["containers"]:.2f} %, one process per node '
+              f'{100 * missed["per node"]:.1f} %')
+
+
+def sweep(quick: bool) -> None:
+    """Monte-Carlo runs of case 1 (auv-afhsmc sweep's runs, on every core)."""
+    from auv_afhsmc.sweep import run_sweep
+    runs = 200 if quick else 1000
+    t0 = time.perf_counter()
+    rows = run_sweep(runs, ['afhsmc'], progress=False, workers=os.cpu_count() or 1)
+    wall = time.perf_counter() - t0
+    print(f'sweep: {len(rows)} runs of case 1 (120 s each) in {wall:.1f} s, '
+          f'{len(rows) / wall:.1f} runs/s; 1000 runs would take {1000 * wall / len(rows):.0f} s')
 
 
 def main() -> int:
@@ -161,6 +190,7 @@ def main() -> int:
     ap.add_argument('--no-graph', action='store_true')
     a = ap.parse_args()
     headless()
+    sweep(a.quick)
     if not a.no_graph:
         graph(a.quick)
     return 0
