@@ -32,3 +32,16 @@ def test_state_messages_round_trip_through_cdr():
     assert odom.child_frame_id == 'base_link' and odom.twist.twist.angular.z == nu[3]
     st = convert.state_msg(np.arange(len(STATE_FIELDS)))
     assert st.layout.dim[0].label.split(',') == list(STATE_FIELDS)
+
+
+def test_a_message_refilled_in_place_equals_a_new_one():
+    """The nodes reuse their messages every period (convert.stamped)."""
+    eta, nu = [1.0, -2.0, -3.0, 2.5], [0.3, -0.1, 0.05, -0.2]
+    for build in (lambda t, out=None: convert.pose_msg(t, eta, out=out),
+                  lambda t, out=None: convert.twist_msg(t, nu, out=out),
+                  lambda t, out=None: convert.wrench_msg(t, nu, out=out),
+                  lambda t, out=None: convert.odom_msg(t, eta, nu, out=out),
+                  lambda t, out=None: convert.state_msg(range(len(STATE_FIELDS)), out=out)):
+        old = build(0.5)
+        again = build(12.25, out=old)
+        assert again is old and again == build(12.25)

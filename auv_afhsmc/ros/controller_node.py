@@ -21,9 +21,10 @@ from __future__ import annotations
 import sys
 from typing import Any, Dict, Optional, Tuple
 
-from geometry_msgs.msg import PoseStamped, TwistStamped
+from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 import numpy as np
 from rclpy.node import Node
+from std_msgs.msg import Float64MultiArray
 
 from . import convert
 from .graph import DEFAULT_NAMESPACE, TOPICS
@@ -69,6 +70,8 @@ class ControllerNode(Node):
         self.status = control.STATUS_OK
         self.pub_cmd = self.create_publisher(*self._topic('cmd_wrench'))
         self.pub_state = self.create_publisher(*self._topic('controller/state'))
+        self.msg_cmd: Optional[WrenchStamped] = None        # reused (convert.stamped)
+        self.msg_state: Optional[Float64MultiArray] = None
         for name, cb in (('pose', self._on_pose), ('twist', self._on_twist),
                          ('setpoint', self._on_setpoint),
                          ('setpoint_twist', self._on_setpoint_twist)):
@@ -184,8 +187,10 @@ class ControllerNode(Node):
     def _send(self, t: float, out: control.ControlOutput) -> None:
         if self.status == control.STATUS_OK:
             self.last_stamp = t
-        self.pub_cmd.publish(convert.wrench_msg(t, out.wrench))
-        self.pub_state.publish(convert.state_msg(out.diagnostics))
+        self.msg_cmd = convert.wrench_msg(t, out.wrench, out=self.msg_cmd)
+        self.msg_state = convert.state_msg(out.diagnostics, out=self.msg_state)
+        self.pub_cmd.publish(self.msg_cmd)
+        self.pub_state.publish(self.msg_state)
 
 
 def main(args: Optional[list] = None) -> int:

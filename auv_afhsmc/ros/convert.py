@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import math
-from typing import Sequence, Tuple
+from typing import Any, Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
@@ -43,24 +43,40 @@ def quaternion_to_yaw(x: float, y: float, z: float, w: float) -> float:
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
-def stamped(cls: type, t: float, frame: str):
-    """A new message of a stamped type with its header filled in."""
-    m = cls()
-    m.header.stamp = to_time(t)
+def stamped(cls: type, t: float, frame: str, out: Any = None):
+    """A message of a stamped type with its header filled in: a new one, or ``out`` refilled.
+
+    A node that publishes every period passes its previous message as ``out``: rclpy
+    serializes a message when it is published, so it can be reused, and building the nested
+    message objects anew was a tenth of a vehicle's CPU time.
+    """
+    m = cls() if out is None else out
+    ns = int(round(t * 1e9))
+    m.header.stamp.sec, m.header.stamp.nanosec = ns // 1_000_000_000, ns % 1_000_000_000
     m.header.frame_id = frame
     return m
 
 
 def _xyz(vec, values: Sequence[float]) -> None:
-    vec.x, vec.y, vec.z = (float(v) for v in values[:3])
+    vec.x, vec.y, vec.z = float(values[0]), float(values[1]), float(values[2])
 
 
-def pose_msg(t: float, eta: Sequence[float], frame: str = WORLD_FRAME) -> PoseStamped:
-    """eta = [x, y, z, psi] -> PoseStamped."""
-    m = stamped(PoseStamped, t, frame)
-    _xyz(m.pose.position, eta)
-    q = m.pose.orientation
+def _pose(pose, eta: Sequence[float]) -> None:
+    _xyz(pose.position, eta)
+    q = pose.orientation
     q.x, q.y, q.z, q.w = yaw_to_quaternion(float(eta[3]))
+
+
+def _twist(twist, nu: Sequence[float]) -> None:
+    _xyz(twist.linear, nu)
+    twist.angular.z = float(nu[3])
+
+
+def pose_msg(t: float, eta: Sequence[float], frame: str = WORLD_FRAME,
+             out: Optional[PoseStamped] = None) -> PoseStamped:
+    """eta = [x, y, z, psi] -> PoseStamped (into ``out`` if given, see :func:`stamped`)."""
+    m = stamped(PoseStamped, t, frame, out)
+    _pose(m.pose, eta)
     return m
 
 
@@ -70,11 +86,11 @@ def pose_from_msg(m: PoseStamped) -> np.ndarray:
     return np.array([p.x, p.y, p.z, quaternion_to_yaw(q.x, q.y, q.z, q.w)])
 
 
-def twist_msg(t: float, nu: Sequence[float], frame: str = BODY_FRAME) -> TwistStamped:
+def twist_msg(t: float, nu: Sequence[float], frame: str = BODY_FRAME,
+              out: Optional[TwistStamped] = None) -> TwistStamped:
     """[u, v, w, r] (or eta_dot for the set-point twist) -> TwistStamped."""
-    m = stamped(TwistStamped, t, frame)
-    _xyz(m.twist.linear, nu)
-    m.twist.angular.z = float(nu[3])
+    m = stamped(TwistStamped, t, frame, out)
+    _twist(m.twist, nu)
     return m
 
 
@@ -84,9 +100,10 @@ def twist_from_msg(m: TwistStamped) -> np.ndarray:
     return np.array([tw.linear.x, tw.linear.y, tw.linear.z, tw.angular.z])
 
 
-def wrench_msg(t: float, w: Sequence[float], frame: str = BODY_FRAME) -> WrenchStamped:
+def wrench_msg(t: float, w: Sequence[float], frame: str = BODY_FRAME,
+               out: Optional[WrenchStamped] = None) -> WrenchStamped:
     """[X, Y, Z, N] -> WrenchStamped (force.x, force.y, force.z, torque.z)."""
-    m = stamped(WrenchStamped, t, frame)
+    m = stamped(WrenchStamped, t, frame, out)
     _xyz(m.wrench.force, w)
     m.wrench.torque.z = float(w[3])
     return m
@@ -98,13 +115,13 @@ def wrench_from_msg(m: WrenchStamped) -> np.ndarray:
     return np.array([f.x, f.y, f.z, m.wrench.torque.z])
 
 
-def odom_msg(t: float, eta: Sequence[float], nu: Sequence[float]) -> Odometry:
+def odom_msg(t: float, eta: Sequence[float], nu: Sequence[float],
+             out: Optional[Odometry] = None) -> Odometry:
     """The state in one nav_msgs/Odometry (frame odom, child base_link, twist in the body)."""
-    m = stamped(Odometry, t, WORLD_FRAME)
+    m = stamped(Odometry, t, WORLD_FRAME, out)
     m.child_frame_id = BODY_FRAME
-    ps = pose_msg(t, eta)
-    m.pose.pose = ps.pose
-    m.twist.twist = twist_msg(t, nu).twist
+    _pose(m.pose.pose, eta)
+    _twist(m.twist.twist, nu)
     return m
 
 
@@ -113,15 +130,17 @@ def clock_msg(t: float) -> Clock:
     return Clock(clock=to_time(t))
 
 
-def state_msg(values: Sequence[float]) -> Float64MultiArray:
+def state_msg(values: Sequence[float], out: Optional[Float64MultiArray] = None
+              ) -> Float64MultiArray:
     """Controller diagnostics -> Float64MultiArray labelled with STATE_FIELDS."""
-    m = Float64MultiArray()
-    m.layout.dim = [MultiArrayDimension(label=','.join(STATE_FIELDS), size=len(STATE_FIELDS),
-                                        stride=len(STATE_FIELDS))]
-    m.data = [float(v) for v in values]
-    return m
+    if out is None:
+        out = Float64MultiArray()
+        out.layout.dim = [MultiArrayDimension(label=','.join(STATE_FIELDS),
+                                              size=len(STATE_FIELDS), stride=len(STATE_FIELDS))]
+    out.data = [float(v) for v in values]
+    return out
 
 
 def finite(*arrays: np.ndarray) -> bool:
     """True when every value is finite."""
-    return all(bool(np.all(np.isfinite(a))) for a in arrays)
+    return all(math.isfinite(v) for a in arrays for v in np.ravel(a))

@@ -56,6 +56,7 @@ class PlantNode(Node):
         self.stale = 0                            # ... of them without this period's command
         self.started: Optional[float] = None      # wall time of the first period [s]
         self.last_clock_tick: Optional[float] = None
+        self.msgs: Dict[str, Any] = {}            # the messages of _publish, reused
         if self.lockstep:
             self.create_timer(0.05, self._lockstep_tick)   # re-publish if nothing came
         else:
@@ -78,11 +79,14 @@ class PlantNode(Node):
     def _publish(self) -> None:
         out = self.plant.output()
         t = out.t
-        self.pubs['pose'].publish(convert.pose_msg(t, out.eta))
-        self.pubs['twist'].publish(convert.twist_msg(t, out.nu))
-        self.pubs['odom'].publish(convert.odom_msg(t, out.eta, out.nu))
-        self.pubs['applied_wrench'].publish(convert.wrench_msg(t, out.applied))
-        self.pubs['disturbance'].publish(convert.wrench_msg(t, out.disturbance))
+        m = self.msgs                 # refilled every period (convert.stamped)
+        m['pose'] = convert.pose_msg(t, out.eta, out=m.get('pose'))
+        m['twist'] = convert.twist_msg(t, out.nu, out=m.get('twist'))
+        m['odom'] = convert.odom_msg(t, out.eta, out.nu, out=m.get('odom'))
+        m['applied_wrench'] = convert.wrench_msg(t, out.applied, out=m.get('applied_wrench'))
+        m['disturbance'] = convert.wrench_msg(t, out.disturbance, out=m.get('disturbance'))
+        for name in ('pose', 'twist', 'odom', 'applied_wrench', 'disturbance'):
+            self.pubs[name].publish(m[name])
         # every subscriber of /clock wakes for each message: in real time it is thinned out to
         # clock_rate (the controller runs on the state messages, its timer only watches for
         # stale state); lockstep moves the clock every period
