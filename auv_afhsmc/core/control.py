@@ -253,6 +253,10 @@ for _key, _desc, _check in (
          schema.positive),
         ('d_wp', 'waypoint distance on the set-point line from the target (0: none) [m]',
          schema.non_negative),
+        ('d_wp_min', 'the waypoint distance at least, when a start far along the line shortens '
+         'it [m]', schema.non_negative),
+        ('wp_angle', '... so that the first leg runs within this of the line\'s direction [rad]',
+         schema.positive),
         ('wp_cone', 'a start within this angle of the set-point line needs no waypoint '
          '(0: every far start gets one) [rad]', schema.non_negative),
         ('wp_radius', 'the waypoint counts as reached this close [m]', schema.positive),

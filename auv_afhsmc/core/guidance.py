@@ -83,10 +83,12 @@ class GuidanceParams(NamedTuple):
     u_max: float = 1.2          # speed limit U of the velocity field [m/s]
     chi_max: float = 0.1        # steepest approach to the line L at full speed [rad]
     u_c_min: float = 0.1        # cross-track speed limit at low along-track speed [m/s]
-    d_wp: float = 4.0           # waypoint distance on L from the target (0: no waypoint) [m]
+    d_wp: float = 10.0          # waypoint distance on L from the target (0: no waypoint) [m]
+    d_wp_min: float = 4.0       # ... at least, when a start far along L shortens it [m]
+    wp_angle: float = 0.03      # ... so the first leg runs within this of L's direction [rad]
     wp_cone: float = 0.0        # a start within this angle of L needs no waypoint [rad]
-    wp_radius: float = 0.3      # the waypoint is reached this close ... [m]
-    wp_speed: float = 0.1       # ... and this slow [m/s]
+    wp_radius: float = 0.15     # the waypoint is reached this close ... [m]
+    wp_speed: float = 0.05      # ... and this slow [m/s]
     k_v: float = 1.0            # velocity-error gain [1/s]
     k_i: float = 0.01           # world-frame integral gain [1/s^2 per m s]
     i_max: float = 0.15         # limit of the integral's acceleration [m/s^2]
@@ -179,13 +181,17 @@ def _leg_kernel(p: GuidanceParams, px: float, py: float, gs: np.ndarray, psi: fl
             gx, gy = _pivot_at(px, py, eta_d[0], eta_d[1], psid)
             s0 = (hx - gx) * tx + (hy - gy) * ty
             c0 = -(hx - gx) * ty + (hy - gy) * tx
-            if math.hypot(s0, c0) >= 0.5 * p.d_wp:
+            d = p.d_wp
+            if abs(s0) > d:
+                # a start far along L: a shorter final leg keeps the first near L's direction
+                d = max(min(d, abs(s0) - abs(c0) / math.tan(p.wp_angle)), min(d, p.d_wp_min))
+            if math.hypot(s0, c0) >= 0.5 * min(p.d_wp, p.d_wp_min):
                 gs[_TURNING] = 1.0
                 if abs(c0) >= math.tan(p.wp_cone) * abs(s0):
-                    wx, wy = gx - p.d_wp * tx, gy - p.d_wp * ty
-                    if math.hypot(gx + p.d_wp * tx - hx, gy + p.d_wp * ty - hy) < \
+                    wx, wy = gx - d * tx, gy - d * ty
+                    if math.hypot(gx + d * tx - hx, gy + d * ty - hy) < \
                             math.hypot(wx - hx, wy - hy):
-                        wx, wy = gx + p.d_wp * tx, gy + p.d_wp * ty
+                        wx, wy = gx + d * tx, gy + d * ty
                     brg = math.atan2(wy - hy, wx - hx)
                     gs[_WP_SET], gs[_WP_X], gs[_WP_Y] = 1.0, wx, wy
                     gs[_WP_ASTERN] = 1.0 if abs(wrap_kernel(brg - psi)) > 0.5 * math.pi \
