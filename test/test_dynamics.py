@@ -196,6 +196,21 @@ def test_naive_reference_model_agrees_with_the_plant_rhs(veh):
                            rtol=1e-10, atol=1e-10)
 
 
+def test_the_published_forces_agree_with_the_matrix_form(veh):
+    """measure_kernel's applied and environmental wrenches against actuator_output and
+    disturbance_wrench, built from the matrices C_A(nu_r), D(nu_r) and M_A."""
+    rng = np.random.default_rng(4)
+    vp = dyn.pack_vehicle(veh)
+    for _ in range(50):
+        x = np.concatenate((rng.normal(0, 3, 4), rng.normal(0, 1, 4), rng.normal(0, 10, 3)))
+        u = np.concatenate((rng.normal(0, 30, 3), rng.normal(0, 0.3, 3), rng.normal(0, 2, 4)))
+        out = np.empty((5, 4))
+        dyn.measure_kernel(x, u, vp, np.zeros(8), out)
+        assert np.allclose(out[2], veh.B @ dyn.actuator_output(x[8:], u[:3], veh))
+        assert np.allclose(out[3], dyn.disturbance_wrench(x, u, veh), rtol=1e-10, atol=1e-10)
+        assert np.allclose(out[4], x[:4]) and np.allclose(out[1], x[4:8])
+
+
 def test_the_vehicle_is_a_puck_turning_at_speed_does_not_turn_the_velocity():
     """docs/model.md item 6: at cruise the net force is along the bow and vanishes, so a
     turn of the bow leaves the world velocity's direction (the course) almost unchanged."""

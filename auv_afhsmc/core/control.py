@@ -13,7 +13,7 @@ from typing import Any, Dict, Mapping, NamedTuple, Optional, Tuple
 import numpy as np
 
 from . import schema
-from .dynamics import pack_vehicle, wrap_angle
+from .dynamics import pack_vehicle
 from .guidance import guidance_kernel, GuidanceParams, pivot_point, ThrustDirectionGuidance
 from .jit import njit
 from .vehicle import VehicleParams
@@ -360,8 +360,3 @@ def make_law(params: Optional[Mapping[str, Any]] = None) -> ControlLaw:
     if p['law'] not in available:
         raise ValueError(f"parameter law: {p['law']!r} is not available")
     return available[p['law']](model, p, 1.0 / p['rate'])
-
-
-def heading_error(psi: float, psi_d: float) -> float:
-    """psi - psi_d wrapped to (-pi, pi] [rad]."""
-    return wrap_angle(psi - psi_d)

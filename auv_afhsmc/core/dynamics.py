@@ -40,12 +40,6 @@ def J(psi: float) -> np.ndarray:
                      [0.0, 0.0, 0.0, 1.0]])
 
 
-def kinematics(eta: np.ndarray, nu: np.ndarray) -> np.ndarray:
-    """eta_dot = J(eta) nu [m/s, rad/s]."""
-    c, s = math.cos(eta[3]), math.sin(eta[3])
-    return np.array([c * nu[0] - s * nu[1], s * nu[0] + c * nu[1], nu[2], nu[3]])
-
-
 def coriolis_matrix(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
     """C(nu) of a symmetric mass matrix M, Fossen's skew-symmetric form (Thm. 3.2).
 
@@ -76,11 +70,6 @@ def damping(nu: np.ndarray, p: VehicleParams) -> np.ndarray:
     f = (p.d_lin + p.d_quad * np.abs(nu)) * nu
     f[1] += p.d_vr * nu[3]
     return f
-
-
-def restoring(eta: np.ndarray, p: VehicleParams) -> np.ndarray:
-    """g(eta): net buoyancy Z_0 acts along +z (up); no roll/pitch, so body z = world z."""
-    return np.array([0.0, 0.0, -p.Z_0, 0.0])
 
 
 def current_body(psi: float, vc_world: np.ndarray) -> np.ndarray:
