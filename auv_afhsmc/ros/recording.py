@@ -35,21 +35,28 @@ class SimRecorder:
             self.names[rel] = name
             writer.add_topic(name, type_name(cls), [offered(qos)])
 
+        self.msgs: Dict[str, Any] = {}     # one message per topic, refilled (convert.stamped)
+
     def _put(self, rel: str, msg: Any, t_ns: int) -> None:
+        self.msgs[rel] = msg
         self.writer.write(self.names[rel], serialize_message(msg), t_ns, t_ns)
 
     def __call__(self, rec: StepRecord) -> None:
-        t, out, ns = rec.t, rec.plant, convert.to_ns(rec.t)
+        t, out, ns, m = rec.t, rec.plant, convert.to_ns(rec.t), self.msgs
         self._put('/clock', convert.clock_msg(t), ns)
-        self._put('pose', convert.pose_msg(t, out.eta), ns)
-        self._put('twist', convert.twist_msg(t, out.nu), ns)
-        self._put('odom', convert.odom_msg(t, out.eta, out.nu), ns)
-        self._put('applied_wrench', convert.wrench_msg(t, out.applied), ns)
-        self._put('disturbance', convert.wrench_msg(t, out.disturbance), ns)
+        self._put('pose', convert.pose_msg(t, out.eta, out=m.get('pose')), ns)
+        self._put('twist', convert.twist_msg(t, out.nu, out=m.get('twist')), ns)
+        self._put('odom', convert.odom_msg(t, out.eta, out.nu, out=m.get('odom')), ns)
+        self._put('applied_wrench', convert.wrench_msg(t, out.applied,
+                                                       out=m.get('applied_wrench')), ns)
+        self._put('disturbance', convert.wrench_msg(t, out.disturbance,
+                                                    out=m.get('disturbance')), ns)
         if rec.reference is not None:
             eta_d, eta_d_dot = rec.reference
-            self._put('setpoint', convert.pose_msg(t, eta_d), ns)
-            self._put('setpoint_twist', convert.twist_msg(t, eta_d_dot, convert.WORLD_FRAME),
-                      ns)
-        self._put('cmd_wrench', convert.wrench_msg(t, rec.control.wrench), ns)
-        self._put('controller/state', convert.state_msg(rec.control.diagnostics), ns)
+            self._put('setpoint', convert.pose_msg(t, eta_d, out=m.get('setpoint')), ns)
+            self._put('setpoint_twist', convert.twist_msg(t, eta_d_dot, convert.WORLD_FRAME,
+                                                          out=m.get('setpoint_twist')), ns)
+        self._put('cmd_wrench', convert.wrench_msg(t, rec.control.wrench,
+                                                   out=m.get('cmd_wrench')), ns)
+        self._put('controller/state', convert.state_msg(rec.control.diagnostics,
+                                                        out=m.get('controller/state')), ns)
