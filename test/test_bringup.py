@@ -114,6 +114,28 @@ def test_a_node_killed_mid_run_stops_the_graph_and_is_named(tmp_path):
     assert got.truncated is None and len(got.messages) > 100   # finalized and readable
 
 
+def test_a_vehicle_container_killed_mid_run_is_named_with_its_vehicles(tmp_path):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + (os.getpid() + 9) % 80))
+    out = tmp_path / 'killed.mcap'
+    cmd = [sys.executable, '-m', 'auv_afhsmc.cli', 'bringup', '--case', 'case1', '--duration',
+           '300', '--vehicles', '2', '--per-process', '1', '--output', str(out)]
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    spec = str(tmp_path / 'container2.json')
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline and not (out.exists() and out.stat().st_size > 50000):
+        time.sleep(0.1)
+    pids = subprocess.run(['pgrep', '-f', f'ros.container {spec}'], capture_output=True,
+                          text=True).stdout.split()
+    assert pids, 'container process not found'
+    os.kill(int(pids[0]), signal.SIGKILL)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1
+    assert 'node container2 (plant, trajectory, controller of /auv2) exited' in err, err
+    got = read_bag(str(out))
+    assert got.truncated is None and len(got.messages) > 100   # finalized and readable
+
+
 @pytest.mark.parametrize('per_process', [None, 0, 2])
 def test_a_fleet_of_two_runs_each_vehicle_to_its_own_set_point_in_one_file(
         tmp_path, per_process):
