@@ -69,3 +69,31 @@ def test_plain_python_kernels_give_the_compiled_result(tmp_path):
     r = simulate(run_config('case1', overrides={'plant': NOISY}), 3.0)
     compiled = np.hstack([r.eta, r.wrench, r.diagnostics])
     assert np.allclose(np.load(out), compiled, rtol=0, atol=1e-9)
+
+
+@pytest.mark.skipif(not jit.ENABLED, reason='numba is not installed: nothing is cached')
+def test_an_edit_of_a_callee_module_is_not_hidden_by_the_cache(tmp_path):
+    """numba keys a cached function on its own file; the compiled loop (simulation.py) calls
+    the guidance (guidance.py). An edit of the guidance alone must change the compiled loop's
+    result, which jit.cache_dir's digest of every core source ensures."""
+    import shutil
+    pkg = os.path.dirname(os.path.dirname(os.path.abspath(jit.__file__)))
+    copy = tmp_path / 'auv_afhsmc'
+    shutil.copytree(pkg, copy, ignore=shutil.ignore_patterns('__pycache__'))
+    shutil.copytree(os.path.join(os.path.dirname(pkg), 'config'), tmp_path / 'config')
+    code = ('from auv_afhsmc.core.config import run_config; '
+            'from auv_afhsmc.core.simulation import simulate; '
+            'print(repr(float(simulate(run_config("case1"), 2.0).wrench[-1, 3])))')
+
+    def yaw_moment() -> float:
+        res = subprocess.run([sys.executable, '-c', code], cwd=tmp_path, capture_output=True,
+                             text=True, timeout=300, env=dict(os.environ, PYTHONPATH=''))
+        assert res.returncode == 0, res.stderr
+        return float(res.stdout)
+    before = yaw_moment()
+    guidance = copy / 'core' / 'guidance.py'
+    text = guidance.read_text()
+    line = '    r_ref = max(-p.r_max, min(p.r_max, r_ref))\n'
+    assert line in text
+    guidance.write_text(text.replace(line, line + '    r_ref = 0.0\n'))
+    assert yaw_moment() != before

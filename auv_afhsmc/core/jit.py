@@ -10,11 +10,17 @@ the same code.
 
 ``python -m auv_afhsmc.core.jit`` compiles every kernel once (``make venv`` does it), so no
 node pays the compile time at start-up.
+
+The cache. numba keys a cached function on its own source file only, so a kernel that calls a
+kernel of another module (the loop calls the law, the law the guidance) would keep the old
+callee after an edit of that module. Our kernels are therefore cached in a directory named by
+a digest of every source file of the core (:func:`cache_dir`): any edit starts a fresh cache.
 """
 from __future__ import annotations
 
+import hashlib
 import os
-from typing import Any, Callable
+from typing import Any, Callable, Optional
 
 ENABLED = os.environ.get('AUV_AFHSMC_JIT', '1') != '0'
 try:
@@ -26,11 +32,45 @@ except ImportError:                         # pragma: no cover - depends on the 
     ENABLED = False
 
 
+_CACHE_DIR: Optional[str] = None
+
+
+def cache_dir() -> str:
+    """Where the kernels are cached: ``core/__pycache__/numba-<digest of the core's sources>``,
+    or the same name under ``~/.cache/auv_afhsmc`` when the package's directory is read-only."""
+    global _CACHE_DIR
+    if _CACHE_DIR is None:
+        here = os.path.dirname(os.path.abspath(__file__))
+        digest = hashlib.sha256()
+        for name in sorted(os.listdir(here)):
+            if name.endswith('.py'):
+                with open(os.path.join(here, name), 'rb') as fh:
+                    digest.update(name.encode() + b'\0' + fh.read())
+        leaf = f'numba-{digest.hexdigest()[:16]}'
+        base = os.path.join(here, '__pycache__')
+        try:
+            os.makedirs(base, exist_ok=True)
+            writable = os.access(base, os.W_OK)
+        except OSError:
+            writable = False
+        if not writable:
+            base = os.path.join(os.path.expanduser('~'), '.cache', 'auv_afhsmc')
+        _CACHE_DIR = os.path.join(base, leaf)
+    return _CACHE_DIR
+
+
 def njit(func: Callable[..., Any]) -> Callable[..., Any]:
-    """Compile ``func`` in nopython mode (cached), or return it unchanged without numba."""
+    """Compile ``func`` in nopython mode (cached in :func:`cache_dir`), or return it unchanged
+    without numba."""
     if numba is None:
         return func
-    return numba.njit(cache=True, nogil=True)(func)
+    # numba picks a function's cache directory when it is decorated, from config.CACHE_DIR
+    old = numba.config.CACHE_DIR
+    numba.config.CACHE_DIR = cache_dir()
+    try:
+        return numba.njit(cache=True, nogil=True)(func)
+    finally:
+        numba.config.CACHE_DIR = old
 
 
 def warm() -> float:
@@ -48,4 +88,5 @@ def warm() -> float:
 
 
 if __name__ == '__main__':
-    print(f'kernels ready ({"numba" if ENABLED else "pure Python"}) in {warm():.1f} s')
+    where = f', cache {cache_dir()}' if ENABLED else ''
+    print(f'kernels ready ({"numba" if ENABLED else "pure Python"}) in {warm():.1f} s{where}')
