@@ -133,6 +133,35 @@ def _start_value(node: Node, name: str, default: Any) -> Any:
         return default
 
 
+#: wall time the rclpy teardown of a stopping node may take before the process exits [s]
+TEARDOWN_TIMEOUT = 10.0
+
+
+def _teardown(executor: Executor, nodes: List[Node], code: int) -> None:
+    """Remove and destroy the nodes (their DDS entities leave the graph cleanly) and shut rclpy
+    down.
+
+    The EventsExecutor's own shutdown now and then never returned (about 1 in 4 short fleet
+    runs here), stuck in C++ with the GIL held, so no Python watchdog could end it. Its nodes
+    are gone by then and everything a node owes the outside (its statistics line, the
+    recorder's file) is done, so with that executor the process ends here with its status,
+    without calling the executor's shutdown or its destructor. faulthandler's native watchdog
+    ends (status 1, stacks in the log) any other teardown stuck for TEARDOWN_TIMEOUT.
+    """
+    faulthandler.dump_traceback_later(TEARDOWN_TIMEOUT, exit=True)
+    for node in nodes:
+        executor.remove_node(node)
+        node.destroy_node()
+    if not isinstance(executor, SingleThreadedExecutor):
+        rclpy.try_shutdown()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    executor.shutdown()
+    rclpy.try_shutdown()
+    faulthandler.cancel_dump_traceback_later()
+
+
 def make_executor() -> Executor:
     """The executor of our nodes: rclpy's EventsExecutor where it exists, else the
     SingleThreadedExecutor; ``AUV_AFHSMC_EXECUTOR=single`` forces the latter.
@@ -206,8 +235,5 @@ def run_nodes(factories: List[Callable[[], Node]], args: Optional[List[str]] = N
             shutdown = getattr(node, 'on_shutdown', None)
             if shutdown is not None:
                 shutdown()
-            executor.remove_node(node)
-            node.destroy_node()
-        executor.shutdown()
-        rclpy.try_shutdown()
+        _teardown(executor, nodes, code)
     return code

@@ -51,6 +51,19 @@ def _policy_name(value: Any) -> str:
     return getattr(value, 'name', str(value)).lower()
 
 
+#: messages a recorder subscription queues while the writer thread lags [-]
+RECORDER_DEPTH = 10000
+
+
+def recording_qos(reliability: ReliabilityPolicy, durability: DurabilityPolicy) -> QoSProfile:
+    """The recorder's subscription profile: the publishers' reliability and durability, and a
+    deep queue. With the compiled core a lockstep vehicle runs 700 periods a second, about
+    6000 messages; with the publishers' depth of 100 a recorder that fell 0.2 s behind (a busy
+    moment on this 2-core machine) lost the oldest, 216 poses of one 120 s run."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=RECORDER_DEPTH,
+                      reliability=reliability, durability=durability)
+
+
 class RecorderNode(Node):
     """The MCAP recorder node."""
 
@@ -73,7 +86,8 @@ class RecorderNode(Node):
                     rel = 'clock'                  # a fleet: each vehicle's own clock
                 topic = full_name(ns, rel)
                 if topic not in self.subs and (not self.wanted or topic in self.wanted):
-                    self._subscribe(topic, type_name(cls), cls, [offered(qos)], qos)
+                    self._subscribe(topic, type_name(cls), cls, [offered(qos)],
+                                    recording_qos(qos.reliability, qos.durability))
         self._discover()
         # discovery runs on the steady clock: sim time may not move before the graph is up
         self.create_timer(self.values['discovery_period'], self._discover,
@@ -92,12 +106,9 @@ class RecorderNode(Node):
             i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
         latched = bool(infos) and all(
             i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
-        return QoSProfile(
-            history=HistoryPolicy.KEEP_LAST, depth=1000,
-            reliability=ReliabilityPolicy.RELIABLE if reliable else
-            ReliabilityPolicy.BEST_EFFORT,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else
-            DurabilityPolicy.VOLATILE)
+        return recording_qos(
+            ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+            DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
     def _offered(self, topic: str) -> List[Dict[str, Any]]:
         out = []
