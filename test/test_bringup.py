@@ -92,48 +92,41 @@ def _clip(t, eta, t_end):
     return t[first], eta[first]
 
 
-def test_a_node_killed_mid_run_stops_the_graph_and_is_named(tmp_path):
-    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + (os.getpid() + 7) % 80))
+def _kill_mid_run(tmp_path, domain_offset, extra, process):
+    """Start a 300 s bringup (``extra`` arguments), SIGKILL the process whose command line
+    matches ``process`` (a pgrep pattern, ``{tmp}`` for tmp_path) once the recording is on
+    disk; the bringup must exit 1 with a finalized recording. Returns its stderr."""
+    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + (os.getpid() + domain_offset) % 80))
     out = tmp_path / 'killed.mcap'
-    proc = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.cli', 'bringup', '--case',
-                             'case1', '--duration', '300', '--output', str(out)], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    params = str(tmp_path / 'killed.params.yaml')
+    cmd = [sys.executable, '-m', 'auv_afhsmc.cli', 'bringup', '--case', 'case1', '--duration',
+           '300', *extra, '--output', str(out)]
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
     deadline = time.monotonic() + 90
     # running: at least one compressed chunk of the recording is on disk
     while time.monotonic() < deadline and not (out.exists() and out.stat().st_size > 50000):
         time.sleep(0.1)
-    pids = subprocess.run(['pgrep', '-f', f'controller_node.*{params}'], capture_output=True,
+    pattern = process.format(tmp=tmp_path)
+    pids = subprocess.run(['pgrep', '-f', pattern], capture_output=True,
                           text=True).stdout.split()
-    assert pids, 'controller process not found'
+    assert pids, f'no process matches {pattern}'
     os.kill(int(pids[0]), signal.SIGKILL)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 1
-    assert 'node controller exited' in err
     got = read_bag(str(out))
     assert got.truncated is None and len(got.messages) > 100   # finalized and readable
+    return err
+
+
+def test_a_node_killed_mid_run_stops_the_graph_and_is_named(tmp_path):
+    err = _kill_mid_run(tmp_path, 7, [], 'controller_node.*{tmp}/killed.params.yaml')
+    assert 'node controller exited' in err
 
 
 def test_a_vehicle_container_killed_mid_run_is_named_with_its_vehicles(tmp_path):
-    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + (os.getpid() + 9) % 80))
-    out = tmp_path / 'killed.mcap'
-    cmd = [sys.executable, '-m', 'auv_afhsmc.cli', 'bringup', '--case', 'case1', '--duration',
-           '300', '--vehicles', '2', '--per-process', '1', '--output', str(out)]
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
-    spec = str(tmp_path / 'container2.json')
-    deadline = time.monotonic() + 90
-    while time.monotonic() < deadline and not (out.exists() and out.stat().st_size > 50000):
-        time.sleep(0.1)
-    pids = subprocess.run(['pgrep', '-f', f'ros.container {spec}'], capture_output=True,
-                          text=True).stdout.split()
-    assert pids, 'container process not found'
-    os.kill(int(pids[0]), signal.SIGKILL)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 1
+    err = _kill_mid_run(tmp_path, 9, ['--vehicles', '2', '--per-process', '1'],
+                        'ros.container {tmp}/container2.json')
     assert 'node container2 (plant, trajectory, controller of /auv2) exited' in err, err
-    got = read_bag(str(out))
-    assert got.truncated is None and len(got.messages) > 100   # finalized and readable
 
 
 @pytest.mark.parametrize('per_process', [None, 0, 2])
