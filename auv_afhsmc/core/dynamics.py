@@ -135,6 +135,15 @@ def _sub_coriolis(vp: np.ndarray, m0: int, w: np.ndarray, rhs: np.ndarray) -> No
 
 
 @njit
+def _sub_damping(vp: np.ndarray, w: np.ndarray, rhs: np.ndarray) -> None:
+    """rhs -= D(w) w, linear plus quadratic diagonal damping and the sway-yaw term
+    (:func:`damping`)."""
+    for i in range(4):
+        rhs[i] -= (vp[_DLIN + i] + vp[_DQUAD + i] * abs(w[i])) * w[i]
+    rhs[1] -= vp[_DVR] * w[3]
+
+
+@njit
 def rhs_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, out: np.ndarray) -> None:
     """x_dot of the full plant (module docstring) into ``out``; ``vp`` from :func:`pack_vehicle`.
 
@@ -143,7 +152,6 @@ def rhs_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, out: np.ndarray) ->
     ``core/reference.py`` builds the same model from matrices, and a test holds the two equal.
     """
     n = int(vp[_N])
-    d_vr, Z_0 = vp[_DVR], vp[_Z0]
     b0 = _B
     lim0 = _B + 8 * n
     lag0 = lim0 + n
@@ -178,10 +186,8 @@ def rhs_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, out: np.ndarray) ->
     _sub_coriolis(vp, _MRB, nu, rhs)
     _sub_coriolis(vp, _MA, nur, rhs)
     # D(nu_r) nu_r and g(eta)
-    for i in range(4):
-        rhs[i] -= (vp[_DLIN + i] + vp[_DQUAD + i] * abs(nur[i])) * nur[i]
-    rhs[1] -= d_vr * nur[3]
-    rhs[2] += Z_0
+    _sub_damping(vp, nur, rhs)
+    rhs[2] += vp[_Z0]
     for i in range(4):
         out[4 + i] = (vp[_MINV + 4 * i] * rhs[0] + vp[_MINV + 4 * i + 1] * rhs[1]
                       + vp[_MINV + 4 * i + 2] * rhs[2] + vp[_MINV + 4 * i + 3] * rhs[3])
@@ -216,13 +222,11 @@ def _hydro_kernel(vp: np.ndarray, nu: np.ndarray, nuc0: float, nuc1: float, nuc2
     """C_A(nu_r) nu_r + D(nu_r) nu_r [N, N m] (:func:`hydrodynamic`) into ``out``."""
     w = np.empty(4)
     w[0], w[1], w[2], w[3] = nu[0] - nuc0, nu[1] - nuc1, nu[2] - nuc2, nu[3]
-    a0 = vp[_MA] * w[0] + vp[_MA + 1] * w[1] + vp[_MA + 2] * w[2] + vp[_MA + 3] * w[3]
-    a1 = vp[_MA + 4] * w[0] + vp[_MA + 5] * w[1] + vp[_MA + 6] * w[2] + vp[_MA + 7] * w[3]
-    out[0], out[1], out[2] = -w[3] * a1, w[3] * a0, 0.0
-    out[3] = w[0] * a1 - w[1] * a0
+    neg = np.zeros(4)
+    _sub_coriolis(vp, _MA, w, neg)
+    _sub_damping(vp, w, neg)
     for i in range(4):
-        out[i] += (vp[_DLIN + i] + vp[_DQUAD + i] * abs(w[i])) * w[i]
-    out[1] += vp[_DVR] * w[3]
+        out[i] = -neg[i]
 
 
 @njit

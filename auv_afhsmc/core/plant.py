@@ -11,7 +11,7 @@ import numpy as np
 
 from . import schema
 from .disturbance import env_advance_kernel, env_input_kernel, Environment, EnvironmentParams
-from .dynamics import measure_kernel, pack_vehicle, rk4_kernel, state_vector, wrap_angle, \
+from .dynamics import _B, measure_kernel, pack_vehicle, rk4_kernel, state_vector, wrap_angle, \
     wrap_kernel
 from .jit import njit
 from .vehicle import VehicleParams
@@ -55,7 +55,7 @@ def command_kernel(wrench: np.ndarray, vp: np.ndarray, u: np.ndarray) -> None:
     """Actuator commands ``u[:n]`` for a generalized force through the least-squares inverse
     of B [N, N m]."""
     n = int(vp[0])
-    bp = 75 + 4 * n                          # B_pinv in dynamics.pack_vehicle
+    bp = _B + 4 * n                          # B_pinv in dynamics.pack_vehicle
     for j in range(n):
         a = 0.0
         for i in range(4):

@@ -36,7 +36,7 @@ from .control import (ControlLaw, D_ADAPTIVE_NORM, D_FUZZY_K, D_S_R, D_S_U, D_S_
                       D_SAT_X, D_SN, D_SX, D_SZ, guidance_diagnostics_kernel, L_INT_R,
                       L_INT_U, L_KF, L_LIMITED, L_PREV_E, L_PREV_R, L_PREV_SET, L_THETA,
                       LawParams)
-from .dynamics import _B, _DLIN, _DQUAD, _DVR, _M, _N, _sub_coriolis, _Z0, wrap_kernel
+from .dynamics import _B, _M, _N, _sub_coriolis, _sub_damping, _Z0, wrap_kernel
 from .fuzzy import basis_kernel, layer_weight_kernel
 from .guidance import guidance_kernel, GuidanceParams
 from .jit import njit
@@ -110,9 +110,7 @@ def _allocate_kernel(lp: LawParams, vp: np.ndarray, nu: np.ndarray, acc_u: float
     # -(C(nu) nu + D(nu) nu + g), C of M = M_RB + M_A (C is linear in M)
     nom = np.zeros(4)
     _sub_coriolis(vp, _M, nu, nom)
-    for i in range(4):
-        nom[i] -= (vp[_DLIN + i] + vp[_DQUAD + i] * abs(nu[i])) * nu[i]
-    nom[1] -= vp[_DVR] * nu[3]
+    _sub_damping(vp, nu, nom)
     nom[2] += vp[_Z0]
     for i in range(4):
         rhs[i, 0] = nom[i]
