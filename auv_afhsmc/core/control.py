@@ -14,7 +14,8 @@ import numpy as np
 
 from . import schema
 from .dynamics import pack_vehicle
-from .guidance import guidance_kernel, GuidanceParams, pivot_point, ThrustDirectionGuidance
+from .guidance import floats, guidance_kernel, GuidanceParams, pivot_point, \
+    ThrustDirectionGuidance
 from .jit import njit
 from .vehicle import VehicleParams
 
@@ -207,10 +208,9 @@ class ControlLaw:
              eta_d_dot: np.ndarray) -> ControlOutput:
         """The command for the state (eta, nu) and the reference (eta_d, eta_d_dot)."""
         g = self.guidance
-        f = np.asarray
         self.kernel(self.params, self.state, g.p, g.geo, g.state, self.model_packed,
-                    f(eta, dtype=float), f(nu, dtype=float), f(eta_d, dtype=float),
-                    f(eta_d_dot, dtype=float), g.out, self._wrench, self._diag)
+                    floats(eta), floats(nu), floats(eta_d), floats(eta_d_dot), g.out,
+                    self._wrench, self._diag)
         return ControlOutput(self._wrench.copy(), self._diag.copy())
 
     @property

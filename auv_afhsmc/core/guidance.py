@@ -381,13 +381,13 @@ class ThrustDirectionGuidance:
 
         :param hold: freeze the integral this period (the surge input is saturated).
         """
-        guidance_kernel(self.p, self.geo, self.state, _floats(eta), _floats(nu),
-                        _floats(eta_d), _floats(eta_d_dot), bool(hold), self.out)
+        guidance_kernel(self.p, self.geo, self.state, floats(eta), floats(nu),
+                        floats(eta_d), floats(eta_d_dot), bool(hold), self.out)
         return output_of(self.out)
 
 
-def _floats(a) -> np.ndarray:
-    """A float64 array of ``a`` (no copy when it already is one)."""
+def floats(a) -> np.ndarray:
+    """A float64 array of ``a`` (no copy when it already is one), as the kernels take it."""
     return np.asarray(a, dtype=np.float64)
 
 
