@@ -186,6 +186,16 @@ def test_bad_plant_parameters():
         Plant().set_command(np.array([np.nan, 0, 0, 0]))
 
 
+def test_plant_rhs_refuses_an_input_or_state_of_the_wrong_length(veh):
+    """The compiled kernel does not check bounds; a 3-entry u (the commands alone) was read
+    past its end as current and waves."""
+    x = np.zeros(11)
+    with pytest.raises(ValueError, match='u 10'):
+        dyn.plant_rhs(0.0, x, np.zeros(3), veh)
+    with pytest.raises(ValueError, match='x needs 11'):
+        dyn.plant_rhs(0.0, np.zeros(8), np.zeros(10), veh)
+
+
 def test_naive_reference_model_agrees_with_the_plant_rhs(veh):
     from auv_afhsmc.core.reference import naive_rhs
     rng = np.random.default_rng(3)

@@ -211,8 +211,14 @@ def rk4_kernel(x: np.ndarray, u: np.ndarray, h: float, vp: np.ndarray) -> np.nda
 def plant_rhs(t: float, x: np.ndarray, u: np.ndarray, p: VehicleParams) -> np.ndarray:
     """x_dot = f(t, x, u, params): the full plant with actuators (module docstring)."""
     x = np.asarray(x, dtype=float)
+    u = np.asarray(u, dtype=float)
+    n = p.B.shape[1]
+    # the compiled kernel does not check bounds: a short u would be read past its end
+    if x.shape != (N_ETA + N_NU + n,) or u.shape != (n + 7,):
+        raise ValueError(f'plant_rhs: x needs {N_ETA + N_NU + n} entries and u {n + 7} '
+                         f'(commands, current, wave wrench), got {x.shape} and {u.shape}')
     out = np.empty(x.shape[0])
-    rhs_kernel(x, np.asarray(u, dtype=float), pack_vehicle(p), out)
+    rhs_kernel(x, u, pack_vehicle(p), out)
     return out
 
 
