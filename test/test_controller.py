@@ -7,7 +7,8 @@ import pytest
 from auv_afhsmc.core import fuzzy
 from auv_afhsmc.core.config import run_config
 from auv_afhsmc.core.control import FIELD_INDEX, make_law
-from auv_afhsmc.core.guidance import GuidanceParams, pivot_point, ThrustDirectionGuidance
+from auv_afhsmc.core.guidance import GuidanceParams, pivot_point, ThrustDirectionGuidance, \
+    turn_drift
 from auv_afhsmc.core.metrics import run_metrics
 from auv_afhsmc.core.simulation import simulate
 from auv_afhsmc.core.vehicle import VehicleParams
@@ -71,6 +72,30 @@ def test_pivot_point_is_not_accelerated_by_a_yaw_moment():
     acc = m.M_inv @ np.array([0.0, 0.0, 0.0, 1.0])
     assert acc[0] - acc[3] * py == pytest.approx(0.0, abs=1e-12)
     assert acc[1] + acc[3] * px == pytest.approx(0.0, abs=1e-12)
+
+
+def test_turn_drift_predicts_the_sway_a_slow_turn_leaves_in_the_plant():
+    """A slow turn on the spot (0.2 N m for 3 s, then none) of the Table 3 plant leaves the
+    pivot drifting sideways; turn_drift predicts its sign and size per radian of turn."""
+    from auv_afhsmc.core.dynamics import plant_rhs, state_vector
+    from auv_afhsmc.core.vehicle import default_vehicle
+    p = default_vehicle()
+    px, py = pivot_point(p.M_inv)
+    x, h = state_vector([0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]), 0.01
+    for k in range(600):
+        u = np.zeros(10)                          # commands, no current, no waves
+        u[2] = 0.2 if k < 300 else 0.0
+        k1 = plant_rhs(0.0, x, u, p)
+        k2 = plant_rhs(0.0, x + 0.5 * h * k1, u, p)
+        k3 = plant_rhs(0.0, x + 0.5 * h * k2, u, p)
+        k4 = plant_rhs(0.0, x + h * k3, u, p)
+        x = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    psi, v, r = x[3], x[5], x[7]
+    assert psi > 0.04 and abs(r) < 1e-3          # turned, and no longer turning
+    measured = (v + r * px) / psi                 # the pivot's sway per radian [m/s]
+    predicted = turn_drift(p.M_inv, p.d_lin, p.d_vr)
+    assert predicted < 0 and measured < 0
+    assert measured == pytest.approx(predicted, rel=0.1)
 
 
 def test_setpoints_with_nan_absurd_values_or_a_wrong_frame_are_refused():

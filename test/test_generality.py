@@ -36,16 +36,48 @@ def test_case1_converges_with_the_vehicle_20_percent_off_the_nominal_model(scale
     assert np.all(np.abs(e) <= TOL), e
 
 
-@pytest.mark.xfail(strict=True, reason='issue 3 open: the station-keeping endgame cannot remove '
-                   'a lateral error at rest after a long turn (see docs/controller.md)')
-def test_random_setpoints_within_30_m_and_any_heading_converge():
-    rng = np.random.default_rng(7)
-    for _ in range(2):
+def _random_setpoints(n, seed=7):
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
         r, th = rng.uniform(3.0, 30.0), rng.uniform(-np.pi, np.pi)
-        sp = [r * np.cos(th), r * np.sin(th), rng.uniform(-10.0, 0.0), rng.uniform(-np.pi, np.pi)]
-        e = _final_error(trajectory={'case': 'setpoint', 'setpoint': [float(v) for v in sp]},
-                         duration=200.0)
-        assert np.all(np.abs(e) <= TOL), (sp, e)
+        yield [float(v) for v in (r * np.cos(th), r * np.sin(th), rng.uniform(-10.0, 0.0),
+                                  rng.uniform(-np.pi, np.pi))]
+
+
+def _window_error(cfg, duration, target, window=10.0):
+    """The largest |error| per DOF over the last ``window`` s: converged, not passing by."""
+    res = simulate(cfg, duration)
+    last = res.t >= res.t[-1] - window
+    e = res.eta[last] - np.asarray(target)
+    e[:, 3] = [wrap_angle(float(a)) for a in e[:, 3]]
+    return np.abs(e).max(axis=0)
+
+
+def test_random_setpoints_within_30_m_and_any_heading_converge():
+    """All 30 seeded draws (3..30 m away, any heading, any depth) end within the tolerance
+    over their last 10 s of 200 s. Before station keeping 13 of them did."""
+    bad = []
+    for sp in _random_setpoints(30):
+        cfg = run_config('case1', overrides={'trajectory': {'case': 'setpoint', 'setpoint': sp}})
+        err = _window_error(cfg, 200.0, sp)
+        if not np.all(err <= TOL):
+            bad.append((sp, err))
+    assert not bad, bad
+
+
+@pytest.mark.parametrize('start', [(1.0, 0.5, 0.3, 0.02), (-1.0, -0.5, -0.3, -0.02),
+                                   (0.3, 0.1, 0.0, 0.0), (-0.3, 0.5, 0.0, 0.02),
+                                   (0.3, -0.1, -0.3, 0.0), (1.0, 0.1, 0.3, -0.02)])
+def test_station_keeping_from_a_nearby_drifting_start(start):
+    """From beside the set-point, turned and drifting sideways (s, c [m], heading error [rad],
+    sway [m/s]), the vehicle comes to rest at the set-point: with the endgame of before,
+    none of these did (the bow swung across for a lateral error and never came to rest)."""
+    s, c, th, v = start
+    cfg = run_config('case1', overrides={
+        'plant': {'initial_pose': [s, c, 0.0, th], 'initial_twist': [0.0, v, 0.0, 0.0]},
+        'trajectory': {'case': 'setpoint', 'setpoint': [0.0, 0.0, 0.0, 0.0]}})
+    err = _window_error(cfg, 200.0, [0.0, 0.0, 0.0, 0.0])
+    assert np.all(err <= TOL), err
 
 
 @pytest.mark.xfail(strict=True, reason='issue 3 open: a 0.3 m/s current leaves 0.1-0.7 m of '
@@ -54,19 +86,3 @@ def test_case1_converges_in_steady_currents_of_0_3_m_s():
     for direction in (0.0, -1.57):
         e = _final_error(plant={'current.speed': 0.3, 'current.direction': direction})
         assert np.all(np.abs(e[:3]) <= TOL[:3]), (direction, e)
-
-
-def test_most_random_set_points_converge_and_the_share_does_not_fall():
-    """The measured share of issue 3's random set-points that converge, as a floor: 13 of
-    these 30 end within the tolerance over their last 10 s (2 with the final leg of 4 m)."""
-    rng = np.random.default_rng(7)
-    ok = 0
-    for _ in range(30):
-        r, th = rng.uniform(3.0, 30.0), rng.uniform(-np.pi, np.pi)
-        sp = [r * np.cos(th), r * np.sin(th), rng.uniform(-10.0, 0.0), rng.uniform(-np.pi, np.pi)]
-        cfg = run_config('case1', overrides={'trajectory': {'case': 'setpoint', 'setpoint': sp}})
-        res = simulate(cfg, 200.0)
-        e = res.eta[-1000:] - np.array(sp)
-        e[:, 3] = [wrap_angle(float(a)) for a in e[:, 3]]
-        ok += bool(np.all(np.abs(e).max(axis=0) <= TOL))
-    assert ok >= 12, ok

@@ -14,7 +14,7 @@ import numpy as np
 
 from . import schema
 from .dynamics import pack_vehicle
-from .guidance import floats, guidance_kernel, GuidanceParams, pivot_point, \
+from .guidance import floats, guidance_kernel, GuidanceParams, pivot_point, turn_drift, \
     ThrustDirectionGuidance
 from .jit import njit
 from .vehicle import VehicleParams
@@ -174,7 +174,8 @@ class ControlLaw:
         self.guidance = ThrustDirectionGuidance(
             GuidanceParams(**{k: float(v) for k, v in schema.section(gains, 'guidance').items()}),
             mass=model.M[0, 0], dt=dt,
-            pivot=pivot_point(model.M_inv))
+            pivot=pivot_point(model.M_inv),
+            drift=turn_drift(model.M_inv, model.d_lin, model.d_vr))
         self.limits = model.B @ model.limits  # per-DOF force limit of the layout [N, N m]
         self.model_packed = pack_vehicle(model)
         g = self.gains
@@ -291,7 +292,18 @@ for _key, _desc, _check in (
         ('leg_tilt_gain', '... plus this much per metre of cross-track error [rad/m]',
          schema.non_negative),
         ('final_tilt', 'the same limit on the final leg [rad]', schema.non_negative),
-        ('final_radius', '... until this close to the target [m]', schema.non_negative)):
+        ('final_radius', '... until this close to the target [m]', schema.non_negative),
+        ('keep_radius', 'station keeping within this of a fixed set-point (0: off) [m]',
+         schema.non_negative),
+        ('keep_k_n', '... rate of its lateral error through the turn drift [1/s]',
+         schema.positive),
+        ('keep_tilt', '... limit of each of its two heading offsets [rad]', schema.positive),
+        ('keep_k_m', '... decay rate of the lateral drift it demands [1/s]', schema.positive),
+        ('keep_v0', '... drift at which its dither has 3/4 of its amplitude [m/s]',
+         schema.positive),
+        ('keep_f0', '... along force below which its lead fades [N]', schema.positive),
+        ('dither_amp', '... amplitude of its along-track dither [m]', schema.non_negative),
+        ('dither_period', '... period of its dither [s]', schema.positive)):
     CONTROLLER[f'guidance.{_key}'] = schema.Param(getattr(_G, _key), 'guidance: ' + _desc,
                                                   _check)
 # every GuidanceParams field is a parameter (the law builds GuidanceParams from them all)

@@ -52,6 +52,26 @@ guided by three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) 
    pivot's velocity along the bow b. u_ref (the pivot's surge) is integrated from it and kept
    within u_band of the measured value (no wind-up).
 
+4. Station keeping, within keep_radius of a fixed set-point once the legs are done. At rest
+   the tilt of the bow (the lead) turns no force sideways, because there is no along force to
+   turn, so the stages above leave a lateral error or drift at rest in place. Two facts of the
+   puck do instead (theta = wrap(psi - psi_d), drift = :func:`turn_drift`, negative):
+
+   - a turn by theta changes the pivot's sway by drift * theta, and a turn back returns it,
+     so v_k = V . n - drift * theta is the sway it keeps once the bow is back on psi_d, and
+     a held tilt theta0 moves it sideways at v_k + drift * theta0:
+
+         theta0 = sat((-keep_k_n c - v_k) / drift)      c_dot = -keep_k_n c
+
+   - v_k itself changes only by an along force on a tilted bow. While there is drift to
+     remove (|v_k| against keep_v0), an along-track dither of dither_amp moves the set-point
+     along L, and the lead of stage 3 (with f0 = keep_f0) tilts the bow in step with the
+     dither's along force towards the demand a_n = -keep_k_m v_k, so on average it pushes
+     sideways against v_k. The lateral part of a_d is that demand alone.
+
+   psi_ref = psi_d + theta0 + lead, each limited to keep_tilt; the bow never turns along the
+   demand here. As c and v_k vanish, so do theta0, the dither and the lead.
+
 All of this is done for the pivot point P of :func:`pivot_point` (near the CG), not the body
 origin: a yaw moment does not accelerate P, so its velocity changes only by the thrust, while
 the origin swings by r x (x_P, y_P) whenever the vehicle turns. At the set-point V_f = 0 and
@@ -111,6 +131,14 @@ class GuidanceParams(NamedTuple):
     leg_tilt_gain: float = 0.3  # ... leg's bearing [rad], plus this much per metre off it [rad/m]
     final_tilt: float = 0.2     # the same limit on the final leg [rad] ...
     final_radius: float = 1.0   # ... until this close to the target [m]
+    keep_radius: float = 0.5    # station keeping within this of a fixed set-point (0: off) [m]
+    keep_k_n: float = 0.1       # ... lateral error rate through the turn drift [1/s]
+    keep_tilt: float = 0.3      # ... limit of each of its two heading offsets [rad]
+    keep_k_m: float = 0.2       # ... decay rate of the lateral drift it demands [1/s]
+    keep_v0: float = 0.002      # ... drift at which the dither has 3/4 of its amplitude [m/s]
+    keep_f0: float = 0.1        # ... along force below which its lead fades [N]
+    dither_amp: float = 0.2     # ... along-track dither amplitude [m]
+    dither_period: float = 20.0  # ... its period [s]
 
 
 @dataclass(frozen=True)
@@ -130,8 +158,8 @@ class GuidanceOutput:
 
 #: Layout of the guidance state vector (``ThrustDirectionGuidance.state``)
 (_INT_X, _INT_Y, _UREF, _UREF_SET, _REVERSE, _KEY_KIND, _KEY_X, _KEY_Y, _KEY_PSI, _WP_SET,
- _WP_X, _WP_Y, _TURNING, _TURN_TIME, _WP_BEARING, _WP_ASTERN) = range(16)
-N_STATE = 16
+ _WP_X, _WP_Y, _TURNING, _TURN_TIME, _WP_BEARING, _WP_ASTERN, _PHASE, _KEEP) = range(18)
+N_STATE = 18
 #: plan key kinds: none yet, a moving set-point, a fixed one (KEY_X.. hold it)
 _KEY_NONE, _KEY_MOVING, _KEY_STATIC = 0.0, 1.0, 2.0
 #: Layout of the guidance output vector: GuidanceOutput's fields in order
@@ -204,7 +232,12 @@ def _leg_kernel(p: GuidanceParams, px: float, py: float, gs: np.ndarray, psi: fl
         # the leg runs from wherever the turn leaves the pivot
         brg = math.atan2(wy - hy, wx - hx)
         gs[_WP_BEARING] = wrap_kernel(brg + math.pi) if gs[_WP_ASTERN] != 0.0 else brg
-    if math.hypot(hx - wx, hy - wy) < p.wp_radius and math.hypot(vx, vy) < p.wp_speed:
+    # reached: close and slow, or at rest abreast of W (a lateral error at rest the leg
+    # cannot remove, its tilt needs an along force; the final leg's field removes it)
+    brg = gs[_WP_BEARING]
+    along = (hx - wx) * math.cos(brg) + (hy - wy) * math.sin(brg)
+    if (math.hypot(hx - wx, hy - wy) < p.wp_radius or abs(along) < p.wp_radius) and \
+            math.hypot(vx, vy) < p.wp_speed:
         gs[_WP_SET] = 0.0                   # on L: the final leg, from a turn again
         gs[_TURNING] = 1.0
         gs[_INT_X] = gs[_INT_Y] = 0.0
@@ -222,10 +255,11 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple[float, float, float, float], g
                     eta_d_dot: np.ndarray, hold: bool, go: np.ndarray) -> None:
     """One guidance period (module docstring) into ``go`` (GuidanceOutput's fields in order).
 
-    :param geo: (mass [kg], dt [s], x_P [m], y_P [m]); ``gs`` the state, updated.
+    :param geo: (mass [kg], dt [s], x_P [m], y_P [m], turn drift [m/s per rad]); ``gs`` the
+        state, updated.
     :param hold: freeze the integral this period (the surge input is saturated).
     """
-    mass, dt, px, py = geo
+    mass, dt, px, py, drift = geo
     psi = eta[3]
     u, v, r = nu[0], nu[1], nu[3]
     cp, sp = math.cos(psi), math.sin(psi)
@@ -245,25 +279,48 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple[float, float, float, float], g
     c = ex * nx + ey * ny
     U = p.u_max
     on_leg = gs[_WP_SET] != 0.0
+    dist = math.hypot(ex, ey)
+    # station keeping: the lateral drift the pivot keeps once the bow is back on psid
+    keep = False
+    v_k = 0.0
+    if p.keep_radius > 0.0 and gs[_KEY_KIND] == _KEY_STATIC and not on_leg and \
+            gs[_TURNING] == 0.0:
+        keep = dist < (1.5 if gs[_KEEP] != 0.0 else 1.0) * p.keep_radius
+    gs[_KEEP] = 1.0 if keep else 0.0
+    s_off = s_off_dot = s_off_ddot = 0.0
+    if keep:
+        k_dk = drift * wrap_kernel(psi - psid)
+        v_k = (vx + k_dk * sp) * nx + (vy - k_dk * cp) * ny
+        # an along-track dither while there is drift to remove: tilted in step with it
+        # (the lead below), its along force pushes sideways on average
+        amp = p.dither_amp * math.tanh(abs(v_k) / p.keep_v0)
+        om = 2.0 * math.pi / p.dither_period
+        ph = gs[_PHASE]
+        s_off = amp * math.sin(ph)
+        s_off_dot = amp * om * math.cos(ph)
+        s_off_ddot = -amp * om * om * math.sin(ph)
+        gs[_PHASE] = ph + om * dt
+    else:
+        gs[_PHASE] = 0.0
+    s -= s_off
     # the leg to a waypoint, a stop on the way, is run with its own along-track gain
     k_s = p.k_s_leg if on_leg else p.k_s
     th_s = math.tanh(k_s * s / U)
     # the approach to L is no steeper than chi_max while the along-track speed is high
     U_c = min(U, max(p.u_c_min, math.tan(p.chi_max) * U * abs(th_s)))
     th_c = math.tanh(p.k_c * c / U_c)
-    vfx = eta_d_dot[0] - U * th_s * tx - U_c * th_c * nx
-    vfy = eta_d_dot[1] - U * th_s * ty - U_c * th_c * ny
+    vfx = eta_d_dot[0] + (s_off_dot - U * th_s) * tx - U_c * th_c * nx
+    vfy = eta_d_dot[1] + (s_off_dot - U * th_s) * ty - U_c * th_c * ny
     # its rate along the motion (the deceleration of the approach)
-    g_t = k_s * (1.0 - th_s * th_s) * (vx * tx + vy * ty)
+    g_t = k_s * (1.0 - th_s * th_s) * (vx * tx + vy * ty - s_off_dot) - s_off_ddot
     g_n = p.k_c * (1.0 - th_c * th_c) * (vx * nx + vy * ny)
     fdx, fdy = -(g_t * tx + g_n * nx), -(g_t * ty + g_n * ny)
     # 2. desired world acceleration with a bounded integral
-    dist = math.hypot(ex, ey)
     rel_speed = math.hypot(vx - eta_d_dot[0], vy - eta_d_dot[1])
     if not hold and dist < p.i_radius and rel_speed < p.i_speed:
         # only the error along the bow: the thrust can act on nothing else, and a lateral
         # integral would wind up at rest and swing the bow (the heading lead grows with it)
-        e_b = ex * cp + ey * sp
+        e_b = (ex - s_off * tx) * cp + (ey - s_off * ty) * sp
         gs[_INT_X] += e_b * cp * dt
         gs[_INT_Y] += e_b * sp * dt
     i_lim = p.i_max / p.k_i if p.k_i > 0 else 0.0
@@ -282,14 +339,21 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple[float, float, float, float], g
     # psi_d plus the lead that turns the along-psi_d force F_a into the lateral one F_l,
     # atan(F_l F_a / (F_a^2 + f0^2)), which fades out with F_a, so near the set-point the
     # bow does not swing for a lateral demand it could only meet by turning across.
+    if keep:
+        # station keeping: the lateral demand is the decay of the drift alone; the lateral
+        # error is removed through the drift a held tilt makes (theta0 below)
+        a_s = adx * tx + ady * ty
+        a_n = -p.keep_k_m * v_k
+        adx, ady = a_s * tx + a_n * nx, a_s * ty + a_n * ny
     fx, fy = mass * adx, mass * ady
     f_a, f_l = fx * tx + fy * ty, fx * nx + fy * ny
     f = math.hypot(f_a, f_l)
-    lead = math.atan(f_l * f_a / (f_a * f_a + p.f0 * p.f0))
+    f0 = p.keep_f0 if keep else p.f0
+    lead = math.atan(f_l * f_a / (f_a * f_a + f0 * f0))
     lead = max(-p.lead_max, min(p.lead_max, lead))
     off = lead
     # in the hold, wave forces would swing the bow back and forth along the demand
-    q = 0.0 if dist < p.hold_radius else (f / p.f_big) ** 4
+    q = 0.0 if (keep or dist < p.hold_radius) else (f / p.f_big) ** 4
     if q > 1e-9:
         psi_a = math.atan2(fy, fx)
         margin = p.hysteresis if gs[_REVERSE] != 0.0 else -p.hysteresis
@@ -312,6 +376,14 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple[float, float, float, float], g
     if tilt >= 0.0:
         tilt += p.leg_tilt_gain * abs(c)
         off = max(-tilt, min(tilt, off))
+    if keep:
+        # a tilt theta0 drifts the pivot sideways at drift theta0: (-k_n c - v_k) / drift
+        # steers the lateral error to zero at rate k_n, whatever drift is left to remove
+        lim = p.keep_tilt
+        th0 = 0.0
+        if drift != 0.0:
+            th0 = max(-lim, min(lim, (-p.keep_k_n * c - v_k) / drift))
+        off = th0 + max(-lim, min(lim, lead))
     coast = gs[_TURNING] != 0.0
     if coast:
         off = 0.0
@@ -354,15 +426,18 @@ class ThrustDirectionGuidance:
     :param dt: control period [s].
     :param pivot: body position [x, y] of the point the guidance steers [m]; see
         :func:`pivot_point`.
+    :param drift: sway of the pivot per radian of turn [m/s per rad]; see :func:`turn_drift`
+        (0: no station keeping through the turn drift).
     """
 
     def __init__(self, params: GuidanceParams, mass: float, dt: float,
-                 pivot: tuple = (0.0, 0.0)) -> None:
+                 pivot: tuple = (0.0, 0.0), drift: float = 0.0) -> None:
         self.p = GuidanceParams(*(float(v) for v in params))
         self.pivot = (float(pivot[0]), float(pivot[1]))
         self.mass = float(mass)
         self.dt = float(dt)
-        self.geo = (self.mass, self.dt, self.pivot[0], self.pivot[1])
+        self.drift = float(drift)
+        self.geo = (self.mass, self.dt, self.pivot[0], self.pivot[1], self.drift)
         self.reset()
 
     def reset(self) -> None:
@@ -402,3 +477,20 @@ def pivot_point(M_inv: np.ndarray) -> tuple:
     origin would read as sway.
     """
     return (float(-M_inv[1, 3] / M_inv[3, 3]), float(M_inv[0, 3] / M_inv[3, 3]))
+
+
+def turn_drift(M_inv: np.ndarray, d_lin: np.ndarray, d_vr: float) -> float:
+    """Sway of the pivot per radian of a slow turn [m/s per rad].
+
+    Turning at r about the pivot (x_P, y_P) moves the body origin at nu = (r y_P, -r x_P, 0, r);
+    its linear damping -D nu accelerates the pivot sideways by a_P = (M^-1 (-D nu))_v +
+    x_P (M^-1 (-D nu))_r, a constant times r. So a turn by dpsi changes the pivot's sway by
+    that constant times dpsi, and a turn back returns it (the sway damping is too weak to
+    remove it in between). Table 3: -0.051 m/s per rad (the plant, turning slowly: -0.048).
+    """
+    px, py = pivot_point(M_inv)
+    nu = np.array([py, -px, 0.0, 1.0])
+    f = -np.asarray(d_lin, dtype=float) * nu
+    f[1] -= d_vr * nu[3]
+    a = M_inv @ f
+    return float(a[1] + px * a[3])
