@@ -170,9 +170,12 @@ class Graph:
     def start(self, ready_timeout: float = 30.0) -> None:
         """Start the recorder, wait for it, then the other nodes."""
         clock = 'true' if self.recorder_sim_time else 'false'
+        # a fleet's recorder takes its messages in batches: a callback per message cost a
+        # third of a core at eight vehicles' 7000 messages a second, a batch a tenth
+        batch = ['-p', 'batch_period:=0.05'] if self.fleet else []
         self._start('recorder', ['-p', f'use_sim_time:={clock}', '-p', f'output:={self.output}',
                                  '-p', f'config_file:={self.params_file}',
-                                 '-p', f'graph_namespace:={",".join(self.namespaces)}'])
+                                 '-p', f'graph_namespace:={",".join(self.namespaces)}', *batch])
         deadline = time.monotonic() + ready_timeout
         while 'ready' not in self.tail('recorder'):
             self.check()

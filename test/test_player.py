@@ -11,9 +11,9 @@ import pytest
 from auv_afhsmc.core.bag import read_bag
 
 
-def _recorder(out, env):
+def _recorder(out, env, *params):
     cmd = [sys.executable, '-m', 'auv_afhsmc.ros.recorder_node', '--ros-args',
-           '-p', f'output:={out}']
+           '-p', f'output:={out}', *params]
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True)
     deadline = time.monotonic() + 20
@@ -34,9 +34,9 @@ def _env(offset):
     return dict(os.environ, ROS_DOMAIN_ID=str(20 + (os.getpid() + offset) % 80))
 
 
-def _replay_and_record(src, out, offset, *extra):
+def _replay_and_record(src, out, offset, *extra, rec_params=()):
     env = _env(offset)
-    rec = _recorder(out, env)
+    rec = _recorder(out, env, *rec_params)
     try:
         res = _play(src, env, *extra)
         assert res.returncode == 0, res.stderr
@@ -59,6 +59,22 @@ def test_our_recording_replayed_and_recorded_keeps_the_counts(short_run, tmp_pat
     got = _replay_and_record(short_run, tmp_path / 'again.mcap', 2, '--rate', '20')
     want = Counter(m.topic for m in read_bag(str(short_run)).messages)
     assert Counter(m.topic for m in got.messages) == want
+
+
+def test_the_batch_recorder_keeps_every_message_in_order_of_receipt(short_run, tmp_path):
+    """batch_period (a fleet's recorder): the same messages as one callback each, and log
+    times that never go back and are the transport's receive times, not the batch's."""
+    got = _replay_and_record(short_run, tmp_path / 'batch.mcap', 5, '--rate', '20',
+                             rec_params=('-p', 'batch_period:=0.05'))
+    src = read_bag(str(short_run))
+    for topic in {m.topic for m in src.messages}:
+        assert [m.data for m in got.messages if m.topic == topic] == \
+            [m.data for m in src.messages if m.topic == topic], topic
+    logs = [m.log_time for m in got.messages]
+    assert logs == sorted(logs)
+    # receive times, not the time of the take: a batch of 50 ms would share one log time
+    span = (logs[-1] - logs[0]) / 1e9
+    assert len(set(logs)) > 0.9 * len(logs) > 20 * span / 0.05, (len(set(logs)), span)
 
 
 @pytest.mark.parametrize('content', (None, b'not an mcap file at all'))

@@ -15,6 +15,7 @@ most the last chunk.
 from __future__ import annotations
 
 import sys
+import time
 from typing import Any, Dict, List, Optional
 
 from rclpy.clock import Clock, ClockType
@@ -44,6 +45,11 @@ RECORDER: Dict[str, schema.Param] = {
                                     'and QoS (empty: discovery only)', schema.text),
     'chunk_size': schema.Param(262144, 'bytes per MCAP chunk before compression',
                                schema.integer),
+    'batch_period': schema.Param(0.0, 'take the messages every this many seconds of steady '
+                                 'time instead of one callback each (0: a callback each); a '
+                                 'fleet\'s rate costs a third of the CPU, and the log times '
+                                 'are the transport\'s receive times [s]',
+                                 schema.non_negative),
 }
 
 
@@ -79,6 +85,11 @@ class RecorderNode(Node):
         self.skipped: set = set()
         self.matched: set = set()         # topics whose publishers this recorder has matched
         self.wanted: List[str] = list(self.values['topics'])
+        # batch mode: the subscriptions live on a node no executor waits on, and a steady
+        # timer takes what they hold (one wake-up a period instead of one a message)
+        self.batch = self.values['batch_period'] > 0.0
+        self.side: Optional[Node] = Node('recorder_batch', **kwargs) if self.batch else None
+        self.last_log = 0
         spaces = [n for n in self.values['graph_namespace'].split(',') if n]
         for ns in spaces:
             for rel, (cls, qos) in TOPICS.items():
@@ -92,6 +103,9 @@ class RecorderNode(Node):
         # discovery runs on the steady clock: sim time may not move before the graph is up
         self.create_timer(self.values['discovery_period'], self._discover,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
+        if self.batch:
+            self.create_timer(self.values['batch_period'], self._drain,
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"recorder: ready, writing {self.values['output']}")
 
     def _on_change(self, new: Dict[str, Any]) -> Optional[str]:
@@ -147,7 +161,8 @@ class RecorderNode(Node):
                    qos: QoSProfile) -> None:
         self.writer.add_topic(topic, type_name, offered_qos)
         self.stamped[topic] = stamp_offset(type_name)
-        self.subs[topic] = self.create_subscription(
+        owner = self.side if self.side is not None else self
+        self.subs[topic] = owner.create_subscription(
             cls, topic, lambda data, t=topic: self._on_message(t, data), qos, raw=True)
         self.get_logger().info(f'recording {topic} ({type_name})')
 
@@ -157,8 +172,37 @@ class RecorderNode(Node):
         stamp = cdr_stamp(data) if self.stamped[topic] else None
         self.writer.write(topic, data, now, now if stamp is None else stamp)
 
+    def _drain(self) -> None:
+        """Batch mode: write what every subscription holds, in order of receive time.
+
+        The receive time is the transport's (system clock), moved onto the node clock by the
+        message's age when that is sim time; log times never go back.
+        """
+        wall = time.time_ns()
+        offset = self.get_clock().now().nanoseconds - wall
+        got = []
+        for topic, sub in self.subs.items():
+            handle, stamped = sub.handle, self.stamped[topic]
+            with handle:
+                while True:
+                    taken = handle.take_message(sub.msg_type, True)
+                    if taken is None:
+                        break
+                    data, info = taken
+                    received = info.get('received_timestamp') or wall
+                    got.append((received + offset, topic, data,
+                                cdr_stamp(data) if stamped else None))
+        got.sort(key=lambda m: m[0])
+        for log, topic, data, stamp in got:
+            log = max(log, self.last_log)
+            self.last_log = log
+            self.writer.write(topic, data, log, log if stamp is None else stamp)
+
     def on_shutdown(self) -> None:
         """Finalize the file (summary and rosbag2 metadata)."""
+        if self.batch:
+            self._drain()
+            self.side.destroy_node()
         self.writer.close()
         total = sum(self.writer.counts.values())
         sys.stderr.write(f'recorder: {total} messages on {len(self.writer.counts)} topics '
