@@ -128,11 +128,15 @@ def summary(rows: List[Dict[str, Any]]) -> str:
     lines = []
     for law in sorted({r['law'] for r in rows}):
         mine = [r for r in rows if r['law'] == law]
-        ok = sum(1 for r in mine if abs(r['final_x']) <= 0.05 and abs(r['final_y']) <= 0.05
-                 and abs(r['final_z']) <= 0.02 and abs(r['final_psi']) <= 0.02)
+        at = [r for r in mine if abs(r['final_x']) <= 0.05 and abs(r['final_y']) <= 0.05
+              and abs(r['final_z']) <= 0.02]
+        ok = sum(1 for r in at if abs(r['final_psi']) <= 0.02)
         med = {d: np.median([r[f'settle_{d}'] for r in mine if r[f'settle_{d}'] is not None]
                             or [np.nan]) for d in DOFS}
-        lines.append(f'{law}: {ok}/{len(mine)} runs within the final tolerance; median settling '
+        # in a current the heading turns with the flow (docs/model.md item 4): the position
+        # alone is the share that held
+        lines.append(f'{law}: {ok}/{len(mine)} runs within the final tolerance, {len(at)} in '
+                     'position; median settling '
                      + ', '.join(f'{d} {v:.1f} s' for d, v in med.items()))
     return '\n'.join(lines)
 

@@ -80,9 +80,29 @@ def test_station_keeping_from_a_nearby_drifting_start(start):
     assert np.all(err <= TOL), err
 
 
-@pytest.mark.xfail(strict=True, reason='issue 3 open: a 0.3 m/s current leaves 0.1-0.7 m of '
-                   'position error (no weathervaning yet)')
-def test_case1_converges_in_steady_currents_of_0_3_m_s():
-    for direction in (0.0, -1.57):
-        e = _final_error(plant={'current.speed': 0.3, 'current.direction': direction})
-        assert np.all(np.abs(e[:3]) <= TOL[:3]), (direction, e)
+DIRECTIONS = [float(d) for d in np.linspace(-np.pi, np.pi, 8, endpoint=False)]
+
+
+@pytest.mark.parametrize('speed', (0.2, 0.3))
+def test_case1_holds_position_in_steady_currents_from_any_direction(speed):
+    """Position first: in a steady current the only rest has the bow along the flow, so the
+    station keeping weathervanes (bow downstream) and the body origin ends on the target.
+    Before it, 0 of these 8 directions did at 0.3 m/s."""
+    bad = []
+    for direction in DIRECTIONS:
+        cfg = run_config('case1', overrides={
+            'plant': {'current.speed': speed, 'current.direction': direction}})
+        err = _window_error(cfg, 400.0, CASE1)
+        if not np.all(err[:3] <= TOL[:3]):
+            bad.append((direction, err))
+    assert not bad, bad
+
+
+@pytest.mark.xfail(strict=True, reason='issue 3 open: a current of 0.06 m/s or less is too '
+                   'weak to find and too weak to sail on; 4-6 of 8 directions hold')
+def test_case1_holds_position_in_weak_currents_from_any_direction():
+    for direction in DIRECTIONS:
+        cfg = run_config('case1', overrides={
+            'plant': {'current.speed': 0.06, 'current.direction': direction}})
+        err = _window_error(cfg, 400.0, CASE1)
+        assert np.all(err[:3] <= TOL[:3]), (direction, err)

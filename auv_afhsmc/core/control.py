@@ -14,8 +14,8 @@ import numpy as np
 
 from . import schema
 from .dynamics import pack_vehicle
-from .guidance import floats, guidance_kernel, GuidanceParams, pivot_point, turn_drift, \
-    ThrustDirectionGuidance
+from .guidance import floats, guidance_kernel, GuidanceParams, note_surge_kernel, \
+    pivot_point, sway_mass, ThrustDirectionGuidance, turn_drift
 from .jit import njit
 from .vehicle import VehicleParams
 
@@ -153,6 +153,7 @@ def pid_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple, gs
     if go[8] != 0.0:
         out[0] = 0.0                        # turning on the spot: the propeller off
     wrench[0], wrench[1], wrench[2], wrench[3] = out[0], 0.0, out[1], out[2]
+    note_surge_kernel(gs, out[0])
     guidance_diagnostics_kernel(go, diag)
 
 
@@ -175,7 +176,9 @@ class ControlLaw:
             GuidanceParams(**{k: float(v) for k, v in schema.section(gains, 'guidance').items()}),
             mass=model.M[0, 0], dt=dt,
             pivot=pivot_point(model.M_inv),
-            drift=turn_drift(model.M_inv, model.d_lin, model.d_vr))
+            drift=turn_drift(model.M_inv, model.d_lin, model.d_vr),
+            damping=(model.d_lin[0], model.d_quad[0], model.d_lin[1], model.d_quad[1]),
+            sway_mass=sway_mass(model.M_inv))
         self.limits = model.B @ model.limits  # per-DOF force limit of the layout [N, N m]
         self.model_packed = pack_vehicle(model)
         g = self.gains
@@ -303,7 +306,18 @@ for _key, _desc, _check in (
          schema.positive),
         ('keep_f0', '... along force below which its lead fades [N]', schema.positive),
         ('dither_amp', '... amplitude of its along-track dither [m]', schema.non_negative),
-        ('dither_period', '... period of its dither [s]', schema.positive)):
+        ('dither_period', '... period of its dither [s]', schema.positive),
+        ('cur_v0', 'a current estimated this fast turns station keeping downstream '
+         '(0: never) [m/s]', schema.non_negative),
+        ('cur_tau', '... time constant of that estimate [s]', schema.positive),
+        ('keep_k_b', '... bow turn off the flow per metre of lateral error [rad/m]',
+         schema.non_negative),
+        ('keep_tau_b', '... lateral speed counted with that error, times this [s]',
+         schema.non_negative),
+        ('keep_k_w', '... weathervane rate per metre of that error [rad/s per m]',
+         schema.non_negative),
+        ('keep_tau_w', '... lateral speed counted there, times this [s]',
+         schema.non_negative)):
     CONTROLLER[f'guidance.{_key}'] = schema.Param(getattr(_G, _key), 'guidance: ' + _desc,
                                                   _check)
 # every GuidanceParams field is a parameter (the law builds GuidanceParams from them all)

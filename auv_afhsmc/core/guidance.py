@@ -72,6 +72,14 @@ guided by three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) 
    psi_ref = psi_d + theta0 + lead, each limited to keep_tilt; the bow never turns along the
    demand here. As c and v_k vanish, so do theta0, the dither and the lead.
 
+5. The weathervane, in station keeping in a current (:func:`_current_kernel`). The only rest
+   in a steady current has the bow along the flow, so once the estimated current exceeds
+   cur_v0 the set-point line turns to the flow, bow downstream (the pivot's goal turns with
+   it, so the body origin ends on the target). The dither and theta0 stop; the bow turns off
+   the flow by b_c = sat(keep_k_b sigma (c + keep_tau_b v_n)), so the cross-flow drag pushes
+   the pivot back, and the vane integrates keep_k_w sigma (c + keep_tau_w v_n) (sigma = +1
+   with the thrust astern). docs/controller.md gives why downstream.
+
 All of this is done for the pivot point P of :func:`pivot_point` (near the CG), not the body
 origin: a yaw moment does not accelerate P, so its velocity changes only by the thrust, while
 the origin swings by r x (x_P, y_P) whenever the vehicle turns. At the set-point V_f = 0 and
@@ -139,6 +147,12 @@ class GuidanceParams(NamedTuple):
     keep_f0: float = 0.1        # ... along force below which its lead fades [N]
     dither_amp: float = 0.2     # ... along-track dither amplitude [m]
     dither_period: float = 20.0  # ... its period [s]
+    cur_v0: float = 0.06        # a current this fast turns station keeping downstream (0: off)
+    cur_tau: float = 30.0       # ... time constant of its estimate [s]
+    keep_k_b: float = 0.5       # ... bow turn off the flow per metre of lateral error [rad/m]
+    keep_tau_b: float = 10.0    # ... lateral speed counted with that error, times this [s]
+    keep_k_w: float = 0.03      # ... weathervane rate per metre of it [rad/s per m]
+    keep_tau_w: float = 10.0    # ... lateral speed counted there, times this [s]
 
 
 @dataclass(frozen=True)
@@ -158,8 +172,9 @@ class GuidanceOutput:
 
 #: Layout of the guidance state vector (``ThrustDirectionGuidance.state``)
 (_INT_X, _INT_Y, _UREF, _UREF_SET, _REVERSE, _KEY_KIND, _KEY_X, _KEY_Y, _KEY_PSI, _WP_SET,
- _WP_X, _WP_Y, _TURNING, _TURN_TIME, _WP_BEARING, _WP_ASTERN, _PHASE, _KEEP) = range(18)
-N_STATE = 18
+ _WP_X, _WP_Y, _TURNING, _TURN_TIME, _WP_BEARING, _WP_ASTERN, _PHASE, _KEEP, _X_CMD, _X_LP,
+ _EPS_LP, _VX_PREV, _VY_PREV, _OBS_SET, _CUR, _VANE) = range(26)
+N_STATE = 26
 #: plan key kinds: none yet, a moving set-point, a fixed one (KEY_X.. hold it)
 _KEY_NONE, _KEY_MOVING, _KEY_STATIC = 0.0, 1.0, 2.0
 #: Layout of the guidance output vector: GuidanceOutput's fields in order
@@ -203,6 +218,7 @@ def _leg_kernel(p: GuidanceParams, px: float, py: float, gs: np.ndarray, psi: fl
         gs[_KEY_X], gs[_KEY_Y], gs[_KEY_PSI] = eta_d[0], eta_d[1], eta_d[3]
         gs[_WP_SET] = 0.0
         gs[_TURNING] = 0.0
+        gs[_CUR] = gs[_VANE] = 0.0
         if static and p.d_wp > 0.0:
             psid = eta_d[3]
             tx, ty = math.cos(psid), math.sin(psid)
@@ -250,6 +266,45 @@ def _leg_kernel(p: GuidanceParams, px: float, py: float, gs: np.ndarray, psi: fl
 
 
 @njit
+def _current_kernel(p: GuidanceParams, mod: Tuple, gs: np.ndarray, psi: float, r: float,
+                    vx: float, vy: float, v_p: float, psid: float) -> bool:
+    """Estimate the current at rest in station keeping; whether it calls for the weathervane.
+
+    ``mod`` is (dt [s], turn drift [m/s per rad], the nominal d_u [N s/m], d_uq [N s^2/m^2],
+    d_v, d_vq, the pivot's sway inertia m_v [kg]); (vx, vy) the pivot's world velocity,
+    v_p its body sway [m/s].
+
+    Along the bow, the law's steady surge force x balances the drag of the along-bow current
+    u_c: (d_u + d_uq |u_c|) u_c = -x. Across it, the pivot's sway acceleration that neither
+    the turn drift nor the still-water sway damping explains is the cross-flow drag:
+    (d_v + d_vq |v_c|) v_c = m_v eps. Entering, the vane turns the bow downstream at once.
+    """
+    dt, drift, d_u, d_uq, d_v, d_vq, m_v = mod
+    k = min(1.0, dt / p.cur_tau)
+    gs[_X_LP] += (gs[_X_CMD] - gs[_X_LP]) * k
+    cp, sp = math.cos(psi), math.sin(psi)
+    if gs[_OBS_SET] != 0.0:
+        a_n = ((vx - gs[_VX_PREV]) * -sp + (vy - gs[_VY_PREV]) * cp) / dt
+        eps = a_n - drift * r + d_v / m_v * v_p
+        gs[_EPS_LP] += (eps - gs[_EPS_LP]) * k
+    gs[_OBS_SET] = 1.0
+    gs[_VX_PREV], gs[_VY_PREV] = vx, vy
+    x, f_v = gs[_X_LP], m_v * gs[_EPS_LP]
+    u_c = -math.copysign(2.0 * abs(x) / (d_u + math.sqrt(d_u * d_u + 4.0 * d_uq * abs(x))), x)
+    v_c = math.copysign(2.0 * abs(f_v) / (d_v + math.sqrt(d_v * d_v + 4.0 * d_vq * abs(f_v))),
+                        f_v)
+    speed = math.hypot(u_c, v_c)
+    if gs[_CUR] == 0.0 and speed > p.cur_v0:
+        gs[_CUR] = 1.0
+        # the bow downstream: along the flow's body direction from the bow now
+        gs[_VANE] = wrap_kernel(psi + math.atan2(v_c, u_c) - (psid - gs[_VANE]))
+    elif gs[_CUR] != 0.0 and speed < 0.5 * p.cur_v0:
+        gs[_CUR] = 0.0
+        gs[_VANE] = 0.0
+    return gs[_CUR] != 0.0
+
+
+@njit
 def guidance_kernel(p: GuidanceParams, geo: Tuple[float, float, float, float], gs: np.ndarray,
                     eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
                     eta_d_dot: np.ndarray, hold: bool, go: np.ndarray) -> None:
@@ -259,7 +314,7 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple[float, float, float, float], g
         state, updated.
     :param hold: freeze the integral this period (the surge input is saturated).
     """
-    mass, dt, px, py, drift = geo
+    mass, dt, px, py, drift, d_u, d_uq, d_v, d_vq, m_v = geo
     psi = eta[3]
     u, v, r = nu[0], nu[1], nu[3]
     cp, sp = math.cos(psi), math.sin(psi)
@@ -270,6 +325,8 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple[float, float, float, float], g
     tgt = np.empty(4)
     _leg_kernel(p, px, py, gs, psi, eta_d, eta_d_dot, hx, hy, vx, vy, tgt)
     psid = tgt[3]
+    if gs[_CUR] != 0.0:
+        psid = wrap_kernel(psid + gs[_VANE])      # weathervaned: the bow downstream
     tx, ty = math.cos(psid), math.sin(psid)
     nx, ny = -ty, tx
     # pivot position error against the pivot's place at the set-point pose
@@ -288,12 +345,26 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple[float, float, float, float], g
         keep = dist < (1.5 if gs[_KEEP] != 0.0 else 1.0) * p.keep_radius
     gs[_KEEP] = 1.0 if keep else 0.0
     s_off = s_off_dot = s_off_ddot = 0.0
+    cur = False
+    b_c = 0.0
+    if keep and p.cur_v0 > 0.0:
+        cur = _current_kernel(p, (dt, drift, d_u, d_uq, d_v, d_vq, m_v), gs, psi, r,
+                              vx, vy, v + r * px, psid)
+        if cur:
+            sgn = 1.0 if gs[_X_LP] <= 0.0 else -1.0       # thrust astern: the bow downstream
+            v_n = vx * nx + vy * ny
+            b_c = max(-p.keep_tilt, min(p.keep_tilt,
+                                        p.keep_k_b * (c + p.keep_tau_b * v_n) * sgn))
+            gs[_VANE] = wrap_kernel(gs[_VANE] + p.keep_k_w * (c + p.keep_tau_w * v_n) * sgn
+                                    * dt)
+    elif not keep:
+        gs[_OBS_SET] = 0.0
     if keep:
         k_dk = drift * wrap_kernel(psi - psid)
         v_k = (vx + k_dk * sp) * nx + (vy - k_dk * cp) * ny
         # an along-track dither while there is drift to remove: tilted in step with it
         # (the lead below), its along force pushes sideways on average
-        amp = p.dither_amp * math.tanh(abs(v_k) / p.keep_v0)
+        amp = 0.0 if cur else p.dither_amp * math.tanh(abs(v_k) / p.keep_v0)
         om = 2.0 * math.pi / p.dither_period
         ph = gs[_PHASE]
         s_off = amp * math.sin(ph)
@@ -383,7 +454,7 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple[float, float, float, float], g
         th0 = 0.0
         if drift != 0.0:
             th0 = max(-lim, min(lim, (-p.keep_k_n * c - v_k) / drift))
-        off = th0 + max(-lim, min(lim, lead))
+        off = (b_c if cur else th0) + max(-lim, min(lim, lead))
     coast = gs[_TURNING] != 0.0
     if coast:
         off = 0.0
@@ -411,6 +482,12 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple[float, float, float, float], g
     go[5], go[6], go[7], go[8] = dist, c, gs[_REVERSE], 1.0 if coast else 0.0
 
 
+@njit
+def note_surge_kernel(gs: np.ndarray, x: float) -> None:
+    """Tell the guidance the surge force the law commanded this period [N]."""
+    gs[_X_CMD] = x
+
+
 def output_of(go: np.ndarray) -> GuidanceOutput:
     """The :class:`GuidanceOutput` of a kernel output vector."""
     return GuidanceOutput(float(go[0]), float(go[1]), float(go[2]), float(go[3]), float(go[4]),
@@ -431,13 +508,16 @@ class ThrustDirectionGuidance:
     """
 
     def __init__(self, params: GuidanceParams, mass: float, dt: float,
-                 pivot: tuple = (0.0, 0.0), drift: float = 0.0) -> None:
+                 pivot: tuple = (0.0, 0.0), drift: float = 0.0,
+                 damping: tuple = (1.0, 0.0, 1.0, 0.0), sway_mass: float = 1.0) -> None:
         self.p = GuidanceParams(*(float(v) for v in params))
         self.pivot = (float(pivot[0]), float(pivot[1]))
         self.mass = float(mass)
         self.dt = float(dt)
         self.drift = float(drift)
-        self.geo = (self.mass, self.dt, self.pivot[0], self.pivot[1], self.drift)
+        d = tuple(float(x) for x in damping)
+        self.geo = (self.mass, self.dt, self.pivot[0], self.pivot[1], self.drift,
+                    d[0], d[1], d[2], d[3], float(sway_mass))
         self.reset()
 
     def reset(self) -> None:
@@ -494,3 +574,10 @@ def turn_drift(M_inv: np.ndarray, d_lin: np.ndarray, d_vr: float) -> float:
     f[1] -= d_vr * nu[3]
     a = M_inv @ f
     return float(a[1] + px * a[3])
+
+
+def sway_mass(M_inv: np.ndarray) -> float:
+    """The pivot's sway inertia [kg]: a sway force F at the body origin accelerates the pivot
+    sideways by F / sway_mass (and not along the bow)."""
+    px, _ = pivot_point(M_inv)
+    return float(1.0 / (M_inv[1, 1] + px * M_inv[3, 1]))

@@ -38,7 +38,7 @@ from .control import (ControlLaw, D_ADAPTIVE_NORM, D_FUZZY_K, D_S_R, D_S_U, D_S_
                       LawParams)
 from .dynamics import _B, _M, _N, _sub_coriolis, _sub_damping, _Z0, wrap_kernel
 from .fuzzy import basis_kernel, layer_weight_kernel
-from .guidance import guidance_kernel, GuidanceParams
+from .guidance import guidance_kernel, GuidanceParams, note_surge_kernel
 from .jit import njit
 from .vehicle import VehicleParams
 
@@ -260,6 +260,7 @@ def sliding_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple
         for j in range(n):
             acc += vp[_B + i * n + j] * a[j]
         wrench[i] = acc
+    note_surge_kernel(gs, wrench[0])
     diag[:] = 0.0
     diag[D_S_U], diag[D_S_Z], diag[D_S_R], diag[D_S_V] = s_u, s_z, s_r, s_v
     diag[D_SX], diag[D_SZ], diag[D_SN] = S[0], S[1], S[2]
