@@ -305,12 +305,12 @@ def _current_kernel(p: GuidanceParams, mod: Tuple, gs: np.ndarray, psi: float, r
 
 
 @njit
-def guidance_kernel(p: GuidanceParams, geo: Tuple[float, float, float, float], gs: np.ndarray,
-                    eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
-                    eta_d_dot: np.ndarray, hold: bool, go: np.ndarray) -> None:
+def guidance_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray,
+                    nu: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray, hold: bool,
+                    go: np.ndarray) -> None:
     """One guidance period (module docstring) into ``go`` (GuidanceOutput's fields in order).
 
-    :param geo: (mass [kg], dt [s], x_P [m], y_P [m], turn drift [m/s per rad]); ``gs`` the
+    :param geo: :attr:`ThrustDirectionGuidance.geo`, the nominal model's numbers; ``gs`` the
         state, updated.
     :param hold: freeze the integral this period (the surge input is saturated).
     """
@@ -505,6 +505,12 @@ class ThrustDirectionGuidance:
         :func:`pivot_point`.
     :param drift: sway of the pivot per radian of turn [m/s per rad]; see :func:`turn_drift`
         (0: no station keeping through the turn drift).
+    :param damping: the nominal (d_u [N s/m], d_uq [N s^2/m^2], d_v, d_vq) of surge and sway,
+        for the current's estimate.
+    :param sway_mass: the pivot's sway inertia [kg]; see :func:`sway_mass`.
+
+    :attr:`geo` is (mass, dt, x_P, y_P, drift, d_u, d_uq, d_v, d_vq, sway_mass), as the
+    kernel takes it.
     """
 
     def __init__(self, params: GuidanceParams, mass: float, dt: float,
