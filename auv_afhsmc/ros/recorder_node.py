@@ -57,7 +57,7 @@ def _policy_name(value: Any) -> str:
     return getattr(value, 'name', str(value)).lower()
 
 
-#: messages a recorder subscription queues while the writer thread lags [-]
+#: messages a recorder subscription queues while the recorder lags behind it [-]
 RECORDER_DEPTH = 10000
 
 
@@ -87,8 +87,8 @@ class RecorderNode(Node):
         self.wanted: List[str] = list(self.values['topics'])
         # batch mode: the subscriptions live on a node no executor waits on, and a steady
         # timer takes what they hold (one wake-up a period instead of one a message)
-        self.batch = self.values['batch_period'] > 0.0
-        self.side: Optional[Node] = Node('recorder_batch', **kwargs) if self.batch else None
+        self.side: Optional[Node] = \
+            Node('recorder_batch', **kwargs) if self.values['batch_period'] > 0.0 else None
         self.last_log = 0
         spaces = [n for n in self.values['graph_namespace'].split(',') if n]
         for ns in spaces:
@@ -103,7 +103,7 @@ class RecorderNode(Node):
         # discovery runs on the steady clock: sim time may not move before the graph is up
         self.create_timer(self.values['discovery_period'], self._discover,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
-        if self.batch:
+        if self.side is not None:
             self.create_timer(self.values['batch_period'], self._drain,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"recorder: ready, writing {self.values['output']}")
@@ -166,11 +166,13 @@ class RecorderNode(Node):
             cls, topic, lambda data, t=topic: self._on_message(t, data), qos, raw=True)
         self.get_logger().info(f'recording {topic} ({type_name})')
 
-    def _on_message(self, topic: str, data: bytes) -> None:
-        # log time = receive time; publish time = the header stamp (read from the bytes)
-        now = self.get_clock().now().nanoseconds
+    def _write(self, topic: str, data: bytes, log_time: int) -> None:
+        # publish time = the header stamp (read from the bytes), else the log time
         stamp = cdr_stamp(data) if self.stamped[topic] else None
-        self.writer.write(topic, data, now, now if stamp is None else stamp)
+        self.writer.write(topic, data, log_time, log_time if stamp is None else stamp)
+
+    def _on_message(self, topic: str, data: bytes) -> None:
+        self._write(topic, data, self.get_clock().now().nanoseconds)   # log time: receipt
 
     def _drain(self) -> None:
         """Batch mode: write what every subscription holds, in order of receive time.
@@ -182,25 +184,22 @@ class RecorderNode(Node):
         offset = self.get_clock().now().nanoseconds - wall
         got = []
         for topic, sub in self.subs.items():
-            handle, stamped = sub.handle, self.stamped[topic]
-            with handle:
+            with sub.handle:
                 while True:
-                    taken = handle.take_message(sub.msg_type, True)
+                    taken = sub.handle.take_message(sub.msg_type, True)
                     if taken is None:
                         break
                     data, info = taken
                     received = info.get('received_timestamp') or wall
-                    got.append((received + offset, topic, data,
-                                cdr_stamp(data) if stamped else None))
+                    got.append((received + offset, topic, data))
         got.sort(key=lambda m: m[0])
-        for log, topic, data, stamp in got:
-            log = max(log, self.last_log)
-            self.last_log = log
-            self.writer.write(topic, data, log, log if stamp is None else stamp)
+        for log, topic, data in got:
+            self.last_log = max(log, self.last_log)
+            self._write(topic, data, self.last_log)
 
     def on_shutdown(self) -> None:
         """Finalize the file (summary and rosbag2 metadata)."""
-        if self.batch:
+        if self.side is not None:
             self._drain()
             self.side.destroy_node()
         self.writer.close()
