@@ -565,25 +565,31 @@ def pivot_point(M_inv: np.ndarray) -> tuple:
     return (float(-M_inv[1, 3] / M_inv[3, 3]), float(M_inv[0, 3] / M_inv[3, 3]))
 
 
+def _pivot_sway(M_inv: np.ndarray, force: np.ndarray) -> float:
+    """Sideways acceleration of the pivot under a body force ``force`` at the origin: with
+    nu_dot = M^-1 force, the pivot at (x_P, y_P) accelerates by nu_dot_v + x_P nu_dot_r."""
+    px, _ = pivot_point(M_inv)
+    a = M_inv @ force
+    return float(a[1] + px * a[3])
+
+
 def turn_drift(M_inv: np.ndarray, d_lin: np.ndarray, d_vr: float) -> float:
     """Sway of the pivot per radian of a slow turn [m/s per rad].
 
     Turning at r about the pivot (x_P, y_P) moves the body origin at nu = (r y_P, -r x_P, 0, r);
-    its linear damping -D nu accelerates the pivot sideways by a_P = (M^-1 (-D nu))_v +
-    x_P (M^-1 (-D nu))_r, a constant times r. So a turn by dpsi changes the pivot's sway by
-    that constant times dpsi, and a turn back returns it (the sway damping is too weak to
-    remove it in between). Table 3: -0.051 m/s per rad (the plant, turning slowly: -0.048).
+    its linear damping -D nu accelerates the pivot sideways (:func:`_pivot_sway`) by a constant
+    times r. So a turn by dpsi changes the pivot's sway by that constant times dpsi, and a
+    turn back returns it (the sway damping is too weak to remove it in between). Table 3:
+    -0.051 m/s per rad (the plant, turning slowly: -0.048).
     """
     px, py = pivot_point(M_inv)
     nu = np.array([py, -px, 0.0, 1.0])
     f = -np.asarray(d_lin, dtype=float) * nu
     f[1] -= d_vr * nu[3]
-    a = M_inv @ f
-    return float(a[1] + px * a[3])
+    return _pivot_sway(M_inv, f)
 
 
 def sway_mass(M_inv: np.ndarray) -> float:
     """The pivot's sway inertia [kg]: a sway force F at the body origin accelerates the pivot
     sideways by F / sway_mass (and not along the bow)."""
-    px, _ = pivot_point(M_inv)
-    return float(1.0 / (M_inv[1, 1] + px * M_inv[3, 1]))
+    return 1.0 / _pivot_sway(M_inv, np.array([0.0, 1.0, 0.0, 0.0]))
