@@ -78,18 +78,15 @@ def test_turn_drift_predicts_the_sway_a_slow_turn_leaves_in_the_plant():
     """A slow turn on the spot (0.2 N m for 3 s, then none) of the Table 3 plant leaves the
     pivot drifting sideways; turn_drift predicts its sign and size per radian of turn."""
     from auv_afhsmc.core.dynamics import plant_rhs, state_vector
+    from auv_afhsmc.core.integrators import rk4_step
     from auv_afhsmc.core.vehicle import default_vehicle
     p = default_vehicle()
     px, py = pivot_point(p.M_inv)
-    x, h = state_vector([0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]), 0.01
+    x = state_vector([0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0])
     for k in range(600):
         u = np.zeros(10)                          # commands, no current, no waves
         u[2] = 0.2 if k < 300 else 0.0
-        k1 = plant_rhs(0.0, x, u, p)
-        k2 = plant_rhs(0.0, x + 0.5 * h * k1, u, p)
-        k3 = plant_rhs(0.0, x + 0.5 * h * k2, u, p)
-        k4 = plant_rhs(0.0, x + h * k3, u, p)
-        x = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        x = rk4_step(plant_rhs, k * 0.01, x, u, 0.01, p)
     psi, v, r = x[3], x[5], x[7]
     assert psi > 0.04 and abs(r) < 1e-3          # turned, and no longer turning
     measured = (v + r * px) / psi                 # the pivot's sway per radian [m/s]
