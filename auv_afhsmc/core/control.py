@@ -310,6 +310,8 @@ for _key, _desc, _check in (
         ('cur_v0', 'a current estimated this fast turns station keeping downstream '
          '(0: never) [m/s]', schema.non_negative),
         ('cur_tau', '... time constant of that estimate [s]', schema.positive),
+        ('cur_settle', '... which decides only after running this long in a row [s]',
+         schema.non_negative),
         ('keep_k_b', '... bow turn off the flow per metre of lateral error [rad/m]',
          schema.non_negative),
         ('keep_tau_b', '... lateral speed counted with that error, times this [s]',

@@ -75,10 +75,11 @@ guided by three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) 
 5. The weathervane, in station keeping in a current (:func:`_current_kernel`). The only rest
    in a steady current has the bow along the flow, so once the estimated current exceeds
    cur_v0 the set-point line turns to the flow, bow downstream (the pivot's goal turns with
-   it, so the body origin ends on the target). The dither and theta0 stop; the bow turns off
-   the flow by b_c = sat(keep_k_b sigma (c + keep_tau_b v_n)), so the cross-flow drag pushes
-   the pivot back, and the vane integrates keep_k_w sigma (c + keep_tau_w v_n) (sigma = +1
-   with the thrust astern). docs/controller.md gives why downstream.
+   it, so the body origin ends on the target). The estimate decides only after cur_settle of
+   station keeping in a row. The dither and theta0 stop; the bow turns off the flow by
+   b_c = sat(keep_k_b sigma (c + keep_tau_b v_n)), so the cross-flow drag pushes the pivot
+   back, and the vane integrates keep_k_w sigma (c + keep_tau_w v_n) (sigma = +1 with the
+   thrust astern). docs/controller.md gives why downstream.
 
 All of this is done for the pivot point P of :func:`pivot_point` (near the CG), not the body
 origin: a yaw moment does not accelerate P, so its velocity changes only by the thrust, while
@@ -147,8 +148,9 @@ class GuidanceParams(NamedTuple):
     keep_f0: float = 0.1        # ... along force below which its lead fades [N]
     dither_amp: float = 0.2     # ... along-track dither amplitude [m]
     dither_period: float = 20.0  # ... its period [s]
-    cur_v0: float = 0.06        # a current this fast turns station keeping downstream (0: off)
+    cur_v0: float = 0.04        # a current this fast turns station keeping downstream (0: off)
     cur_tau: float = 30.0       # ... time constant of its estimate [s]
+    cur_settle: float = 30.0    # ... which decides only after running this long in a row [s]
     keep_k_b: float = 0.5       # ... bow turn off the flow per metre of lateral error [rad/m]
     keep_tau_b: float = 10.0    # ... lateral speed counted with that error, times this [s]
     keep_k_w: float = 0.03      # ... weathervane rate per metre of it [rad/s per m]
@@ -173,8 +175,8 @@ class GuidanceOutput:
 #: Layout of the guidance state vector (``ThrustDirectionGuidance.state``)
 (_INT_X, _INT_Y, _UREF, _UREF_SET, _REVERSE, _KEY_KIND, _KEY_X, _KEY_Y, _KEY_PSI, _WP_SET,
  _WP_X, _WP_Y, _TURNING, _TURN_TIME, _WP_BEARING, _WP_ASTERN, _PHASE, _KEEP, _X_CMD, _X_LP,
- _EPS_LP, _VX_PREV, _VY_PREV, _OBS_SET, _CUR, _VANE) = range(26)
-N_STATE = 26
+ _EPS_LP, _VX_PREV, _VY_PREV, _OBS_SET, _CUR, _VANE, _OBS_T) = range(27)
+N_STATE = 27
 #: plan key kinds: none yet, a moving set-point, a fixed one (KEY_X.. hold it)
 _KEY_NONE, _KEY_MOVING, _KEY_STATIC = 0.0, 1.0, 2.0
 #: Layout of the guidance output vector: GuidanceOutput's fields in order
@@ -278,6 +280,11 @@ def _current_kernel(p: GuidanceParams, mod: Tuple, gs: np.ndarray, psi: float, r
     u_c: (d_u + d_uq |u_c|) u_c = -x. Across it, the pivot's sway acceleration that neither
     the turn drift nor the still-water sway damping explains is the cross-flow drag:
     (d_v + d_vq |v_c|) v_c = m_v eps. Entering, the vane turns the bow downstream at once.
+
+    The estimate decides (enters above cur_v0, leaves below cur_v0 / 2) only once it has run
+    cur_settle in a row. Without that wait, the turn downstream moved the pivot's goal by up to
+    2 |r_P| (1.4 m), station keeping ended, and on its return the estimate, still full of the
+    way back, fell under cur_v0 / 2 and turned the vane off again: a cycle of about 45 s.
     """
     dt, drift, d_u, d_uq, d_v, d_vq, m_v = mod
     k = min(1.0, dt / p.cur_tau)
@@ -287,14 +294,20 @@ def _current_kernel(p: GuidanceParams, mod: Tuple, gs: np.ndarray, psi: float, r
         a_n = ((vx - gs[_VX_PREV]) * -sp + (vy - gs[_VY_PREV]) * cp) / dt
         eps = a_n - drift * r + d_v / m_v * v_p
         gs[_EPS_LP] += (eps - gs[_EPS_LP]) * k
+    else:
+        gs[_OBS_T] = 0.0
     gs[_OBS_SET] = 1.0
+    gs[_OBS_T] += dt
     gs[_VX_PREV], gs[_VY_PREV] = vx, vy
     x, f_v = gs[_X_LP], m_v * gs[_EPS_LP]
     u_c = -math.copysign(2.0 * abs(x) / (d_u + math.sqrt(d_u * d_u + 4.0 * d_uq * abs(x))), x)
     v_c = math.copysign(2.0 * abs(f_v) / (d_v + math.sqrt(d_v * d_v + 4.0 * d_vq * abs(f_v))),
                         f_v)
     speed = math.hypot(u_c, v_c)
-    if gs[_CUR] == 0.0 and speed > p.cur_v0:
+    if gs[_OBS_T] < p.cur_settle:
+        # not yet: the low-pass still holds what the arrival or a turn left in it
+        pass
+    elif gs[_CUR] == 0.0 and speed > p.cur_v0:
         gs[_CUR] = 1.0
         # the bow downstream: along the flow's body direction from the bow now
         gs[_VANE] = wrap_kernel(psi + math.atan2(v_c, u_c) - (psid - gs[_VANE]))
