@@ -103,6 +103,21 @@ def test_rhs_does_not_mutate_inputs(veh):
     assert np.array_equal(x, x0) and np.array_equal(u, u0)
 
 
+def test_nominal_acceleration_is_the_still_water_plant(veh):
+    """What a controller expects of its wrench (the current's estimate compares it with the
+    measured motion) is the plant's acceleration in still water, with the actuators settled
+    on the command: C of M_RB + M_A at nu equals C_RB at nu plus C_A at nu_r = nu."""
+    vp = dyn.pack_vehicle(veh)
+    for _ in range(20):
+        nu = RNG.uniform(-0.5, 0.5, 4)
+        a = RNG.uniform(-5.0, 5.0, 3)
+        x = dyn.state_vector(RNG.uniform(-5.0, 5.0, 4), nu, a)
+        plant = dyn.plant_rhs(0.0, x, np.concatenate((a, np.zeros(7))), veh)
+        expected = np.empty(4)
+        dyn.nominal_accel_kernel(vp, nu, veh.B @ a, expected)
+        assert np.allclose(plant[4:8], expected, rtol=1e-9, atol=1e-12)
+
+
 def test_depth_reachable_with_heave_input():
     p = Plant({'vehicle.actuator_lag': [0.0, 0.0, 0.0]})
     p.set_command(np.array([0.0, 0.0, -10.0, 0.0]))

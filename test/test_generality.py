@@ -83,13 +83,15 @@ def test_station_keeping_from_a_nearby_drifting_start(start):
 DIRECTIONS = [float(d) for d in np.linspace(-np.pi, np.pi, 8, endpoint=False)]
 
 
-@pytest.mark.parametrize('speed', (0.04, 0.06, 0.1, 0.2, 0.3))
+@pytest.mark.parametrize('speed', (0.003, 0.015, 0.04, 0.1, 0.2, 0.3))
 def test_case1_holds_position_in_steady_currents_from_any_direction(speed):
     """Position first: in a steady current the only rest has the bow along the flow, so the
-    station keeping weathervanes (bow downstream) and the body origin ends on the target.
-    Before the weathervane, 0 of these 8 directions did at 0.3 m/s; before its estimate had to
-    settle (cur_settle) 6 of 8 did at 0.1 m/s and 4 to 6 at 0.06 m/s: the vane turned, the goal
-    jumped with it, and the estimate taken on the way back turned it off again."""
+    station keeping weathervanes (bow downstream) and the body origin ends on the target;
+    under cur_v0 (0.008 m/s) the dither holds it. Before the weathervane, 0 of these 8
+    directions did at 0.3 m/s; before its estimate had to settle, 6 of 8 did at 0.1 m/s (the
+    vane turned, the goal jumped with it, and the estimate taken on the way back turned it off
+    again); before it compared the motion with the law's model, 0.03 m/s and less were not
+    told from a hard arrival's swings, and 1 or 2 of 8 held."""
     bad = []
     for direction in DIRECTIONS:
         cfg = run_config('case1', overrides={
@@ -100,12 +102,11 @@ def test_case1_holds_position_in_steady_currents_from_any_direction(speed):
     assert not bad, bad
 
 
-@pytest.mark.xfail(strict=True, reason='issue 3 open: a current under cur_v0 (0.04 m/s) is not '
-                   'told from model error, and with any cross component there is no rest at '
-                   'psi_d; the dither that holds still water keeps running: 1-3 of 8 hold')
+@pytest.mark.xfail(strict=True, reason='issue 3 open: about cur_v0 (0.006-0.009 m/s) the '
+                   'dither leaves 5-6 cm and the vane is too weak; 6 of 8 directions hold')
 def test_case1_holds_position_in_weak_currents_from_any_direction():
     for direction in DIRECTIONS:
         cfg = run_config('case1', overrides={
-            'plant': {'current.speed': 0.02, 'current.direction': direction}})
+            'plant': {'current.speed': 0.007, 'current.direction': direction}})
         err = _window_error(cfg, 400.0, CASE1)
         assert np.all(err[:3] <= TOL[:3]), (direction, err)

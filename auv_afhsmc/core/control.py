@@ -14,7 +14,7 @@ import numpy as np
 
 from . import schema
 from .dynamics import pack_vehicle
-from .guidance import floats, guidance_kernel, GuidanceParams, note_surge_kernel, \
+from .guidance import floats, guidance_kernel, GuidanceParams, note_wrench_kernel, \
     pivot_point, sway_mass, ThrustDirectionGuidance, turn_drift
 from .jit import njit
 from .vehicle import VehicleParams
@@ -153,7 +153,7 @@ def pid_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple, gs
     if go[8] != 0.0:
         out[0] = 0.0                        # turning on the spot: the propeller off
     wrench[0], wrench[1], wrench[2], wrench[3] = out[0], 0.0, out[1], out[2]
-    note_surge_kernel(gs, out[0])
+    note_wrench_kernel(gs, geo, vp, nu, wrench)
     guidance_diagnostics_kernel(go, diag)
 
 
@@ -311,6 +311,8 @@ for _key, _desc, _check in (
          '(0: never) [m/s]', schema.non_negative),
         ('cur_tau', '... time constant of that estimate [s]', schema.positive),
         ('cur_settle', '... which decides only after running this long in a row [s]',
+         schema.non_negative),
+        ('cur_persist', '... and once past its threshold this long in a row [s]',
          schema.non_negative),
         ('keep_k_b', '... bow turn off the flow per metre of lateral error [rad/m]',
          schema.non_negative),

@@ -144,6 +144,31 @@ def _sub_damping(vp: np.ndarray, w: np.ndarray, rhs: np.ndarray) -> None:
 
 
 @njit
+def nominal_forces_kernel(vp: np.ndarray, nu: np.ndarray, out: np.ndarray) -> None:
+    """n(nu) = -(C(nu) nu + D(nu) nu + g) of the still-water model M nu_dot = tau + n(nu) into
+    ``out`` [N, N, N, N m]: C of M = M_RB + M_A (C is linear in M), no current knowledge."""
+    out[:] = 0.0
+    _sub_coriolis(vp, _M, nu, out)
+    _sub_damping(vp, nu, out)
+    out[2] += vp[_Z0]
+
+
+@njit
+def nominal_accel_kernel(vp: np.ndarray, nu: np.ndarray, tau: np.ndarray,
+                         out: np.ndarray) -> None:
+    """nu_dot of the still-water model M nu_dot = tau + n(nu) (:func:`nominal_forces_kernel`;
+    no actuator lag) into ``out``: what a controller expects its wrench tau [N, N, N, N m] to
+    do, for ``vp`` of :func:`pack_vehicle`."""
+    rhs = np.empty(4)
+    nominal_forces_kernel(vp, nu, rhs)
+    for i in range(4):
+        rhs[i] += tau[i]
+    for i in range(4):
+        out[i] = (vp[_MINV + 4 * i] * rhs[0] + vp[_MINV + 4 * i + 1] * rhs[1]
+                  + vp[_MINV + 4 * i + 2] * rhs[2] + vp[_MINV + 4 * i + 3] * rhs[3])
+
+
+@njit
 def rhs_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, out: np.ndarray) -> None:
     """x_dot of the full plant (module docstring) into ``out``; ``vp`` from :func:`pack_vehicle`.
 

@@ -96,7 +96,7 @@ from typing import NamedTuple, Tuple
 
 import numpy as np
 
-from .dynamics import wrap_kernel
+from .dynamics import nominal_accel_kernel, wrap_kernel
 from .jit import njit
 
 
@@ -146,11 +146,12 @@ class GuidanceParams(NamedTuple):
     keep_k_m: float = 0.2       # ... decay rate of the lateral drift it demands [1/s]
     keep_v0: float = 0.002      # ... drift at which the dither has 3/4 of its amplitude [m/s]
     keep_f0: float = 0.1        # ... along force below which its lead fades [N]
-    dither_amp: float = 0.2     # ... along-track dither amplitude [m]
+    dither_amp: float = 0.1     # ... along-track dither amplitude [m]
     dither_period: float = 20.0  # ... its period [s]
-    cur_v0: float = 0.04        # a current this fast turns station keeping downstream (0: off)
+    cur_v0: float = 0.008       # a current this fast turns station keeping downstream (0: off)
     cur_tau: float = 30.0       # ... time constant of its estimate [s]
     cur_settle: float = 30.0    # ... which decides only after running this long in a row [s]
+    cur_persist: float = 30.0   # ... and once past its threshold this long in a row [s]
     keep_k_b: float = 0.5       # ... bow turn off the flow per metre of lateral error [rad/m]
     keep_tau_b: float = 10.0    # ... lateral speed counted with that error, times this [s]
     keep_k_w: float = 0.03      # ... weathervane rate per metre of it [rad/s per m]
@@ -175,8 +176,8 @@ class GuidanceOutput:
 #: Layout of the guidance state vector (``ThrustDirectionGuidance.state``)
 (_INT_X, _INT_Y, _UREF, _UREF_SET, _REVERSE, _KEY_KIND, _KEY_X, _KEY_Y, _KEY_PSI, _WP_SET,
  _WP_X, _WP_Y, _TURNING, _TURN_TIME, _WP_BEARING, _WP_ASTERN, _PHASE, _KEEP, _X_CMD, _X_LP,
- _EPS_LP, _VX_PREV, _VY_PREV, _OBS_SET, _CUR, _VANE, _OBS_T) = range(27)
-N_STATE = 27
+ _EPS_LP, _VX_PREV, _VY_PREV, _OBS_SET, _CUR, _VANE, _OBS_T, _A_PRED, _DET_T) = range(29)
+N_STATE = 29
 #: plan key kinds: none yet, a moving set-point, a fixed one (KEY_X.. hold it)
 _KEY_NONE, _KEY_MOVING, _KEY_STATIC = 0.0, 1.0, 2.0
 #: Layout of the guidance output vector: GuidanceOutput's fields in order
@@ -268,31 +269,33 @@ def _leg_kernel(p: GuidanceParams, px: float, py: float, gs: np.ndarray, psi: fl
 
 
 @njit
-def _current_kernel(p: GuidanceParams, mod: Tuple, gs: np.ndarray, psi: float, r: float,
-                    vx: float, vy: float, v_p: float, psid: float) -> bool:
+def _current_kernel(p: GuidanceParams, mod: Tuple, gs: np.ndarray, psi: float, vx: float,
+                    vy: float, psid: float) -> bool:
     """Estimate the current at rest in station keeping; whether it calls for the weathervane.
 
-    ``mod`` is (dt [s], turn drift [m/s per rad], the nominal d_u [N s/m], d_uq [N s^2/m^2],
-    d_v, d_vq, the pivot's sway inertia m_v [kg]); (vx, vy) the pivot's world velocity,
-    v_p its body sway [m/s].
+    ``mod`` is (dt [s], the nominal d_u [N s/m], d_uq [N s^2/m^2], d_v, d_vq, the pivot's sway
+    inertia m_v [kg]); (vx, vy) the pivot's world velocity [m/s].
 
     Along the bow, the law's steady surge force x balances the drag of the along-bow current
-    u_c: (d_u + d_uq |u_c|) u_c = -x. Across it, the pivot's sway acceleration that neither
-    the turn drift nor the still-water sway damping explains is the cross-flow drag:
-    (d_v + d_vq |v_c|) v_c = m_v eps. Entering, the vane turns the bow downstream at once.
+    u_c: (d_u + d_uq |u_c|) u_c = -x. Across it, the pivot's sideways acceleration that the
+    law's still-water model does not expect from its wrench (:func:`note_wrench_kernel`) is
+    the cross-flow drag: (d_v + d_vq |v_c|) v_c = m_v eps. Entering, the vane turns the bow
+    downstream at once.
 
     The estimate decides (enters above cur_v0, leaves below cur_v0 / 2) only once it has run
-    cur_settle in a row. Without that wait, the turn downstream moved the pivot's goal by up to
-    2 |r_P| (1.4 m), station keeping ended, and on its return the estimate, still full of the
-    way back, fell under cur_v0 / 2 and turned the vane off again: a cycle of about 45 s.
+    cur_settle in a row, and once it has stood past that threshold for cur_persist in a row.
+    Without the first wait, the turn downstream moved the pivot's goal by up to 2 |r_P|
+    (1.4 m), station keeping ended, and on its return the estimate, still full of the way back,
+    fell under cur_v0 / 2 and turned the vane off again: a cycle of about 45 s. The second
+    keeps the short swings of a hard arrival from passing for a current.
     """
-    dt, drift, d_u, d_uq, d_v, d_vq, m_v = mod
+    dt, d_u, d_uq, d_v, d_vq, m_v = mod
     k = min(1.0, dt / p.cur_tau)
     gs[_X_LP] += (gs[_X_CMD] - gs[_X_LP]) * k
     cp, sp = math.cos(psi), math.sin(psi)
     if gs[_OBS_SET] != 0.0:
         a_n = ((vx - gs[_VX_PREV]) * -sp + (vy - gs[_VY_PREV]) * cp) / dt
-        eps = a_n - drift * r + d_v / m_v * v_p
+        eps = a_n - gs[_A_PRED]
         gs[_EPS_LP] += (eps - gs[_EPS_LP]) * k
     else:
         gs[_OBS_T] = 0.0
@@ -304,7 +307,10 @@ def _current_kernel(p: GuidanceParams, mod: Tuple, gs: np.ndarray, psi: float, r
     v_c = math.copysign(2.0 * abs(f_v) / (d_v + math.sqrt(d_v * d_v + 4.0 * d_vq * abs(f_v))),
                         f_v)
     speed = math.hypot(u_c, v_c)
-    if gs[_OBS_T] < p.cur_settle:
+    # how long the estimate has stood on the other side of its threshold
+    flip = speed > p.cur_v0 if gs[_CUR] == 0.0 else speed < 0.5 * p.cur_v0
+    gs[_DET_T] = gs[_DET_T] + dt if flip else 0.0
+    if gs[_OBS_T] < p.cur_settle or gs[_DET_T] < p.cur_persist:
         # not yet: the low-pass still holds what the arrival or a turn left in it
         pass
     elif gs[_CUR] == 0.0 and speed > p.cur_v0:
@@ -361,8 +367,7 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarr
     cur = False
     b_c = 0.0
     if keep and p.cur_v0 > 0.0:
-        cur = _current_kernel(p, (dt, drift, d_u, d_uq, d_v, d_vq, m_v), gs, psi, r,
-                              vx, vy, v + r * px, psid)
+        cur = _current_kernel(p, (dt, d_u, d_uq, d_v, d_vq, m_v), gs, psi, vx, vy, psid)
         if cur:
             sgn = 1.0 if gs[_X_LP] <= 0.0 else -1.0       # thrust astern: the bow downstream
             v_n = vx * nx + vy * ny
@@ -496,9 +501,18 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarr
 
 
 @njit
-def note_surge_kernel(gs: np.ndarray, x: float) -> None:
-    """Tell the guidance the surge force the law commanded this period [N]."""
-    gs[_X_CMD] = x
+def note_wrench_kernel(gs: np.ndarray, geo: Tuple, vp: np.ndarray, nu: np.ndarray,
+                       wrench: np.ndarray) -> None:
+    """Tell the guidance the wrench the law commanded this period [N, N, N, N m]: its surge
+    force, and the pivot's sideways acceleration the law's nominal model ``vp`` expects from it
+    in still water (:func:`dynamics.nominal_accel_kernel`) [m/s^2], which the current's
+    estimate compares with the measured one next period."""
+    px, py = geo[2], geo[3]
+    nd = np.empty(4)
+    nominal_accel_kernel(vp, nu, wrench, nd)
+    gs[_X_CMD] = wrench[0]
+    # the world acceleration of the pivot across the bow: its body sway rate plus r u_P
+    gs[_A_PRED] = nd[1] + px * nd[3] + nu[3] * (nu[0] - nu[3] * py)
 
 
 def output_of(go: np.ndarray) -> GuidanceOutput:

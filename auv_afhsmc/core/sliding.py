@@ -36,9 +36,9 @@ from .control import (ControlLaw, D_ADAPTIVE_NORM, D_FUZZY_K, D_S_R, D_S_U, D_S_
                       D_SAT_X, D_SN, D_SX, D_SZ, guidance_diagnostics_kernel, L_INT_R,
                       L_INT_U, L_KF, L_LIMITED, L_PREV_E, L_PREV_R, L_PREV_SET, L_THETA,
                       LawParams)
-from .dynamics import _B, _M, _N, _sub_coriolis, _sub_damping, _Z0, wrap_kernel
+from .dynamics import _B, _M, _N, nominal_forces_kernel, wrap_kernel
 from .fuzzy import basis_kernel, layer_weight_kernel
-from .guidance import guidance_kernel, GuidanceParams, note_surge_kernel
+from .guidance import guidance_kernel, GuidanceParams, note_wrench_kernel
 from .jit import njit
 from .vehicle import VehicleParams
 
@@ -106,12 +106,9 @@ def _allocate_kernel(lp: LawParams, vp: np.ndarray, nu: np.ndarray, acc_u: float
     A[5, 2] = 1.0                                  # w_dot
     A[6, 3] = lp.lam                               # lambda r_dot + beta sigma v_dot
     A[6, 1] = beta * lp.sigma_v
-    # n(nu) of M nu_dot = B a + n(nu), the nominal model (no current knowledge):
-    # -(C(nu) nu + D(nu) nu + g), C of M = M_RB + M_A (C is linear in M)
-    nom = np.zeros(4)
-    _sub_coriolis(vp, _M, nu, nom)
-    _sub_damping(vp, nu, nom)
-    nom[2] += vp[_Z0]
+    # n(nu) of M nu_dot = B a + n(nu), the nominal model (no current knowledge)
+    nom = np.empty(4)
+    nominal_forces_kernel(vp, nu, nom)
     for i in range(4):
         rhs[i, 0] = nom[i]
     rhs[5, 0] = acc_w
@@ -260,7 +257,7 @@ def sliding_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple
         for j in range(n):
             acc += vp[_B + i * n + j] * a[j]
         wrench[i] = acc
-    note_surge_kernel(gs, wrench[0])
+    note_wrench_kernel(gs, geo, vp, nu, wrench)
     diag[:] = 0.0
     diag[D_S_U], diag[D_S_Z], diag[D_S_R], diag[D_S_V] = s_u, s_z, s_r, s_v
     diag[D_SX], diag[D_SZ], diag[D_SN] = S[0], S[1], S[2]
