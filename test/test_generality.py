@@ -83,15 +83,30 @@ def test_station_keeping_from_a_nearby_drifting_start(start):
 DIRECTIONS = [float(d) for d in np.linspace(-np.pi, np.pi, 8, endpoint=False)]
 
 
-@pytest.mark.parametrize('speed', (0.003, 0.015, 0.04, 0.1, 0.2, 0.3))
+@pytest.mark.parametrize('start', [(-1.0, -0.1, -0.3, 0.0), (-1.0, -0.5, 0.3, 0.0)])
+def test_station_keeping_with_a_light_vehicle_does_not_weathervane_in_still_water(start):
+    """With the vehicle 20 % light, a hard arrival reads as up to 0.04 m/s of current to the
+    estimate; these two starts turned for it and never came to rest with cur_v0 at
+    0.008 m/s. They must hold the set-point heading too."""
+    s, c, th, v = start
+    plant = {'vehicle.m': 18.5 * 0.8, 'vehicle.I_z': 1.57 * 0.8,
+             'vehicle.Y_v_dot': -0.85 * 0.8, 'vehicle.N_r_dot': -2.15 * 0.8,
+             'vehicle.X_u': 6.53 * 1.2, 'vehicle.Y_v': 0.08 * 1.2, 'vehicle.N_r': -12.32 * 1.2,
+             'initial_pose': [s, c, 0.0, th], 'initial_twist': [0.0, v, 0.0, 0.0]}
+    cfg = run_config('case1', overrides={
+        'plant': plant, 'trajectory': {'case': 'setpoint', 'setpoint': [0.0, 0.0, 0.0, 0.0]}})
+    err = _window_error(cfg, 300.0, [0.0, 0.0, 0.0, 0.0])
+    assert np.all(err <= TOL), err
+
+
+@pytest.mark.parametrize('speed', (0.002, 0.005, 0.04, 0.1, 0.2, 0.3))
 def test_case1_holds_position_in_steady_currents_from_any_direction(speed):
     """Position first: in a steady current the only rest has the bow along the flow, so the
-    station keeping weathervanes (bow downstream) and the body origin ends on the target;
-    under cur_v0 (0.008 m/s) the dither holds it. Before the weathervane, 0 of these 8
-    directions did at 0.3 m/s; before its estimate had to settle, 6 of 8 did at 0.1 m/s (the
-    vane turned, the goal jumped with it, and the estimate taken on the way back turned it off
-    again); before it compared the motion with the law's model, 0.03 m/s and less were not
-    told from a hard arrival's swings, and 1 or 2 of 8 held."""
+    station keeping weathervanes (bow downstream) and the body origin ends on the target; in
+    the weakest currents the dither holds it. Before the weathervane, 0 of these 8 directions
+    did at 0.3 m/s; before its estimate had to settle, 6 of 8 did at 0.1 m/s and 4-6 at 0.06
+    m/s (the vane turned, the goal jumped with it, and the estimate taken on the way back
+    turned it off again)."""
     bad = []
     for direction in DIRECTIONS:
         cfg = run_config('case1', overrides={
@@ -102,11 +117,11 @@ def test_case1_holds_position_in_steady_currents_from_any_direction(speed):
     assert not bad, bad
 
 
-@pytest.mark.xfail(strict=True, reason='issue 3 open: about cur_v0 (0.006-0.009 m/s) the '
-                   'dither leaves 5-6 cm and the vane is too weak; 6 of 8 directions hold')
+@pytest.mark.xfail(strict=True, reason='issue 3 open: 0.01-0.03 m/s is under cur_v0, which '
+                   'model error keeps at 0.03 m/s, and too much for the dither; 2-5 of 8 hold')
 def test_case1_holds_position_in_weak_currents_from_any_direction():
     for direction in DIRECTIONS:
         cfg = run_config('case1', overrides={
-            'plant': {'current.speed': 0.007, 'current.direction': direction}})
+            'plant': {'current.speed': 0.015, 'current.direction': direction}})
         err = _window_error(cfg, 400.0, CASE1)
         assert np.all(err[:3] <= TOL[:3]), (direction, err)

@@ -148,7 +148,7 @@ class GuidanceParams(NamedTuple):
     keep_f0: float = 0.1        # ... along force below which its lead fades [N]
     dither_amp: float = 0.1     # ... along-track dither amplitude [m]
     dither_period: float = 20.0  # ... its period [s]
-    cur_v0: float = 0.008       # a current this fast turns station keeping downstream (0: off)
+    cur_v0: float = 0.03        # a current this fast turns station keeping downstream (0: off)
     cur_tau: float = 30.0       # ... time constant of its estimate [s]
     cur_settle: float = 30.0    # ... which decides only after running this long in a row [s]
     cur_persist: float = 30.0   # ... and once past its threshold this long in a row [s]
