@@ -97,3 +97,18 @@ def test_an_edit_of_a_callee_module_is_not_hidden_by_the_cache(tmp_path):
     assert line in text
     guidance.write_text(text.replace(line, line + '    r_ref = 0.0\n'))
     assert yaw_moment() != before
+
+
+def test_prune_caches_keeps_the_current_and_the_newest_others(tmp_path, monkeypatch):
+    current = tmp_path / 'numba-current'
+    current.mkdir()
+    for i, name in enumerate(('numba-old', 'numba-mid', 'numba-new')):
+        d = tmp_path / name
+        d.mkdir()
+        (d / 'k.nbi').write_text('x')
+        os.utime(d, (1000.0 + i, 1000.0 + i))
+    (tmp_path / 'other').mkdir()
+    monkeypatch.setattr(jit, '_CACHE_DIR', str(current))
+    removed = jit.prune_caches(keep=1)
+    assert sorted(os.path.basename(p) for p in removed) == ['numba-mid', 'numba-old']
+    assert sorted(os.listdir(tmp_path)) == ['numba-current', 'numba-new', 'other']

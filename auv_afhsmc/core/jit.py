@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import hashlib
 import os
-from typing import Any, Callable, Optional
+import shutil
+from typing import Any, Callable, List, Optional
 
 ENABLED = os.environ.get('AUV_AFHSMC_JIT', '1') != '0'
 try:
@@ -59,6 +60,23 @@ def cache_dir() -> str:
     return _CACHE_DIR
 
 
+def prune_caches(keep: int = 2) -> List[str]:
+    """Remove the caches of other digests beside :func:`cache_dir` but the ``keep`` newest
+    (every edit of the core leaves one behind, some megabytes each); returns what it removed."""
+    here = cache_dir()
+    base = os.path.dirname(here)
+    try:
+        others = [os.path.join(base, n) for n in os.listdir(base)
+                  if n.startswith('numba-') and os.path.join(base, n) != here]
+    except OSError:
+        return []
+    others.sort(key=os.path.getmtime, reverse=True)
+    removed = others[max(0, keep):]
+    for path in removed:
+        shutil.rmtree(path, ignore_errors=True)
+    return removed
+
+
 def njit(func: Callable[..., Any]) -> Callable[..., Any]:
     """Compile ``func`` in nopython mode (cached in :func:`cache_dir`), or return it unchanged
     without numba."""
@@ -90,3 +108,7 @@ def warm() -> float:
 if __name__ == '__main__':
     where = f', cache {cache_dir()}' if ENABLED else ''
     print(f'kernels ready ({"numba" if ENABLED else "pure Python"}) in {warm():.1f} s{where}')
+    if ENABLED:
+        old = prune_caches()
+        if old:
+            print(f'removed {len(old)} cache(s) of earlier sources')
