@@ -99,14 +99,15 @@ def test_station_keeping_with_a_light_vehicle_does_not_weathervane_in_still_wate
     assert np.all(err <= TOL), err
 
 
-@pytest.mark.parametrize('speed', (0.002, 0.005, 0.04, 0.1, 0.2, 0.3))
+@pytest.mark.parametrize('speed', (0.002, 0.005, 0.012, 0.02, 0.03, 0.1, 0.2, 0.3))
 def test_case1_holds_position_in_steady_currents_from_any_direction(speed):
     """Position first: in a steady current the only rest has the bow along the flow, so the
     station keeping weathervanes (bow downstream) and the body origin ends on the target; in
     the weakest currents the dither holds it. Before the weathervane, 0 of these 8 directions
     did at 0.3 m/s; before its estimate had to settle, 6 of 8 did at 0.1 m/s and 4-6 at 0.06
     m/s (the vane turned, the goal jumped with it, and the estimate taken on the way back
-    turned it off again)."""
+    turned it off again); before a weaker estimate might decide after 120 s, 2-5 of 8 did at
+    0.01-0.03 m/s."""
     bad = []
     for direction in DIRECTIONS:
         cfg = run_config('case1', overrides={
@@ -117,11 +118,26 @@ def test_case1_holds_position_in_steady_currents_from_any_direction(speed):
     assert not bad, bad
 
 
-@pytest.mark.xfail(strict=True, reason='issue 3 open: 0.01-0.03 m/s is under cur_v0, which '
-                   'model error keeps at 0.03 m/s, and too much for the dither; 2-5 of 8 hold')
+def test_pushed_out_of_station_keeping_the_legs_are_planned_again():
+    """A run of the perturbed sweep: the weathervane's late turn in a weak current moved the
+    goal 0.7 m, station keeping ended, and at rest abeam of the line no tilt brought the
+    vehicle back; it drifted 4 m off with the current. Beyond d_wp_min / 2 the legs are now
+    planned again, to the weathervaned line, and it ends on the target."""
+    plant = {'vehicle.m': 18.0494, 'vehicle.I_z': 1.3144, 'vehicle.Y_v_dot': -0.7839,
+             'vehicle.N_r_dot': -1.7494, 'vehicle.X_u': 7.5787, 'vehicle.Y_v': 0.077,
+             'vehicle.N_r': -13.9282, 'current.speed': 0.0162, 'current.direction': 1.9594}
+    target = [10.7227, 6.1901, -4.0810, 0.4897]
+    cfg = run_config('case1', overrides={
+        'plant': plant, 'trajectory': {'case': 'setpoint', 'setpoint': target}})
+    err = _window_error(cfg, 400.0, target)
+    assert np.all(err[:3] <= TOL[:3]), err
+
+
+@pytest.mark.xfail(strict=True, reason='issue 3 open: about cur_v_weak (0.006-0.01 m/s) the '
+                   'dither leaves 5-6 cm and the vane is too weak; 4-7 of 8 directions hold')
 def test_case1_holds_position_in_weak_currents_from_any_direction():
     for direction in DIRECTIONS:
         cfg = run_config('case1', overrides={
-            'plant': {'current.speed': 0.015, 'current.direction': direction}})
+            'plant': {'current.speed': 0.009, 'current.direction': direction}})
         err = _window_error(cfg, 400.0, CASE1)
         assert np.all(err[:3] <= TOL[:3]), (direction, err)

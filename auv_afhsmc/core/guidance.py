@@ -76,7 +76,9 @@ guided by three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) 
    in a steady current has the bow along the flow, so once the estimated current exceeds
    cur_v0 the set-point line turns to the flow, bow downstream (the pivot's goal turns with
    it, so the body origin ends on the target). The estimate decides only after cur_settle of
-   station keeping in a row. The dither and theta0 stop; the bow turns off the flow by
+   station keeping in a row, past cur_v0 for cur_persist or past cur_v_weak for
+   cur_weak_persist (model error passes for a weak current for a while, a current stays).
+   The dither and theta0 stop; the bow turns off the flow by
    b_c = sat(keep_k_b sigma (c + keep_tau_b v_n)), so the cross-flow drag pushes the pivot
    back, and the vane integrates keep_k_w sigma (c + keep_tau_w v_n) (sigma = +1 with the
    thrust astern). docs/controller.md gives why downstream.
@@ -152,6 +154,8 @@ class GuidanceParams(NamedTuple):
     cur_tau: float = 30.0       # ... time constant of its estimate [s]
     cur_settle: float = 30.0    # ... which decides only after running this long in a row [s]
     cur_persist: float = 30.0   # ... and once past its threshold this long in a row [s]
+    cur_v_weak: float = 0.008   # ... or past this weaker one [m/s] (0: none)
+    cur_weak_persist: float = 120.0  # ... this long in a row [s]
     keep_k_b: float = 0.5       # ... bow turn off the flow per metre of lateral error [rad/m]
     keep_tau_b: float = 10.0    # ... lateral speed counted with that error, times this [s]
     keep_k_w: float = 0.03      # ... weathervane rate per metre of it [rad/s per m]
@@ -176,8 +180,9 @@ class GuidanceOutput:
 #: Layout of the guidance state vector (``ThrustDirectionGuidance.state``)
 (_INT_X, _INT_Y, _UREF, _UREF_SET, _REVERSE, _KEY_KIND, _KEY_X, _KEY_Y, _KEY_PSI, _WP_SET,
  _WP_X, _WP_Y, _TURNING, _TURN_TIME, _WP_BEARING, _WP_ASTERN, _PHASE, _KEEP, _X_CMD, _X_LP,
- _EPS_LP, _VX_PREV, _VY_PREV, _OBS_SET, _CUR, _VANE, _OBS_T, _A_PRED, _DET_T) = range(29)
-N_STATE = 29
+ _EPS_LP, _VX_PREV, _VY_PREV, _OBS_SET, _CUR, _VANE, _OBS_T, _A_PRED, _DET_T, _WEAK_T, _THR,
+ _KEPT) = range(32)
+N_STATE = 32
 #: plan key kinds: none yet, a moving set-point, a fixed one (KEY_X.. hold it)
 _KEY_NONE, _KEY_MOVING, _KEY_STATIC = 0.0, 1.0, 2.0
 #: Layout of the guidance output vector: GuidanceOutput's fields in order
@@ -205,6 +210,10 @@ def _leg_kernel(p: GuidanceParams, px: float, py: float, gs: np.ndarray, psi: fl
       nearer), with the bow held on the leg's bearing (``leg_tilt``), and stops there;
     - the final leg turns onto L and runs it to the target.
 
+    Pushed out of station keeping farther than that (a current not yet found, or the goal's
+    jump with the weathervane's turn), the legs are planned again, to the weathervaned line:
+    at rest abeam of L no tilt moves the vehicle back.
+
     Why the turn comes first, with no thrust: a turn while thrusting, or with the surge
     channel holding the pivot's surge at zero, leaves sway that only a bow swing past the
     leg's bearing removes later; a turn with the propeller off leaves almost none.
@@ -216,14 +225,24 @@ def _leg_kernel(p: GuidanceParams, px: float, py: float, gs: np.ndarray, psi: fl
     kind = _KEY_STATIC if static else _KEY_MOVING
     changed = kind != gs[_KEY_KIND] or (static and (
         eta_d[0] != gs[_KEY_X] or eta_d[1] != gs[_KEY_Y] or eta_d[3] != gs[_KEY_PSI]))
-    if changed:
+    # pushed out of station keeping, farther than a leg plan starts (a current the vane has
+    # not yet found, or the goal's jump with the vane's turn): plan the legs again, to the
+    # weathervaned line if there is one, since at rest away from L no tilt moves it back
+    psid = eta_d[3] + (gs[_VANE] if gs[_CUR] != 0.0 else 0.0)
+    gx, gy = _pivot_at(px, py, eta_d[0], eta_d[1], psid)
+    pushed = not changed and static and gs[_KEPT] != 0.0 and gs[_WP_SET] == 0.0 and \
+        gs[_TURNING] == 0.0 and p.d_wp > 0.0 and \
+        math.hypot(hx - gx, hy - gy) >= 0.5 * min(p.d_wp, p.d_wp_min)
+    if changed or pushed:
         gs[_KEY_KIND] = kind
         gs[_KEY_X], gs[_KEY_Y], gs[_KEY_PSI] = eta_d[0], eta_d[1], eta_d[3]
         gs[_WP_SET] = 0.0
         gs[_TURNING] = 0.0
-        gs[_CUR] = gs[_VANE] = 0.0
-        if static and p.d_wp > 0.0:
+        gs[_KEPT] = 0.0
+        if changed:
+            gs[_CUR] = gs[_VANE] = 0.0
             psid = eta_d[3]
+        if static and p.d_wp > 0.0:
             tx, ty = math.cos(psid), math.sin(psid)
             gx, gy = _pivot_at(px, py, eta_d[0], eta_d[1], psid)
             s0 = (hx - gx) * tx + (hy - gy) * ty
@@ -307,19 +326,28 @@ def _current_kernel(p: GuidanceParams, mod: Tuple, gs: np.ndarray, psi: float, v
     v_c = math.copysign(2.0 * abs(f_v) / (d_v + math.sqrt(d_v * d_v + 4.0 * d_vq * abs(f_v))),
                         f_v)
     speed = math.hypot(u_c, v_c)
-    # how long the estimate has stood on the other side of its threshold
-    flip = speed > p.cur_v0 if gs[_CUR] == 0.0 else speed < 0.5 * p.cur_v0
-    gs[_DET_T] = gs[_DET_T] + dt if flip else 0.0
-    if gs[_OBS_T] < p.cur_settle or gs[_DET_T] < p.cur_persist:
+    # how long the estimate has stood on the other side of its thresholds: cur_v0, or the
+    # weak one for longer (model error passes for a current for a while, a current stays)
+    if gs[_CUR] == 0.0:
+        gs[_DET_T] = gs[_DET_T] + dt if speed > p.cur_v0 else 0.0
+        w_on = p.cur_v_weak > 0.0 and speed > p.cur_v_weak
+        gs[_WEAK_T] = gs[_WEAK_T] + dt if w_on else 0.0
+    else:
+        gs[_DET_T] = gs[_DET_T] + dt if speed < 0.5 * gs[_THR] else 0.0
+    if gs[_OBS_T] < p.cur_settle:
         # not yet: the low-pass still holds what the arrival or a turn left in it
         pass
-    elif gs[_CUR] == 0.0 and speed > p.cur_v0:
+    elif gs[_CUR] == 0.0 and (gs[_DET_T] >= p.cur_persist or
+                              gs[_WEAK_T] >= p.cur_weak_persist):
         gs[_CUR] = 1.0
+        gs[_THR] = p.cur_v0 if gs[_DET_T] >= p.cur_persist else p.cur_v_weak
+        gs[_DET_T] = gs[_WEAK_T] = 0.0
         # the bow downstream: along the flow's body direction from the bow now
         gs[_VANE] = wrap_kernel(psi + math.atan2(v_c, u_c) - (psid - gs[_VANE]))
-    elif gs[_CUR] != 0.0 and speed < 0.5 * p.cur_v0:
+    elif gs[_CUR] != 0.0 and gs[_DET_T] >= p.cur_persist:
         gs[_CUR] = 0.0
         gs[_VANE] = 0.0
+        gs[_DET_T] = 0.0
     return gs[_CUR] != 0.0
 
 
@@ -344,7 +372,7 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarr
     tgt = np.empty(4)
     _leg_kernel(p, px, py, gs, psi, eta_d, eta_d_dot, hx, hy, vx, vy, tgt)
     psid = tgt[3]
-    if gs[_CUR] != 0.0:
+    if gs[_CUR] != 0.0 and gs[_WP_SET] == 0.0:
         psid = wrap_kernel(psid + gs[_VANE])      # weathervaned: the bow downstream
     tx, ty = math.cos(psid), math.sin(psid)
     nx, ny = -ty, tx
@@ -363,6 +391,8 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarr
             gs[_TURNING] == 0.0:
         keep = dist < (1.5 if gs[_KEEP] != 0.0 else 1.0) * p.keep_radius
     gs[_KEEP] = 1.0 if keep else 0.0
+    if keep:
+        gs[_KEPT] = 1.0
     s_off = s_off_dot = s_off_ddot = 0.0
     cur = False
     b_c = 0.0
