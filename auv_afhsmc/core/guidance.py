@@ -301,12 +301,14 @@ def _current_kernel(p: GuidanceParams, mod: Tuple, gs: np.ndarray, psi: float, v
     the cross-flow drag: (d_v + d_vq |v_c|) v_c = m_v eps. Entering, the vane turns the bow
     downstream at once.
 
-    The estimate decides (enters above cur_v0, leaves below cur_v0 / 2) only once it has run
-    cur_settle in a row, and once it has stood past that threshold for cur_persist in a row.
+    The estimate decides only once it has run cur_settle in a row. It enters once it has
+    stood above cur_v0 for cur_persist in a row, or above cur_v_weak for cur_weak_persist,
+    and leaves once it has stood below half the threshold it entered by for cur_persist.
     Without the first wait, the turn downstream moved the pivot's goal by up to 2 |r_P|
     (1.4 m), station keeping ended, and on its return the estimate, still full of the way back,
-    fell under cur_v0 / 2 and turned the vane off again: a cycle of about 45 s. The second
-    keeps the short swings of a hard arrival from passing for a current.
+    fell under cur_v0 / 2 and turned the vane off again: a cycle of about 45 s. The others
+    keep the swings of a hard arrival, and the model's error in them, from passing for a
+    current: they pass, a current stays.
     """
     dt, d_u, d_uq, d_v, d_vq, m_v = mod
     k = min(1.0, dt / p.cur_tau)
