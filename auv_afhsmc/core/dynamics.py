@@ -144,6 +144,14 @@ def _sub_damping(vp: np.ndarray, w: np.ndarray, rhs: np.ndarray) -> None:
 
 
 @njit
+def _minv_mul(vp: np.ndarray, rhs: np.ndarray, out: np.ndarray, o: int) -> None:
+    """out[o:o + 4] = M^-1 rhs, the accelerations nu_dot of the generalized forces rhs."""
+    for i in range(4):
+        out[o + i] = (vp[_MINV + 4 * i] * rhs[0] + vp[_MINV + 4 * i + 1] * rhs[1]
+                      + vp[_MINV + 4 * i + 2] * rhs[2] + vp[_MINV + 4 * i + 3] * rhs[3])
+
+
+@njit
 def nominal_forces_kernel(vp: np.ndarray, nu: np.ndarray, out: np.ndarray) -> None:
     """n(nu) = -(C(nu) nu + D(nu) nu + g) of the still-water model M nu_dot = tau + n(nu) into
     ``out`` [N, N, N, N m]: C of M = M_RB + M_A (C is linear in M), no current knowledge."""
@@ -163,9 +171,7 @@ def nominal_accel_kernel(vp: np.ndarray, nu: np.ndarray, tau: np.ndarray,
     nominal_forces_kernel(vp, nu, rhs)
     for i in range(4):
         rhs[i] += tau[i]
-    for i in range(4):
-        out[i] = (vp[_MINV + 4 * i] * rhs[0] + vp[_MINV + 4 * i + 1] * rhs[1]
-                  + vp[_MINV + 4 * i + 2] * rhs[2] + vp[_MINV + 4 * i + 3] * rhs[3])
+    _minv_mul(vp, rhs, out, 0)
 
 
 @njit
@@ -213,9 +219,7 @@ def rhs_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, out: np.ndarray) ->
     # D(nu_r) nu_r and g(eta)
     _sub_damping(vp, nur, rhs)
     rhs[2] += vp[_Z0]
-    for i in range(4):
-        out[4 + i] = (vp[_MINV + 4 * i] * rhs[0] + vp[_MINV + 4 * i + 1] * rhs[1]
-                      + vp[_MINV + 4 * i + 2] * rhs[2] + vp[_MINV + 4 * i + 3] * rhs[3])
+    _minv_mul(vp, rhs, out, 4)
     out[0] = cs * nu[0] - sn * nu[1]
     out[1] = sn * nu[0] + cs * nu[1]
     out[2] = nu[2]

@@ -228,11 +228,14 @@ def _leg_kernel(p: GuidanceParams, px: float, py: float, gs: np.ndarray, psi: fl
     # pushed out of station keeping, farther than a leg plan starts (a current the vane has
     # not yet found, or the goal's jump with the vane's turn): plan the legs again, to the
     # weathervaned line if there is one, since at rest away from L no tilt moves it back
-    psid = eta_d[3] + (gs[_VANE] if gs[_CUR] != 0.0 else 0.0)
-    gx, gy = _pivot_at(px, py, eta_d[0], eta_d[1], psid)
-    pushed = not changed and static and gs[_KEPT] != 0.0 and gs[_WP_SET] == 0.0 and \
-        gs[_TURNING] == 0.0 and p.d_wp > 0.0 and \
-        math.hypot(hx - gx, hy - gy) >= 0.5 * min(p.d_wp, p.d_wp_min)
+    psid = eta_d[3]
+    pushed = False
+    if not changed and static and gs[_KEPT] != 0.0 and gs[_WP_SET] == 0.0 and \
+            gs[_TURNING] == 0.0 and p.d_wp > 0.0:
+        if gs[_CUR] != 0.0:
+            psid += gs[_VANE]
+        gx, gy = _pivot_at(px, py, eta_d[0], eta_d[1], psid)
+        pushed = math.hypot(hx - gx, hy - gy) >= 0.5 * min(p.d_wp, p.d_wp_min)
     if changed or pushed:
         gs[_KEY_KIND] = kind
         gs[_KEY_X], gs[_KEY_Y], gs[_KEY_PSI] = eta_d[0], eta_d[1], eta_d[3]
@@ -241,7 +244,6 @@ def _leg_kernel(p: GuidanceParams, px: float, py: float, gs: np.ndarray, psi: fl
         gs[_KEPT] = 0.0
         if changed:
             gs[_CUR] = gs[_VANE] = 0.0
-            psid = eta_d[3]
         if static and p.d_wp > 0.0:
             tx, ty = math.cos(psid), math.sin(psid)
             gx, gy = _pivot_at(px, py, eta_d[0], eta_d[1], psid)
@@ -539,10 +541,12 @@ def note_wrench_kernel(gs: np.ndarray, geo: Tuple, vp: np.ndarray, nu: np.ndarra
     force, and the pivot's sideways acceleration the law's nominal model ``vp`` expects from it
     in still water (:func:`dynamics.nominal_accel_kernel`) [m/s^2], which the current's
     estimate compares with the measured one next period."""
+    gs[_X_CMD] = wrench[0]
+    if gs[_KEEP] == 0.0:
+        return                  # only station keeping estimates the current
     px, py = geo[2], geo[3]
     nd = np.empty(4)
     nominal_accel_kernel(vp, nu, wrench, nd)
-    gs[_X_CMD] = wrench[0]
     # the world acceleration of the pivot across the bow: its body sway rate plus r u_P
     gs[_A_PRED] = nd[1] + px * nd[3] + nu[3] * (nu[0] - nu[3] * py)
 
