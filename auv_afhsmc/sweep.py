@@ -56,6 +56,7 @@ def one(job: Tuple[int, str, Dict[str, Any], float]) -> Dict[str, Any]:
         row[f'settle_{dof}'] = m[dof]['settling_s']
         row[f'overshoot_{dof}'] = m[dof]['overshoot_pct']
         row[f'final_{dof}'] = m[dof]['final_error']
+        row[f'final_max_{dof}'] = m[dof]['final_abs_error_max']
     row['chattering'] = m.get('chattering_total_per_s')
     return row
 
@@ -128,9 +129,10 @@ def summary(rows: List[Dict[str, Any]]) -> str:
     lines = []
     for law in sorted({r['law'] for r in rows}):
         mine = [r for r in rows if r['law'] == law]
-        at = [r for r in mine if abs(r['final_x']) <= 0.05 and abs(r['final_y']) <= 0.05
-              and abs(r['final_z']) <= 0.02]
-        ok = sum(1 for r in at if abs(r['final_psi']) <= 0.02)
+        # within the tolerance over the whole of the run's last seconds, not on average
+        at = [r for r in mine if r['final_max_x'] <= 0.05 and r['final_max_y'] <= 0.05
+              and r['final_max_z'] <= 0.02]
+        ok = sum(1 for r in at if r['final_max_psi'] <= 0.02)
         med = {d: np.median([r[f'settle_{d}'] for r in mine if r[f'settle_{d}'] is not None]
                             or [np.nan]) for d in DOFS}
         # in a current the heading turns with the flow (docs/model.md item 4): the position

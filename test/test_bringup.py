@@ -73,7 +73,7 @@ def test_lockstep_bringup_of_case1_meets_the_controller_figures(tmp_path):
     assert m['psi']['overshoot_pct'] <= 21.67 and m['y']['overshoot_pct'] <= 11.25
     assert m['x']['overshoot_pct'] <= 5.0 and m['z']['overshoot_pct'] <= 5.0
     for dof, tol in (('x', 0.05), ('y', 0.05), ('z', 0.02), ('psi', 0.01)):
-        assert abs(m[dof]['final_error']) <= tol, dof
+        assert m[dof]['final_abs_error_max'] <= tol, dof
     ref = simulate(config, 120.0)
     m_sim = run_metrics(ref.t, ref.eta, ref.t, ref.eta_d)
     for dof in ('x', 'y', 'z', 'psi'):

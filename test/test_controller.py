@@ -122,7 +122,7 @@ def test_case1_afhsmc_beats_the_paper_in_settling_and_reaches_the_target(case1_r
     assert m['y']['overshoot_pct'] <= 11.25 and m['x']['overshoot_pct'] <= 5.0
     assert m['z']['overshoot_pct'] <= 5.0
     for dof, tol in (('x', 0.05), ('y', 0.05), ('z', 0.02), ('psi', 0.01)):
-        assert abs(m[dof]['final_error']) <= tol, dof
+        assert m[dof]['final_abs_error_max'] <= tol, dof
 
 
 def test_afhsmc_chatters_at_most_a_fifth_of_the_sgn_smc(case1_runs):
@@ -149,7 +149,7 @@ def test_setpoints_around_case1_are_reached_as_fast(setpoint):
     for dof, limit in (('x', 36.0), ('y', 46.0), ('psi', 39.0)):
         assert m[dof]['settling_s'] is not None and m[dof]['settling_s'] <= limit, dof
     for dof, tol in (('x', 0.05), ('y', 0.05), ('psi', 0.01)):
-        assert abs(m[dof]['final_error']) <= tol, dof
+        assert m[dof]['final_abs_error_max'] <= tol, dof
 
 
 def test_a_leg_from_rest_starts_with_a_turn_on_the_spot_with_the_propeller_off():

@@ -3,6 +3,9 @@
 Settling time: the first time after which the error to the final set-point stays inside 5 % of
 the set-point's magnitude (5 % of 1 rad for a zero yaw set-point, 0.25 m for a zero position
 set-point). Overshoot: the largest excursion past the final set-point in % of the step.
+Final error: the mean error to the final set-point over the last :data:`FINAL_WINDOW` of the
+run, as ``shared/tools/mcap_metrics.py`` takes it, and the largest error in that window
+(``final_abs_error_max``), so a run still oscillating at its end does not pass for settled.
 """
 from __future__ import annotations
 
@@ -13,6 +16,8 @@ import numpy as np
 from .dynamics import wrap_angle
 
 DOFS = ('x', 'y', 'z', 'psi')
+#: the end of a run over which the final error is taken [s]
+FINAL_WINDOW = 5.0
 
 
 def hold(t_ref: np.ndarray, ref: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -46,7 +51,10 @@ def dof_metrics(t: np.ndarray, y: np.ndarray, r: np.ndarray, is_angle: bool,
     over = float(max(0.0, np.max(np.sign(step) * e_f)) / abs(step) * 100.0) \
         if abs(step) > 1e-9 else 0.0
     dt = np.diff(t, prepend=t[0])
-    out = {'settling_s': settle, 'overshoot_pct': over, 'final_error': float(e_f[-1]),
+    tail = t >= t[-1] - FINAL_WINDOW
+    out = {'settling_s': settle, 'overshoot_pct': over,
+           'final_error': float(np.mean(e_f[tail])),
+           'final_abs_error_max': float(np.max(np.abs(e_f[tail]))),
            'iae': float(np.sum(np.abs(e) * dt)),
            'itae': float(np.sum((t - t[0]) * np.abs(e) * dt)),
            'rms': float(np.sqrt(np.mean(e ** 2))), 'step': step, 'band': b}
