@@ -15,7 +15,8 @@ import numpy as np
 from . import schema
 from .dynamics import pack_vehicle
 from .guidance import floats, guidance_kernel, GuidanceParams, note_wrench_kernel, \
-    pivot_point, sway_mass, ThrustDirectionGuidance, turn_drift
+    PARAMETERS as GUIDANCE_PARAMETERS, pivot_point, sway_mass, ThrustDirectionGuidance, \
+    turn_drift
 from .jit import njit
 from .vehicle import VehicleParams
 
@@ -245,92 +246,8 @@ CONTROLLER: Dict[str, schema.Param] = {
                                     'subscribers (bringup: plant and recorder) [-]',
                                     schema.integer),
 }
-_G = GuidanceParams()
-for _key, _desc, _check in (
-        ('k_s', 'along-track gain of the velocity field [1/s]', schema.positive),
-        ('k_s_leg', 'along-track gain on the leg to a waypoint [1/s]', schema.positive),
-        ('k_c', 'cross-track gain of the velocity field [1/s]', schema.positive),
-        ('u_max', 'speed limit of the velocity field [m/s]', schema.positive),
-        ('chi_max', 'steepest approach to the set-point line at full speed [rad]',
-         schema.positive),
-        ('u_c_min', 'cross-track speed limit at low along-track speed [m/s]',
-         schema.positive),
-        ('d_wp', 'waypoint distance on the set-point line from the target (0: none) [m]',
-         schema.non_negative),
-        ('d_wp_min', 'the waypoint distance at least, when a start far along the line shortens '
-         'it [m]', schema.non_negative),
-        ('wp_angle', '... so that the first leg runs within this of the line\'s direction [rad]',
-         schema.positive),
-        ('wp_cone', 'a start within this angle of the set-point line needs no waypoint '
-         '(0: every far start gets one) [rad]', schema.non_negative),
-        ('wp_radius', 'the waypoint counts as reached this close [m]', schema.positive),
-        ('wp_speed', 'the waypoint counts as reached this slow [m/s]', schema.positive),
-        ('k_v', 'velocity-error gain [1/s]', schema.positive),
-        ('k_i', 'world-frame integral gain [1/s^2 per m s]', schema.non_negative),
-        ('i_max', 'limit of the integral acceleration [m/s^2]', schema.non_negative),
-        ('i_radius', 'the integral runs only this close to the set-point [m]',
-         schema.positive),
-        ('i_speed', 'the integral runs only this slow relative to the set-point [m/s]',
-         schema.positive),
-        ('a_max', 'limit of the demanded acceleration [m/s^2]', schema.positive),
-        ('k_psi', 'heading gain [1/s]', schema.positive),
-        ('r_max', 'yaw-rate reference limit [rad/s]', schema.positive),
-        ('u_band', 'anti-windup band of the surge reference |u_ref - u| [m/s]', schema.positive),
-        ('hysteresis', 'forward/astern switching margin beyond pi/2 [rad]',
-         schema.non_negative),
-        ('align_width', 'heading error that cuts the surge acceleration to 1/e [rad]',
-         schema.positive),
-        ('f0', 'along force below which the small-demand heading lead fades out [N]',
-         schema.positive),
-        ('f_big', 'demanded force above which the bow turns along it [N]', schema.positive),
-        ('hold_radius', 'within this of the set-point the bow never turns along the demand '
-         '(0: off) [m]', schema.non_negative),
-        ('lead_max', 'limit of the small-demand heading lead [rad]', schema.positive),
-        ('turn_tol', 'a leg from rest turns on the spot, propeller off, until the bow is this '
-         'close to its bearing [rad]', schema.positive),
-        ('turn_rate', '... and turns slower than this [rad/s]', schema.positive),
-        ('turn_timeout', '... or for this long at most [s]', schema.positive),
-        ('leg_tilt', 'on the leg to the waypoint the bow keeps this close to the leg bearing '
-         '[rad]', schema.non_negative),
-        ('leg_tilt_gain', '... plus this much per metre of cross-track error [rad/m]',
-         schema.non_negative),
-        ('final_tilt', 'the same limit on the final leg [rad]', schema.non_negative),
-        ('final_radius', '... until this close to the target [m]', schema.non_negative),
-        ('keep_radius', 'station keeping within this of a fixed set-point (0: off) [m]',
-         schema.non_negative),
-        ('keep_k_n', '... rate of its lateral error through the turn drift [1/s]',
-         schema.positive),
-        ('keep_tilt', '... limit of each of its two heading offsets [rad]', schema.positive),
-        ('keep_k_m', '... decay rate of the lateral drift it demands [1/s]', schema.positive),
-        ('keep_v0', '... drift at which its dither has 3/4 of its amplitude [m/s]',
-         schema.positive),
-        ('keep_f0', '... along force below which its lead fades [N]', schema.positive),
-        ('dither_amp', '... amplitude of its along-track dither [m]', schema.non_negative),
-        ('dither_period', '... period of its dither [s]', schema.positive),
-        ('cur_v0', 'a current estimated this fast turns station keeping downstream '
-         '(0: never) [m/s]', schema.non_negative),
-        ('cur_tau', '... time constant of that estimate [s]', schema.positive),
-        ('cur_settle', '... which decides only after running this long in a row [s]',
-         schema.non_negative),
-        ('cur_persist', '... and once past its threshold this long in a row [s]',
-         schema.non_negative),
-        ('cur_v_weak', '... or past this weaker threshold (0: none) [m/s]',
-         schema.non_negative),
-        ('cur_weak_persist', '... this long in a row [s]', schema.non_negative),
-        ('keep_k_b', '... bow turn off the flow per metre of lateral error [rad/m]',
-         schema.non_negative),
-        ('keep_tau_b', '... lateral speed counted with that error, times this [s]',
-         schema.non_negative),
-        ('keep_k_w', '... weathervane rate per metre of that error [rad/s per m]',
-         schema.non_negative),
-        ('keep_tau_w', '... lateral speed counted there, times this [s]',
-         schema.non_negative)):
-    CONTROLLER[f'guidance.{_key}'] = schema.Param(getattr(_G, _key), 'guidance: ' + _desc,
-                                                  _check)
-# every GuidanceParams field is a parameter (the law builds GuidanceParams from them all)
-if {f'guidance.{f}' for f in GuidanceParams._fields} != \
-        {k for k in CONTROLLER if k.startswith('guidance.')}:
-    raise RuntimeError('the guidance.* parameters do not match GuidanceParams')
+for _key, _default, _desc, _check in GUIDANCE_PARAMETERS:
+    CONTROLLER[f'guidance.{_key}'] = schema.Param(_default, 'guidance: ' + _desc, _check)
 CONTROLLER.update({
     'pid.kp_u': schema.Param(40.0, 'PID surge-speed gain [N s/m]', schema.non_negative),
     'pid.ki_u': schema.Param(4.0, 'PID surge-speed integral gain [N/m]', schema.non_negative),

@@ -94,72 +94,102 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import NamedTuple, Tuple
+from collections import namedtuple
+from typing import Any, Callable, Tuple
 
 import numpy as np
 
+from . import schema
 from .dynamics import nominal_accel_kernel, wrap_kernel
 from .jit import njit
 
 
-class GuidanceParams(NamedTuple):
-    """Gains of the thrust-direction guidance (controller parameters ``guidance.*``).
+#: The guidance's gains, the controller parameters ``guidance.<name>``: (name, default,
+#: description with its unit, check of a value). A description that starts with "..." goes on
+#: from the row above it. This table is their only description: :class:`GuidanceParams` and
+#: the parameter schema are both made from it.
+PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
+    ('k_s', 0.25, 'along-track gain of the velocity field [1/s]', schema.positive),
+    ('k_s_leg', 0.4, 'along-track gain on the leg to a waypoint [1/s]', schema.positive),
+    ('k_c', 0.6, 'cross-track gain of the velocity field [1/s]', schema.positive),
+    ('u_max', 1.2, 'speed limit of the velocity field [m/s]', schema.positive),
+    ('chi_max', 0.1, 'steepest approach to the set-point line at full speed [rad]',
+     schema.positive),
+    ('u_c_min', 0.1, 'cross-track speed limit at low along-track speed [m/s]', schema.positive),
+    ('d_wp', 10.0, 'waypoint distance on the set-point line from the target (0: none) [m]',
+     schema.non_negative),
+    ('d_wp_min', 4.0, 'the waypoint distance at least, when a start far along the line '
+     'shortens it [m]', schema.non_negative),
+    ('wp_angle', 0.03, "... so that the first leg runs within this of the line's direction [rad]",
+     schema.positive),
+    ('wp_cone', 0.0, 'a start within this angle of the set-point line needs no waypoint '
+     '(0: every far start gets one) [rad]', schema.non_negative),
+    ('wp_radius', 0.15, 'the waypoint counts as reached this close [m]', schema.positive),
+    ('wp_speed', 0.05, 'the waypoint counts as reached this slow [m/s]', schema.positive),
+    ('k_v', 1.0, 'velocity-error gain [1/s]', schema.positive),
+    ('k_i', 0.01, 'world-frame integral gain [1/s^2 per m s]', schema.non_negative),
+    ('i_max', 0.15, 'limit of the integral acceleration [m/s^2]', schema.non_negative),
+    ('i_radius', 1.0, 'the integral runs only this close to the set-point [m]', schema.positive),
+    ('i_speed', 0.1, 'the integral runs only this slow relative to the set-point [m/s]',
+     schema.positive),
+    ('a_max', 0.6, 'limit of the demanded acceleration [m/s^2]', schema.positive),
+    ('f0', 0.5, 'along force below which the small-demand heading lead fades out [N]',
+     schema.positive),
+    ('f_big', 2.0, 'demanded force above which the bow turns along it [N]', schema.positive),
+    ('hold_radius', 0.0, 'within this of the set-point the bow never turns along the demand '
+     '(0: off) [m]', schema.non_negative),
+    ('lead_max', 1.5708, 'limit of the small-demand heading lead [rad]', schema.positive),
+    ('k_psi', 3.0, 'heading gain [1/s]', schema.positive),
+    ('r_max', 0.5, 'yaw-rate reference limit [rad/s]', schema.positive),
+    ('u_band', 0.3, 'anti-windup band of the surge reference |u_ref - u| [m/s]', schema.positive),
+    ('hysteresis', 0.35, 'forward/astern switching margin beyond pi/2 [rad]', schema.non_negative),
+    ('align_width', 0.3, 'heading error that cuts the surge acceleration to 1/e [rad]',
+     schema.positive),
+    ('turn_tol', 0.03, 'a leg from rest turns on the spot, propeller off, until the bow is '
+     'this close to its bearing [rad]', schema.positive),
+    ('turn_rate', 0.05, '... and turns slower than this [rad/s]', schema.positive),
+    ('turn_timeout', 20.0, '... or for this long at most [s]', schema.positive),
+    ('leg_tilt', 0.005, 'on the leg to the waypoint the bow keeps this close to the leg '
+     'bearing [rad]', schema.non_negative),
+    ('leg_tilt_gain', 0.3, '... plus this much per metre of cross-track error [rad/m]',
+     schema.non_negative),
+    ('final_tilt', 0.2, 'the same limit on the final leg [rad]', schema.non_negative),
+    ('final_radius', 1.0, '... until this close to the target [m]', schema.non_negative),
+    ('keep_radius', 0.5, 'station keeping within this of a fixed set-point (0: off) [m]',
+     schema.non_negative),
+    ('keep_k_n', 0.1, '... rate of its lateral error through the turn drift [1/s]',
+     schema.positive),
+    ('keep_tilt', 0.3, '... limit of each of its two heading offsets [rad]', schema.positive),
+    ('keep_k_m', 0.2, '... decay rate of the lateral drift it demands [1/s]', schema.positive),
+    ('keep_v0', 0.002, '... drift at which its dither has 3/4 of its amplitude [m/s]',
+     schema.positive),
+    ('keep_f0', 0.1, '... along force below which its lead fades [N]', schema.positive),
+    ('dither_amp', 0.1, '... amplitude of its along-track dither [m]', schema.non_negative),
+    ('dither_period', 20.0, '... period of its dither [s]', schema.positive),
+    ('cur_v0', 0.03, 'a current estimated this fast turns station keeping downstream '
+     '(0: never) [m/s]', schema.non_negative),
+    ('cur_tau', 30.0, '... time constant of that estimate [s]', schema.positive),
+    ('cur_settle', 30.0, '... which decides only after running this long in a row [s]',
+     schema.non_negative),
+    ('cur_persist', 30.0, '... and once past its threshold this long in a row [s]',
+     schema.non_negative),
+    ('cur_v_weak', 0.008, '... or past this weaker threshold (0: none) [m/s]',
+     schema.non_negative),
+    ('cur_weak_persist', 120.0, '... this long in a row [s]', schema.non_negative),
+    ('keep_k_b', 0.5, '... bow turn off the flow per metre of lateral error [rad/m]',
+     schema.non_negative),
+    ('keep_tau_b', 10.0, '... lateral speed counted with that error, times this [s]',
+     schema.non_negative),
+    ('keep_k_w', 0.03, '... weathervane rate per metre of that error [rad/s per m]',
+     schema.non_negative),
+    ('keep_tau_w', 10.0, '... lateral speed counted there, times this [s]', schema.non_negative),
+)
 
-    A named tuple of floats, so the compiled kernel reads it directly.
-    """
-
-    k_s: float = 0.25           # along-track gain of the velocity field [1/s]
-    k_s_leg: float = 0.4        # ... on the leg to a waypoint [1/s]
-    k_c: float = 0.6            # cross-track gain of the velocity field [1/s]
-    u_max: float = 1.2          # speed limit U of the velocity field [m/s]
-    chi_max: float = 0.1        # steepest approach to the line L at full speed [rad]
-    u_c_min: float = 0.1        # cross-track speed limit at low along-track speed [m/s]
-    d_wp: float = 10.0          # waypoint distance on L from the target (0: no waypoint) [m]
-    d_wp_min: float = 4.0       # ... at least, when a start far along L shortens it [m]
-    wp_angle: float = 0.03      # ... so the first leg runs within this of L's direction [rad]
-    wp_cone: float = 0.0        # a start within this angle of L needs no waypoint [rad]
-    wp_radius: float = 0.15     # the waypoint is reached this close ... [m]
-    wp_speed: float = 0.05      # ... and this slow [m/s]
-    k_v: float = 1.0            # velocity-error gain [1/s]
-    k_i: float = 0.01           # world-frame integral gain [1/s^2 per m s]
-    i_max: float = 0.15         # limit of the integral's acceleration [m/s^2]
-    i_radius: float = 1.0       # the integral runs only this close to the set-point [m]
-    i_speed: float = 0.1        # ... and only this slow relative to it (no wind-up) [m/s]
-    a_max: float = 0.6          # limit of the demanded acceleration [m/s^2]
-    f0: float = 0.5             # along force below which the small-demand lead fades [N]
-    f_big: float = 2.0          # force above which the bow turns along the demand [N]
-    hold_radius: float = 0.0    # the bow never turns along the demand this close (0: off) [m]
-    lead_max: float = 1.5708    # limit of the small-demand lead [rad]
-    k_psi: float = 3.0          # heading gain [1/s]
-    r_max: float = 0.5          # yaw-rate reference limit [rad/s]
-    u_band: float = 0.3         # |u_ref - u| limit (anti-windup of the surge reference) [m/s]
-    hysteresis: float = 0.35    # forward/astern switching margin beyond pi/2 [rad]
-    align_width: float = 0.3    # heading error that cuts the surge acceleration to 1/e [rad]
-    turn_tol: float = 0.03      # a leg from rest turns on the spot, propeller off, until the
-    turn_rate: float = 0.05     # ... bow is this close [rad] and turning this slowly [rad/s],
-    turn_timeout: float = 20.0  # ... or for this long at most [s]
-    leg_tilt: float = 0.005     # on the leg to a waypoint the bow keeps this close to the
-    leg_tilt_gain: float = 0.3  # ... leg's bearing [rad], plus this much per metre off it [rad/m]
-    final_tilt: float = 0.2     # the same limit on the final leg [rad] ...
-    final_radius: float = 1.0   # ... until this close to the target [m]
-    keep_radius: float = 0.5    # station keeping within this of a fixed set-point (0: off) [m]
-    keep_k_n: float = 0.1       # ... lateral error rate through the turn drift [1/s]
-    keep_tilt: float = 0.3      # ... limit of each of its two heading offsets [rad]
-    keep_k_m: float = 0.2       # ... decay rate of the lateral drift it demands [1/s]
-    keep_v0: float = 0.002      # ... drift at which the dither has 3/4 of its amplitude [m/s]
-    keep_f0: float = 0.1        # ... along force below which its lead fades [N]
-    dither_amp: float = 0.1     # ... along-track dither amplitude [m]
-    dither_period: float = 20.0  # ... its period [s]
-    cur_v0: float = 0.03        # a current this fast turns station keeping downstream (0: off)
-    cur_tau: float = 30.0       # ... time constant of its estimate [s]
-    cur_settle: float = 30.0    # ... which decides only after running this long in a row [s]
-    cur_persist: float = 30.0   # ... and once past its threshold this long in a row [s]
-    cur_v_weak: float = 0.008   # ... or past this weaker one [m/s] (0: none)
-    cur_weak_persist: float = 120.0  # ... this long in a row [s]
-    keep_k_b: float = 0.5       # ... bow turn off the flow per metre of lateral error [rad/m]
-    keep_tau_b: float = 10.0    # ... lateral speed counted with that error, times this [s]
-    keep_k_w: float = 0.03      # ... weathervane rate per metre of it [rad/s per m]
-    keep_tau_w: float = 10.0    # ... lateral speed counted there, times this [s]
+GuidanceParams = namedtuple('GuidanceParams', [row[0] for row in PARAMETERS],  # type: ignore
+                            defaults=[row[1] for row in PARAMETERS])
+GuidanceParams.__doc__ = """Gains of the thrust-direction guidance: the fields of
+:data:`PARAMETERS`, with its defaults and units. A named tuple of floats, so the compiled kernel
+reads it directly."""
 
 
 @dataclass(frozen=True)
