@@ -264,3 +264,22 @@ def test_a_yaw_moment_from_rest_does_not_accelerate_the_pivot_point():
     u_dot, v_dot, r_dot = xd[4], xd[5], xd[7]
     assert abs(r_dot) > 1.0
     assert abs(u_dot - r_dot * py) < 1e-9 and abs(v_dot + r_dot * px) < 1e-9
+
+
+def test_the_free_wave_response_matches_the_wave_force_integrated_twice():
+    """Environment.wave_free_response_rms against the published wave force, integrated twice
+    over ten minutes (the zero-mean motion of a free mass)."""
+    from auv_afhsmc.core.disturbance import Environment, EnvironmentParams
+    env = Environment(EnvironmentParams(wave_amplitude=(2.0, 2.0, 0.0, 0.5), seed=4))
+    t = np.arange(0.0, 3000.0, 0.05)
+    for dof, inertia in ((0, 18.5), (1, 19.35), (3, 13.0)):
+        f = np.array([env.waves(float(ti))[dof] for ti in t]) / inertia
+        # in the frequency domain: x = -F / w^2 (the free response has no mean or drift; the
+        # waves have periods of 8 s +- 40 %, so nothing below 0.3 rad/s is theirs)
+        spec = np.fft.rfft(f)
+        w = 2.0 * np.pi * np.fft.rfftfreq(len(t), t[1] - t[0])
+        low = w < 0.3
+        spec[low] = 0.0
+        spec[~low] /= -w[~low] ** 2
+        x = np.fft.irfft(spec, len(t))
+        assert env.wave_free_response_rms(dof, inertia) == pytest.approx(np.std(x), rel=0.03)

@@ -129,6 +129,23 @@ class Environment:
         env_input_kernel(self.packed, self.state, float(t), self._u, 0)
         return self._u[3:].copy()
 
+    def wave_free_response_rms(self, dof: int, inertia: float) -> float:
+        """RMS motion a free inertia would make under the wave force of one DOF [m or rad].
+
+        Each sinusoid a sin(w t + phi) moves an undamped, unforced inertia m by a / (m w^2);
+        with distinct frequencies their mean squares add. For the pivot's sway (``dof`` 1, the
+        sway inertia of :func:`guidance.sway_mass`), which no input accelerates, this is the
+        wave motion no control law removes (docs/controller.md, "Case 2").
+
+        :param dof: 0..3 for X, Y, Z, N.
+        :param inertia: the inertia that force moves [kg or kg m^2].
+        """
+        ep = self.packed
+        k = int(ep[_K])
+        omega = ep[_OMEGA + dof * k:_OMEGA + (dof + 1) * k]
+        amp = ep[_AMP + dof] / (inertia * omega * omega)
+        return float(np.sqrt(np.sum(amp * amp) / 2.0))
+
     def noise_draws(self, n: int) -> np.ndarray:
         """The measurement noise of the next n outputs, (n, 8): eta then nu (zeros if none)."""
         if not self._noisy:
