@@ -138,12 +138,13 @@ def pid_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple, gs
     u_ref = go[0] + nu[3] * lp.py
     err = (u_ref - nu[0], eta_d[2] - eta[2], go[2] - nu[3])
     derr = (0.0, lp.kd_z * (eta_d_dot[2] - nu[2]), 0.0)
+    ff = (lp.m_eff_x * go[1], 0.0, 0.0)     # the surge acceleration, fed forward
     kp, ki = (lp.kp_u, lp.kp_z, lp.kp_r), (lp.ki_u, lp.ki_z, lp.ki_r)
     lim = (lp.lim_x, lp.lim_z, lp.lim_n)
     out = np.empty(3)
     diag[:] = 0.0
     for i in range(3):
-        raw = kp[i] * err[i] + ki[i] * ls[L_PID_INT + i] + derr[i]
+        raw = kp[i] * err[i] + ki[i] * ls[L_PID_INT + i] + derr[i] + ff[i]
         out[i] = min(max(raw, -lim[i]), lim[i])
         sat = abs(raw) > lim[i]
         ls[L_PID_SAT + i] = 1.0 if sat else 0.0
@@ -227,7 +228,10 @@ class ControlLaw:
 class PidLaw(ControlLaw):
     """PID baseline: surge speed and yaw rate follow the guidance, depth by a position PID.
 
-    No model: the surge-yaw coupling through the CG offset is left to the yaw loop.
+    Of the model only the surge inertia: the guidance's surge acceleration is fed forward
+    (M_11 u_dot_ref), which its tracking of a moving set-point needs (a fast along-track loop
+    and a 4 rad/s dither, above the speed loop's bandwidth of kp_u / M_11, about 2 rad/s). The
+    surge-yaw coupling through the CG offset is left to the yaw loop.
     """
 
     name = 'pid'
