@@ -16,12 +16,3 @@
     waves:
       amplitude: [2.0, 2.0, 2.0, 0.5]  # N, N, N, N m
       period: 8.0          # s
-# Station keeping in waves: within 1.5 m of the set-point the bow never turns along the demanded
-# force (the 2 N wave forces would swing it back and forth), and the heading lead is limited.
-# Measured: RMS x, y 0.10 / 0.22 m against 0.50 / 0.52 m without. Not the default: holding
-# against a 0.3 m/s current needs the bow along the force, and there it ends over 1 m off.
-/**/controller:
-  ros__parameters:
-    guidance:
-      hold_radius: 1.5     # m
-      lead_max: 0.3        # rad

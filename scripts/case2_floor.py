@@ -28,7 +28,7 @@ import numpy as np
 from auv_afhsmc.core.config import run_config
 from auv_afhsmc.core.disturbance import Environment, EnvironmentParams
 from auv_afhsmc.core.dynamics import wrap_angle
-from auv_afhsmc.core.guidance import pivot_point, sway_mass
+from auv_afhsmc.core.guidance import lever_floor, sway_mass
 from auv_afhsmc.core.simulation import simulate
 from auv_afhsmc.core.vehicle import VehicleParams
 from auv_afhsmc.core import schema
@@ -42,12 +42,9 @@ def floors(seed: int) -> Dict[str, float]:
     cfg = run_config('case2', overrides={'plant': {'seed': seed}})
     veh = VehicleParams.from_dict(schema.section(cfg['plant'], 'vehicle'))
     env = Environment(EnvironmentParams.from_plant(cfg['plant']))
-    d = env.wave_free_response_rms(1, sway_mass(veh.M_inv))
-    px, py = pivot_point(veh.M_inv)
-    lever = np.array([py, -px]) / np.hypot(px, py)
-    rest = np.array([0.0, 1.0]) - lever[1] * lever    # e_v less its part along L
-    return {'d': d, 'x_held': 0.0, 'y_held': d, 'x_turned': abs(rest[0]) * d,
-            'y_turned': abs(rest[1]) * d}
+    d = env.wave_free_response_rms(1, sway_mass(veh.M_inv), WINDOW)
+    fx, fy = lever_floor(veh.M_inv, 0.0)
+    return {'d': d, 'x_held': 0.0, 'y_held': d, 'x_turned': fx * d, 'y_turned': fy * d}
 
 
 def measured(seed: int) -> Dict[str, float]:

@@ -283,3 +283,6 @@ def test_the_free_wave_response_matches_the_wave_force_integrated_twice():
         spec[~low] /= -w[~low] ** 2
         x = np.fft.irfft(spec, len(t))
         assert env.wave_free_response_rms(dof, inertia) == pytest.approx(np.std(x), rel=0.03)
+        # over a window: the same sum, sampled there (here the whole run, the same value)
+        assert env.wave_free_response_rms(dof, inertia, (0.0, 3000.0)) == \
+            pytest.approx(np.std(x), rel=0.03)

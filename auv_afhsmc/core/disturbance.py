@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Any, Mapping, Tuple
+from typing import Any, Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -129,13 +129,16 @@ class Environment:
         env_input_kernel(self.packed, self.state, float(t), self._u, 0)
         return self._u[3:].copy()
 
-    def wave_free_response_rms(self, dof: int, inertia: float) -> float:
+    def wave_free_response_rms(self, dof: int, inertia: float,
+                               window: Optional[Tuple[float, float]] = None) -> float:
         """RMS motion a free inertia would make under the wave force of one DOF [m or rad].
 
-        Each sinusoid a sin(w t + phi) moves an undamped, unforced inertia m by a / (m w^2);
-        with distinct frequencies their mean squares add. For the pivot's sway (``dof`` 1, the
+        Each sinusoid a sin(w t + phi) moves an undamped, unforced inertia m by
+        -a / (m w^2) sin(w t + phi). Over all time, with distinct frequencies, their mean
+        squares add; over a ``window`` (t0, t1) [s] the sum is sampled there (components of
+        nearly equal period may cancel or add within it). For the pivot's sway (``dof`` 1, the
         sway inertia of :func:`guidance.sway_mass`), which no input accelerates, this is the
-        wave motion no control law removes (docs/controller.md, "Case 2").
+        wave motion no control law removes (docs/controller.md, "Tracking").
 
         :param dof: 0..3 for X, Y, Z, N.
         :param inertia: the inertia that force moves [kg or kg m^2].
@@ -143,8 +146,13 @@ class Environment:
         ep = self.packed
         k = int(ep[_K])
         omega = ep[_OMEGA + dof * k:_OMEGA + (dof + 1) * k]
+        phase = ep[_OMEGA + 4 * k + dof * k:_OMEGA + 4 * k + (dof + 1) * k]
         amp = ep[_AMP + dof] / (inertia * omega * omega)
-        return float(np.sqrt(np.sum(amp * amp) / 2.0))
+        if window is None:
+            return float(np.sqrt(np.sum(amp * amp) / 2.0))
+        t = np.arange(window[0], window[1], 0.05)
+        x = np.sin(np.outer(t, omega) + phase) @ amp
+        return float(np.sqrt(np.mean(x * x)))
 
     def noise_draws(self, n: int) -> np.ndarray:
         """The measurement noise of the next n outputs, (n, 8): eta then nu (zeros if none)."""

@@ -83,6 +83,15 @@ guided by three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) 
    back, and the vane integrates keep_k_w sigma (c + keep_tau_w v_n) (sigma = +1 with the
    thrust astern). docs/controller.md gives why downstream.
 
+6. Tracking, within track_radius of a set-point moving slower than track_speed (the paper's
+   case 2, :func:`_track_kernel`), instead of all the above. The bow stays near psi_d: a fast
+   PD along the bow on the raw error takes out the surge wave; across it, a PID on the
+   wave-filtered error asks for an acceleration that a surge-yaw dither meets (the along
+   acceleration A sin(phi) on a bow tilted by Theta sin(phi) pushes sideways by A Theta / 2);
+   and a turn by theta, which moves the body origin by theta R(psi) (y_P, -x_P) against the
+   pivot, takes the pivot's wave motion out of the origin's as far as it lies along that
+   lever. No input moves the pivot sideways, so the rest is a floor (:func:`lever_floor`).
+
 All of this is done for the pivot point P of :func:`pivot_point` (near the CG), not the body
 origin: a yaw moment does not accelerate P, so its velocity changes only by the thrust, while
 the origin swings by r x (x_P, y_P) whenever the vehicle turns. At the set-point V_f = 0 and
@@ -183,6 +192,31 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
     ('keep_k_w', 0.03, '... weathervane rate per metre of that error [rad/s per m]',
      schema.non_negative),
     ('keep_tau_w', 10.0, '... lateral speed counted there, times this [s]', schema.non_negative),
+    ('track_radius', 5.0, 'tracking: within this of a slowly moving set-point the bow stays '
+     'near psi_d, a surge-yaw dither steers the pivot and a turn the body origin (0: off) [m]',
+     schema.non_negative),
+    ('track_speed', 0.1, '... while the set-point moves slower than this [m/s]',
+     schema.positive),
+    ('track_w_f', 0.3, '... wave filter: bandwidth of the low-passed pivot error [rad/s]',
+     schema.positive),
+    ('track_w_c', 0.06, '... bandwidth of the lateral loop on that error [rad/s]',
+     schema.positive),
+    ('track_far', 1.0, '... lateral error from which that loop takes the raw error, and '
+     'harder (0: never) [m]', schema.non_negative),
+    ('track_w_c_far', 0.12, '... the lateral bandwidth there [rad/s]', schema.positive),
+    ('track_tilt_far', 0.12, '... the dither\'s tilt there [rad]', schema.positive),
+    ('track_w_s', 2.0, '... bandwidth of the along-track loop on the raw error [rad/s]',
+     schema.positive),
+    ('track_tilt', 0.04, '... tilt amplitude of the dither [rad]', schema.positive),
+    ('track_w_d', 4.0, '... dither frequency, above the waves\' [rad/s]', schema.positive),
+    ('track_a_max', 0.5, '... limit of the dither\'s acceleration amplitude [m/s^2]',
+     schema.positive),
+    ('track_lever', 1.0, '... share of the pivot\'s wave motion the turn takes out of the body '
+     'origin\'s (0: none) [-]', schema.non_negative),
+    ('track_lever_max', 0.3, '... limit of that turn [rad]', schema.positive),
+    ('track_lever_ramp', 60.0, '... which fades in over this once tracking begins [s]',
+     schema.non_negative),
+    ('track_off_max', 0.4, '... limit of the heading offset in all [rad]', schema.positive),
 )
 
 GuidanceParams = namedtuple('GuidanceParams', [row[0] for row in PARAMETERS],  # type: ignore
@@ -211,8 +245,9 @@ class GuidanceOutput:
 (_INT_X, _INT_Y, _UREF, _UREF_SET, _REVERSE, _KEY_KIND, _KEY_X, _KEY_Y, _KEY_PSI, _WP_SET,
  _WP_X, _WP_Y, _TURNING, _TURN_TIME, _WP_BEARING, _WP_ASTERN, _PHASE, _KEEP, _X_CMD, _X_LP,
  _EPS_LP, _VX_PREV, _VY_PREV, _OBS_SET, _CUR, _VANE, _OBS_T, _A_PRED, _DET_T, _WEAK_T, _THR,
- _KEPT) = range(32)
-N_STATE = 32
+ _KEPT, _TRACK, _TF_X, _TF_VX, _TF_Y, _TF_VY, _T_IC, _T_IS, _T_PH, _T_VDX, _T_VDY,
+ _T_TIME) = range(43)
+N_STATE = 43
 #: plan key kinds: none yet, a moving set-point, a fixed one (KEY_X.. hold it)
 _KEY_NONE, _KEY_MOVING, _KEY_STATIC = 0.0, 1.0, 2.0
 #: Layout of the guidance output vector: GuidanceOutput's fields in order
@@ -386,6 +421,117 @@ def _current_kernel(p: GuidanceParams, mod: Tuple, gs: np.ndarray, psi: float, v
 
 
 @njit
+def _track_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, psi: float, nu: np.ndarray,
+                  err: Tuple, eta_d_dot: np.ndarray, psid: float, hold: bool,
+                  go: np.ndarray) -> None:
+    """Tracking a slowly moving set-point nearby (``track_radius``) into ``go``.
+
+    The bow stays near psi_d and three parts share the work (docs/controller.md, "Tracking"):
+
+    - *A wave filter.* The pivot's error, low-passed at track_w_f (second order), is its
+      low-frequency part; the rest is wave motion.
+    - *The pivot, along the bow:* a fast PD on the raw error (track_w_s) takes out the surge
+      wave. *Across it:* a PID (a triple pole at track_w_c) on the low-passed error asks for an
+      acceleration a_n, and a dither meets it: the along-track acceleration A sin(phi) with the
+      bow tilted by Theta sin(phi) pushes sideways by A Theta / 2 on average, so A = 2 a_n /
+      Theta. Its frequency track_w_d lies above the waves', or their beat with the turn below
+      would push at random.
+    - *The body origin:* no input moves the pivot sideways, but a turn by theta moves the
+      origin by theta L, L = R(psi_d) (y_P, -x_P). The turn -(w . L) / |L|^2 takes the wave
+      motion w of the pivot out along L (model floors: scripts/case2_floor.py).
+
+    ``err`` is (ex, ey, vx, vy, dist): the pivot's error to its goal [m], its world velocity
+    [m/s] and the distance [m].
+    """
+    dt, px, py = geo[1], geo[2], geo[3]
+    ex, ey, vx, vy, dist = err
+    v, r = nu[1], nu[3]
+    tx, ty = math.cos(psid), math.sin(psid)
+    nx, ny = -ty, tx
+    rvx, rvy = vx - eta_d_dot[0], vy - eta_d_dot[1]       # velocity to the set-point's [m/s]
+    if gs[_TRACK] == 0.0:
+        gs[_TRACK] = 1.0
+        gs[_TF_X], gs[_TF_Y], gs[_TF_VX], gs[_TF_VY] = ex, ey, rvx, rvy
+        gs[_T_IC] = gs[_T_IS] = gs[_T_TIME] = 0.0
+        gs[_T_VDX], gs[_T_VDY] = eta_d_dot[0], eta_d_dot[1]
+    gs[_T_TIME] += dt
+    # the set-point's acceleration (the feed-forward of both loops)
+    arx, ary = (eta_d_dot[0] - gs[_T_VDX]) / dt, (eta_d_dot[1] - gs[_T_VDY]) / dt
+    gs[_T_VDX], gs[_T_VDY] = eta_d_dot[0], eta_d_dot[1]
+    # lateral: the PID on the low-passed error; far off, on the raw error and harder
+    c_l = gs[_TF_X] * nx + gs[_TF_Y] * ny
+    v_l = gs[_TF_VX] * nx + gs[_TF_VY] * ny
+    w, th_d, w_d = p.track_w_c, p.track_tilt, p.track_w_d
+    far = 0.0
+    if p.track_far > 0.0:
+        far = min(1.0, abs(c_l) / p.track_far) ** 2
+        c_l += far * (ex * nx + ey * ny - c_l)
+        v_l += far * (rvx * nx + rvy * ny - v_l)
+        w += far * (p.track_w_c_far - w)
+        th_far = th_d + far * (p.track_tilt_far - th_d)
+        w_d *= math.sqrt(th_d / th_far)             # the same yaw acceleration, th w_d^2
+        th_d = th_far
+    if not hold and far < 0.5:
+        gs[_T_IC] += c_l * dt
+    a_n = arx * nx + ary * ny - 3.0 * w * w * c_l - 3.0 * w * v_l - w * w * w * gs[_T_IC]
+    amp = max(-p.track_a_max, min(p.track_a_max, 2.0 * a_n / th_d))
+    ph = gs[_T_PH]
+    gs[_T_PH] = ph + w_d * dt
+    a_dith = amp * math.sin(ph)
+    # the dither moves the set-point along L by s_off, so the PD drives it: the errors below
+    # are to the dithered set-point, and the lever does not turn the bow in step with the
+    # dither (that would push sideways too)
+    s_off = -a_dith / (w_d * w_d)
+    s_off_dot = -amp * math.cos(ph) / w_d
+    ex -= s_off * tx
+    ey -= s_off * ty
+    rvx -= s_off_dot * tx
+    rvy -= s_off_dot * ty
+    # the wave filter: a critically damped second-order low-pass of that error
+    wf = p.track_w_f
+    ax_f = wf * wf * (ex - gs[_TF_X]) - 2.0 * wf * gs[_TF_VX]
+    ay_f = wf * wf * (ey - gs[_TF_Y]) - 2.0 * wf * gs[_TF_VY]
+    gs[_TF_X] += gs[_TF_VX] * dt
+    gs[_TF_Y] += gs[_TF_VY] * dt
+    gs[_TF_VX] += ax_f * dt
+    gs[_TF_VY] += ay_f * dt
+    # along: the fast PD and a slow integral on the raw error
+    ws = p.track_w_s
+    s_e = ex * tx + ey * ty
+    if not hold:
+        gs[_T_IS] += s_e * dt
+    a_s = arx * tx + ary * ty + a_dith - ws * ws * s_e - 1.4 * ws * (rvx * tx + rvy * ty) \
+        - 0.05 * ws * ws * gs[_T_IS]
+    # heading: the dither's tilt and the lever's turn, and their rates as the feed-forward
+    lx, ly = py * tx + px * ty, py * ty - px * tx
+    k_l = -p.track_lever / (px * px + py * py)
+    if p.track_lever_ramp > 0.0:
+        k_l *= min(1.0, gs[_T_TIME] / p.track_lever_ramp)
+    th_l = k_l * ((ex - gs[_TF_X]) * lx + (ey - gs[_TF_Y]) * ly)
+    th_l_dot = k_l * ((rvx - gs[_TF_VX]) * lx + (rvy - gs[_TF_VY]) * ly)
+    if abs(th_l) > p.track_lever_max:
+        th_l = math.copysign(p.track_lever_max, th_l)
+        th_l_dot = 0.0
+    off = th_d * math.sin(ph) + th_l
+    off_dot = th_d * w_d * math.cos(ph) + th_l_dot
+    if abs(off) > p.track_off_max:
+        off = math.copysign(p.track_off_max, off)
+        off_dot = 0.0
+    psi_ref = wrap_kernel(psid + off)
+    r_ref = max(-p.r_max, min(p.r_max, off_dot + p.k_psi * wrap_kernel(psi_ref - psi)))
+    align = math.exp(-(wrap_kernel(psi_ref - psi) / p.align_width) ** 2)
+    u_dot_ref = align * a_s * (tx * math.cos(psi) + ty * math.sin(psi)) + r * (v + r * px)
+    u_p = nu[0] - r * py
+    if gs[_UREF_SET] == 0.0:
+        gs[_UREF] = u_p
+        gs[_UREF_SET] = 1.0
+    gs[_UREF] = min(max(gs[_UREF] + u_dot_ref * dt, u_p - p.u_band), u_p + p.u_band)
+    # no sway shaping: the yaw surface tracks the heading alone
+    go[0], go[1], go[2], go[3], go[4] = gs[_UREF], u_dot_ref, r_ref, psi_ref, v
+    go[5], go[6], go[7], go[8] = dist, c_l, 0.0, 0.0
+
+
+@njit
 def guidance_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray,
                     nu: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray, hold: bool,
                     go: np.ndarray) -> None:
@@ -418,6 +564,12 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarr
     U = p.u_max
     on_leg = gs[_WP_SET] != 0.0
     dist = math.hypot(ex, ey)
+    if p.track_radius > 0.0 and gs[_KEY_KIND] == _KEY_MOVING and \
+            math.hypot(eta_d_dot[0], eta_d_dot[1]) < p.track_speed and \
+            dist < (1.5 if gs[_TRACK] != 0.0 else 1.0) * p.track_radius:
+        _track_kernel(p, geo, gs, psi, nu, (ex, ey, vx, vy, dist), eta_d_dot, psid, hold, go)
+        return
+    gs[_TRACK] = 0.0
     # station keeping: the lateral drift the pivot keeps once the bow is back on psid
     keep = False
     v_k = 0.0
@@ -686,3 +838,22 @@ def sway_mass(M_inv: np.ndarray) -> float:
     """The pivot's sway inertia [kg]: a sway force F at the body origin accelerates the pivot
     sideways by F / sway_mass (and not along the bow)."""
     return 1.0 / _pivot_sway(M_inv, np.array([0.0, 1.0, 0.0, 0.0]))
+
+
+def lever_floor(M_inv: np.ndarray, psi: float) -> Tuple[float, float]:
+    """What is left in world x and y of a unit sway motion of the pivot [m per m] once a turn
+    has taken out all it can, at heading ``psi`` [rad].
+
+    A turn by theta moves the body origin by theta L against the pivot, L = R(psi) (y_P, -x_P):
+    of the pivot's sway e_v (the body y axis) the part along L goes, e_v - (e_v . L^) L^ stays
+    (Table 3: |e_v - (e_v . L^) L^| = 0.74; at heading 0, 0.50 in x and 0.54 in y). With the
+    heading held, all of it stays: (|sin psi|, |cos psi|).
+    """
+    px, py = pivot_point(M_inv)
+    c, s = math.cos(psi), math.sin(psi)
+    lx, ly = c * py + s * px, s * py - c * px
+    n = math.hypot(lx, ly)
+    lx, ly = lx / n, ly / n
+    vx, vy = -s, c                          # the body y axis in the world
+    dot = vx * lx + vy * ly
+    return abs(vx - dot * lx), abs(vy - dot * ly)
