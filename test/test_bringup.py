@@ -19,11 +19,13 @@ from auv_afhsmc.core.simulation import simulate
 from auv_afhsmc.report import load_run
 
 
-def _lockstep_case1(tmp_path, name, duration, domain_offset, vehicles=1, per_process=None):
-    """Run the lockstep case 1 graph in its own DDS domain; (config, recording path)."""
+def _lockstep_case1(tmp_path, name, duration, domain_offset, vehicles=1, per_process=None,
+                    case='case1'):
+    """Run the lockstep graph of a case (case 1 unless told) in its own DDS domain; (config,
+    recording path)."""
     env = dict(os.environ, ROS_DOMAIN_ID=str(150 + (os.getpid() + domain_offset) % 80))
     os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
-    config = run_config('case1', overrides={'plant': {'mode': 'lockstep'}})
+    config = run_config(case, overrides={'plant': {'mode': 'lockstep'}})
     out = str(tmp_path / f'{name}.mcap')
     codes = bringup.run(config, duration, out, env=env, vehicles=vehicles,
                         per_process=per_process)
@@ -59,6 +61,20 @@ def test_lockstep_bringup_matches_the_headless_sim(tmp_path, mcap_validate):
     # publish time = the header stamp (read by the recorder from the serialized bytes)
     poses = [m for m in bag.messages if m.topic == '/auv/pose']
     assert [m.publish_time * 1e-9 for m in poses] == pytest.approx(list(t_pose), abs=1e-9)
+
+
+def test_lockstep_bringup_of_case2_tracks_as_the_headless_sim(tmp_path):
+    """The moving set-point over DDS (/auv/setpoint_twist) and the tracking guidance: the
+    graph's path over 100 s is the headless run's within 0.2 mm, waves and current included
+    (both carry the 20 Hz set-point forward by its rate)."""
+    config, out = _lockstep_case1(tmp_path, 'case2', 100.0, 37, case='case2')
+    t_pose, eta = _clip(*load_run(out)['pose'], 100.0)
+    ref = simulate(config, 100.0)
+    idx = np.searchsorted(np.round(ref.t, 6), np.round(t_pose, 6))
+    assert np.all(np.abs(ref.t[idx] - t_pose) < 1e-6)
+    assert len(t_pose) > 9000
+    gap = np.abs(eta - ref.eta[idx])
+    assert np.max(gap[:, :3]) < 2e-4 and np.max(gap[:, 3]) < 2e-4, np.max(gap, axis=0)
 
 
 def test_lockstep_bringup_of_case1_meets_the_controller_figures(tmp_path):

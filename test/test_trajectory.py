@@ -6,7 +6,7 @@ import pytest
 
 from auv_afhsmc.core.config import run_config
 from auv_afhsmc.core.simulation import simulate
-from auv_afhsmc.core.trajectory import Trajectory
+from auv_afhsmc.core.trajectory import extrapolate, HOLD_HORIZON, Trajectory
 
 WPS = [6.0, 0.0, -2.0, 0.0, 6.0, 6.0, -2.0, 1.57]
 
@@ -18,6 +18,24 @@ def test_case2_reference_and_its_rate_agree():
     assert np.allclose((p1 - p0) / 0.01, v0, atol=1e-5)
     assert p0[0] == pytest.approx(3.0 * math.sin(1.0))
     assert p0[1] == pytest.approx(2.0 * math.cos(1.0))
+
+
+def test_a_held_moving_set_point_is_carried_forward_by_its_rate():
+    """Between two 20 Hz messages (and a little before one) the first-order hold keeps case 2
+    within a micrometre of the exact reference; the heading wraps; beyond HOLD_HORIZON the
+    set-point is held as it came."""
+    tr = Trajectory({'case': 'case2'})
+    p0, v0 = tr.reference(100.0)
+    for age in (-0.01, 0.01, 0.03, 0.05):
+        exact = tr.reference(100.0 + age)[0]
+        assert np.max(np.abs(extrapolate(p0, v0, age) - exact)) < 1e-6, age
+        assert np.max(np.abs(p0 - exact)) > 1e-4 * abs(age) / 0.01   # held, it would lag
+    turn = extrapolate(np.array([0.0, 0.0, 0.0, 3.1]), np.array([0.0, 0.0, 0.0, 1.0]), 0.1)
+    assert turn[3] == pytest.approx(3.2 - 2.0 * math.pi)
+    assert np.array_equal(extrapolate(p0, v0, 2.0 * HOLD_HORIZON), p0)
+    # a fixed set-point comes back bit for bit (atan2(sin, cos) does not always)
+    fixed = np.array([10.7227, 6.1901, -4.0810, 0.4897])
+    assert np.array_equal(extrapolate(fixed, np.zeros(4), 0.03), fixed)
 
 
 def test_waypoints_advance_only_when_the_vehicle_is_near_and_stop_at_the_last():

@@ -246,8 +246,11 @@ class GuidanceOutput:
  _WP_X, _WP_Y, _TURNING, _TURN_TIME, _WP_BEARING, _WP_ASTERN, _PHASE, _KEEP, _X_CMD, _X_LP,
  _EPS_LP, _VX_PREV, _VY_PREV, _OBS_SET, _CUR, _VANE, _OBS_T, _A_PRED, _DET_T, _WEAK_T, _THR,
  _KEPT, _TRACK, _TF_X, _TF_VX, _TF_Y, _TF_VY, _T_IC, _T_IS, _T_PH, _T_VDX, _T_VDY,
- _T_TIME) = range(43)
-N_STATE = 43
+ _T_TIME, _T_ARX, _T_ARY) = range(45)
+N_STATE = 45
+#: time constant of the tracked set-point's acceleration estimate [s]: a generator's rate held
+#: between its messages (20 Hz) makes the difference of two periods a spike every fourth
+_T_AR_TAU = 0.5
 #: plan key kinds: none yet, a moving set-point, a fixed one (KEY_X.. hold it)
 _KEY_NONE, _KEY_MOVING, _KEY_STATIC = 0.0, 1.0, 2.0
 #: Layout of the guidance output vector: GuidanceOutput's fields in order
@@ -452,11 +455,14 @@ def _track_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, psi: float, nu:
     if gs[_TRACK] == 0.0:
         gs[_TRACK] = 1.0
         gs[_TF_X], gs[_TF_Y], gs[_TF_VX], gs[_TF_VY] = ex, ey, rvx, rvy
-        gs[_T_IC] = gs[_T_IS] = gs[_T_TIME] = 0.0
+        gs[_T_IC] = gs[_T_IS] = gs[_T_TIME] = gs[_T_ARX] = gs[_T_ARY] = 0.0
         gs[_T_VDX], gs[_T_VDY] = eta_d_dot[0], eta_d_dot[1]
     gs[_T_TIME] += dt
-    # the set-point's acceleration (the feed-forward of both loops)
-    arx, ary = (eta_d_dot[0] - gs[_T_VDX]) / dt, (eta_d_dot[1] - gs[_T_VDY]) / dt
+    # the set-point's acceleration (the feed-forward of both loops), low-passed
+    k_a = min(1.0, dt / _T_AR_TAU)
+    gs[_T_ARX] += ((eta_d_dot[0] - gs[_T_VDX]) / dt - gs[_T_ARX]) * k_a
+    gs[_T_ARY] += ((eta_d_dot[1] - gs[_T_VDY]) / dt - gs[_T_ARY]) * k_a
+    arx, ary = gs[_T_ARX], gs[_T_ARY]
     gs[_T_VDX], gs[_T_VDY] = eta_d_dot[0], eta_d_dot[1]
     # lateral: the PID on the low-passed error; far off, on the raw error and harder
     c_l = gs[_TF_X] * nx + gs[_TF_Y] * ny

@@ -20,7 +20,7 @@ from .guidance import GuidanceParams
 from .jit import njit
 from .plant import advance_kernel, command_kernel, Plant, PlantOutput
 from .sliding import sliding_kernel
-from .trajectory import reference_kernel, Trajectory
+from .trajectory import extrapolate, extrapolate_kernel, reference_kernel, Trajectory
 
 StepHook = Callable[['StepRecord'], None]
 
@@ -65,10 +65,12 @@ def run_kernel(k0: int, k1: int, period: float, nsub: int, h: float, lp: LawPara
     The same steps as the Python loop, with the same kernels: the plant's output (noise row
     ``noise[k]``), the reference when due, the law, the command, and the plant's advance (the
     current's draws ``gm_z[k nsub:(k + 1) nsub]``) except after the last period. ``loop``
-    holds [reference held (0/1), next reference time, plant time]; it, x, u and the states
-    carry over between calls.
+    holds [reference held (0/1), next reference time, plant time, the reference's time]; it,
+    x, u and the states carry over between calls. The law gets the held reference carried
+    forward to t by its rate (:func:`trajectory.extrapolate`), as the controller node does.
     """
     meas = np.empty((5, 4))
+    eta_x = np.empty(4)
     go = np.zeros(9)
     wrench = np.zeros(4)
     steps = rec_eta.shape[0] - 1
@@ -79,11 +81,13 @@ def run_kernel(k0: int, k1: int, period: float, nsub: int, h: float, lp: LawPara
             reference_kernel(ref_kind, ref_fixed, t, eta_d, eta_d_dot)
             loop[0] = 1.0
             loop[1] += ref_period
+            loop[3] = t
+        extrapolate_kernel(eta_d, eta_d_dot, t - loop[3], eta_x)
         if lp.kind == KIND_PID:
-            pid_kernel(lp, ls, gp, geo, gs, vm, meas[0], meas[1], eta_d, eta_d_dot, go, wrench,
+            pid_kernel(lp, ls, gp, geo, gs, vm, meas[0], meas[1], eta_x, eta_d_dot, go, wrench,
                        rec_diag[k])
         else:
-            sliding_kernel(lp, ls, gp, geo, gs, vm, meas[0], meas[1], eta_d, eta_d_dot, go,
+            sliding_kernel(lp, ls, gp, geo, gs, vm, meas[0], meas[1], eta_x, eta_d_dot, go,
                            wrench, rec_diag[k])
         command_kernel(wrench, vp, u)
         rec_eta[k], rec_nu[k], rec_eta_d[k] = meas[4], meas[1], eta_d
@@ -133,7 +137,7 @@ def _simulate_compiled(config, plant: Plant, law: ControlLaw, traj: Trajectory, 
     rec = {k: np.zeros((n, 4)) for k in ('eta', 'nu', 'eta_d', 'wrench', 'applied',
                                          'disturbance')}
     rec['diagnostics'] = np.zeros((n, len(STATE_FIELDS)))
-    loop = np.array([0.0, 0.0, plant.t])
+    loop = np.array([0.0, 0.0, plant.t, 0.0])
     eta_d, eta_d_dot = np.zeros(4), np.zeros(4)
     g = law.guidance
     x = plant.x.copy()
@@ -158,7 +162,7 @@ def _simulate_python(config, plant: Plant, law: ControlLaw, traj: Trajectory, pe
     rows: Dict[str, List[np.ndarray]] = {k: [] for k in (
         't', 'eta', 'nu', 'eta_d', 'wrench', 'applied', 'disturbance', 'diagnostics')}
     held = None
-    next_ref = 0.0
+    next_ref = t_ref = 0.0
     for k in range(steps + 1):
         t = k * period
         out = plant.output()
@@ -167,7 +171,8 @@ def _simulate_python(config, plant: Plant, law: ControlLaw, traj: Trajectory, pe
             published = traj.reference(t, out.eta)
             held = published
             next_ref += traj_period
-        ctrl = law.step(t, out.eta, out.nu, held[0], held[1])
+            t_ref = t
+        ctrl = law.step(t, out.eta, out.nu, extrapolate(held[0], held[1], t - t_ref), held[1])
         plant.set_command(ctrl.wrench)
         if hook is not None:
             hook(StepRecord(t, out, published, held, ctrl))

@@ -51,6 +51,42 @@ def reference_kernel(kind: int, fixed: np.ndarray, t: float, eta_d: np.ndarray,
         eta_d_dot[:] = 0.0
 
 
+#: how far a set-point message is carried forward by its rate at most [s] (a set-point this much
+#: older than the state is held as it is)
+HOLD_HORIZON = 1.0
+
+
+@njit
+def extrapolate_kernel(eta_d: np.ndarray, eta_d_dot: np.ndarray, age: float,
+                       out: np.ndarray) -> None:
+    """:func:`extrapolate` into ``out``."""
+    out[:] = eta_d
+    if age != 0.0 and abs(age) <= HOLD_HORIZON:
+        for i in range(4):
+            out[i] += eta_d_dot[i] * age
+        # wrapped only when it left [-pi, pi]: a fixed set-point stays bit for bit what it
+        # was (the guidance plans its legs again when the set-point changes)
+        if abs(out[3]) > math.pi:
+            out[3] = math.atan2(math.sin(out[3]), math.cos(out[3]))
+
+
+def extrapolate(eta_d: np.ndarray, eta_d_dot: np.ndarray, age: float) -> np.ndarray:
+    """The set-point ``age`` seconds after its stamp (before it, for a negative age), carried by
+    its rate: eta_d + eta_d_dot age, psi wrapped [m, rad] (a first-order hold; within
+    HOLD_HORIZON, else held as it is).
+
+    A generator publishes at its own rate (20 Hz), and its message for a time may arrive before
+    or after the state of that time. A moving set-point held as it came would be off by up to
+    a period (1.5 mm at case 2's 0.03 m/s), and by as much as the timer's jitter in sim time
+    between the graph and the headless run. The controller node and both headless loops
+    carry it forward so.
+    """
+    out = np.empty(4)
+    extrapolate_kernel(np.asarray(eta_d, dtype=float), np.asarray(eta_d_dot, dtype=float),
+                       float(age), out)
+    return out
+
+
 class Trajectory:
     """The reference of one run (see the module docstring).
 

@@ -30,6 +30,7 @@ from . import convert
 from .graph import DEFAULT_NAMESPACE, TOPICS
 from .node_util import declare_schema, run_node
 from ..core import control
+from ..core.trajectory import extrapolate
 
 #: a set-point farther than this from the origin is refused as absurd [m]
 SETPOINT_LIMIT = 1.0e4
@@ -65,6 +66,7 @@ class ControllerNode(Node):
         self.pose: Optional[Tuple[float, np.ndarray]] = None
         self.twist: Optional[Tuple[float, np.ndarray]] = None
         self.ref: Optional[np.ndarray] = None
+        self.ref_t = 0.0                          # stamp of the set-point [s]
         self.ref_dot = np.zeros(4)
         self.last_stamp: Optional[float] = None   # stamp of the last command [s]
         self.status = control.STATUS_OK
@@ -133,6 +135,7 @@ class ControllerNode(Node):
         eta = self._accept('set-point', msg.header.frame_id, convert.pose_from_msg(msg))
         if eta is not None:
             self.ref = eta
+            self.ref_t = convert.from_time(msg.header.stamp)
 
     def _on_setpoint_twist(self, msg: TwistStamped) -> None:
         nu = self._accept('set-point twist', msg.header.frame_id, convert.twist_from_msg(msg))
@@ -166,7 +169,8 @@ class ControllerNode(Node):
             self.pub_state.publish(convert.state_msg(
                 control.safe_output(control.STATUS_NO_SETPOINT).diagnostics))
             return
-        out = self.law.step(t, eta, nu, self.ref, self.ref_dot)
+        ref = extrapolate(self.ref, self.ref_dot, t - self.ref_t)
+        out = self.law.step(t, eta, nu, ref, self.ref_dot)
         self._report(control.STATUS_OK)
         self._send(t, out)
 
