@@ -217,6 +217,11 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
     ('track_lever_ramp', 60.0, '... which fades in over this once tracking begins [s]',
      schema.non_negative),
     ('track_off_max', 0.4, '... limit of the heading offset in all [rad]', schema.positive),
+    ('track_a_ref', 0.001, '... lateral demand below which the dither\'s tilt shrinks with it, '
+     'so at rest it stops (0: a fixed tilt) [m/s^2]', schema.non_negative),
+    ('track_keep', 0.0, 'tracking also holds a fixed set-point within this once the legs are '
+     'done, the heading held in a current, instead of station keeping (0: off) [m]',
+     schema.non_negative),
 )
 
 GuidanceParams = namedtuple('GuidanceParams', [row[0] for row in PARAMETERS],  # type: ignore
@@ -480,6 +485,9 @@ def _track_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, psi: float, nu:
     if not hold and far < 0.5:
         gs[_T_IC] += c_l * dt
     a_n = arx * nx + ary * ny - 3.0 * w * w * c_l - 3.0 * w * v_l - w * w * w * gs[_T_IC]
+    if p.track_a_ref > 0.0:
+        # a small demand tilts less (and accelerates as much): at rest the dither stops
+        th_d *= max(1e-3, min(1.0, abs(a_n) / p.track_a_ref))
     amp = max(-p.track_a_max, min(p.track_a_max, 2.0 * a_n / th_d))
     ph = gs[_T_PH]
     gs[_T_PH] = ph + w_d * dt
@@ -570,9 +578,14 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarr
     U = p.u_max
     on_leg = gs[_WP_SET] != 0.0
     dist = math.hypot(ex, ey)
-    if p.track_radius > 0.0 and gs[_KEY_KIND] == _KEY_MOVING and \
-            math.hypot(eta_d_dot[0], eta_d_dot[1]) < p.track_speed and \
-            dist < (1.5 if gs[_TRACK] != 0.0 else 1.0) * p.track_radius:
+    reach = 1.5 if gs[_TRACK] != 0.0 else 1.0
+    if gs[_KEY_KIND] == _KEY_MOVING:
+        track = p.track_radius > 0.0 and dist < reach * p.track_radius and \
+            math.hypot(eta_d_dot[0], eta_d_dot[1]) < p.track_speed
+    else:
+        track = p.track_keep > 0.0 and gs[_KEY_KIND] == _KEY_STATIC and not on_leg and \
+            gs[_TURNING] == 0.0 and dist < reach * p.track_keep
+    if track:
         _track_kernel(p, geo, gs, psi, nu, (ex, ey, vx, vy, dist), eta_d_dot, psid, hold, go)
         return
     gs[_TRACK] = 0.0
