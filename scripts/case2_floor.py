@@ -29,12 +29,13 @@ from auv_afhsmc.core.config import run_config
 from auv_afhsmc.core.disturbance import Environment, EnvironmentParams
 from auv_afhsmc.core.dynamics import wrap_angle
 from auv_afhsmc.core.guidance import lever_floor, sway_mass
+from auv_afhsmc.core.metrics import wave_band_rms
 from auv_afhsmc.core.simulation import simulate
 from auv_afhsmc.core.vehicle import VehicleParams
 from auv_afhsmc.core import schema
 
 WINDOW = (100.0, 700.0)     # the acceptance's RMS window [s]
-WAVE_BAND = 1.0 / 30.0      # the wave band: periods under 30 s [Hz]
+WAVE_PERIOD = 30.0          # the wave band: periods under this [s]
 
 
 def floors(seed: int) -> Dict[str, float]:
@@ -54,10 +55,7 @@ def measured(seed: int) -> Dict[str, float]:
     e = r.eta - r.eta_d
     e[:, 3] = wrap_angle(e[:, 3])
     m = (r.t >= WINDOW[0]) & (r.t <= WINDOW[1])
-    x = e[m] - e[m].mean(axis=0)
-    spec = np.fft.rfft(x, axis=0)
-    spec[np.fft.rfftfreq(len(x), r.t[1] - r.t[0]) <= WAVE_BAND] = 0.0
-    wave = np.fft.irfft(spec, len(x), axis=0).std(axis=0)
+    wave = wave_band_rms(r.t[m], e[m], WAVE_PERIOD)
     rms = np.sqrt(np.mean(e[m] ** 2, axis=0))
     return {'x_wave': wave[0], 'y_wave': wave[1], 'x_rms': rms[0], 'y_rms': rms[1],
             'psi_wave': wave[3]}

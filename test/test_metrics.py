@@ -53,3 +53,12 @@ def test_report_agrees_with_the_independent_checker(short_run):
         for key in ('overshoot_pct', 'final_error', 'final_abs_error_max', 'iae'):
             assert ours[dof][key] == pytest.approx(theirs[dof][key], rel=1e-6, abs=1e-9), \
                 (dof, key)
+
+
+def test_the_wave_band_keeps_the_fast_motion_and_drops_the_slow():
+    from auv_afhsmc.core.metrics import wave_band_rms
+    t = np.arange(0.0, 600.0, 0.01)
+    e = np.column_stack([np.sin(2 * np.pi * t / 8.0) + 5.0 * np.sin(2 * np.pi * t / 200.0)
+                         + 3.0, np.zeros_like(t)])
+    rms = wave_band_rms(t, e)
+    assert rms[0] == pytest.approx(1.0 / np.sqrt(2.0), rel=1e-3) and rms[1] == 0.0

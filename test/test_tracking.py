@@ -7,6 +7,7 @@ from auv_afhsmc.core.config import run_config
 from auv_afhsmc.core.disturbance import Environment, EnvironmentParams
 from auv_afhsmc.core.dynamics import wrap_angle
 from auv_afhsmc.core.guidance import lever_floor, sway_mass
+from auv_afhsmc.core.metrics import wave_band_rms
 from auv_afhsmc.core.simulation import simulate
 from auv_afhsmc.core.vehicle import default_vehicle
 
@@ -26,14 +27,6 @@ def _errors(controller=None, plant=None):
 
 def _rms(e):
     return np.sqrt(np.mean(e ** 2, axis=0))
-
-
-def _wave_band(t, e, cut=1.0 / 30.0):
-    """RMS of the parts of e with periods under 30 s."""
-    x = e - e.mean(axis=0)
-    spec = np.fft.rfft(x, axis=0)
-    spec[np.fft.rfftfreq(len(t), t[1] - t[0]) <= cut] = 0.0
-    return np.fft.irfft(spec, len(t), axis=0).std(axis=0)
 
 
 @pytest.mark.parametrize('law', ('afhsmc', 'hsmc', 'smc', 'pid'))
@@ -80,7 +73,7 @@ def test_the_turn_takes_the_sway_wave_out_of_the_body_origin():
     sway = dict(CALM, **{'waves.amplitude': [0.0, 2.0, 0.0, 0.0]})
     t, e_on = _errors(plant=sway)
     _, e_off = _errors({'guidance.track_lever': 0.0}, sway)
-    on, off = _wave_band(t, e_on), _wave_band(t, e_off)
+    on, off = wave_band_rms(t, e_on), wave_band_rms(t, e_off)
     assert on[1] <= 0.67 * off[1], (on, off)
     assert np.hypot(on[0], on[1]) <= 0.85 * np.hypot(off[0], off[1]), (on, off)
 

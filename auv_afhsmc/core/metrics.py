@@ -64,6 +64,16 @@ def dof_metrics(t: np.ndarray, y: np.ndarray, r: np.ndarray, is_angle: bool,
     return out
 
 
+def wave_band_rms(t: np.ndarray, e: np.ndarray, max_period: float = 30.0) -> np.ndarray:
+    """RMS per column of the parts of ``e`` (rows at the evenly spaced times ``t`` [s]) with
+    periods under ``max_period`` [s]: the wave-frequency motion, its mean and slow parts
+    removed (an FFT band split)."""
+    x = e - e.mean(axis=0)
+    spec = np.fft.rfft(x, axis=0)
+    spec[np.fft.rfftfreq(len(t), t[1] - t[0]) <= 1.0 / max_period] = 0.0
+    return np.fft.irfft(spec, len(t), axis=0).std(axis=0)
+
+
 def run_metrics(t: np.ndarray, eta: np.ndarray, t_ref: np.ndarray, eta_d: np.ndarray,
                 t_cmd: Optional[np.ndarray] = None, wrench: Optional[np.ndarray] = None,
                 window: Optional[Sequence[float]] = None) -> Dict[str, Any]:
