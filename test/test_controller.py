@@ -165,8 +165,9 @@ def test_a_leg_from_rest_starts_with_a_turn_on_the_spot_with_the_propeller_off()
 
 def test_the_world_integral_only_grows_along_the_bow():
     """At rest beside the target the lateral error is out of the thrust's reach: integrating
-    it would wind up and, through the heading lead, swing the bow (seen as a limit cycle)."""
-    g = ThrustDirectionGuidance(GuidanceParams(), mass=18.5, dt=0.01)
+    it would wind up and, through the heading lead, swing the bow (seen as a limit cycle).
+    (Station keeping's integral: the tracking, track_keep, holds a fixed set-point by default.)"""
+    g = ThrustDirectionGuidance(GuidanceParams(track_keep=0.0), mass=18.5, dt=0.01)
     target = np.array([0.0, 0.0, 0.0, 0.0])
     eta = np.array([0.05, 0.08, 0.0, 0.0])           # 5 cm short, 8 cm to port, at rest
     for _ in range(3000):

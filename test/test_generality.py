@@ -94,27 +94,45 @@ def test_station_keeping_with_a_light_vehicle_does_not_weathervane_in_still_wate
              'vehicle.X_u': 6.53 * 1.2, 'vehicle.Y_v': 0.08 * 1.2, 'vehicle.N_r': -12.32 * 1.2,
              'initial_pose': [s, c, 0.0, th], 'initial_twist': [0.0, v, 0.0, 0.0]}
     cfg = run_config('case1', overrides={
+        'controller': {'guidance.track_keep': 0.0},        # the station keeping's estimate
         'plant': plant, 'trajectory': {'case': 'setpoint', 'setpoint': [0.0, 0.0, 0.0, 0.0]}})
     err = _window_error(cfg, 300.0, [0.0, 0.0, 0.0, 0.0])
     assert np.all(err <= TOL), err
 
 
-@pytest.mark.parametrize('speed', (0.002, 0.005, 0.012, 0.02, 0.03, 0.1, 0.2, 0.3))
-def test_case1_holds_position_in_steady_currents_from_any_direction(speed):
-    """Position first: in a steady current the only rest has the bow along the flow, so the
-    station keeping weathervanes (bow downstream) and the body origin ends on the target; in
-    the weakest currents the dither holds it. Before the weathervane, 0 of these 8 directions
-    did at 0.3 m/s; before its estimate had to settle, 6 of 8 did at 0.1 m/s and 4-6 at 0.06
-    m/s (the vane turned, the goal jumped with it, and the estimate taken on the way back
-    turned it off again); before a weaker estimate might decide after 120 s, 2-5 of 8 did at
-    0.01-0.03 m/s."""
+@pytest.mark.parametrize('speed', (0.002, 0.005, 0.006, 0.009, 0.01, 0.012, 0.02, 0.03, 0.1, 0.2,
+                                   0.3))
+def test_case1_holds_position_and_heading_in_steady_currents_from_any_direction(speed):
+    """Position first, and here the heading too: the tracking holds the set-point with the bow
+    at psi_d (within 0.06 rad), its surge-yaw dither meeting the cross-flow drag. The station
+    keeping before it had to weathervane (bow downstream) and held 4-7 of 8 directions at
+    0.006-0.01 m/s; before the weathervane, 0 of 8 held at 0.3 m/s."""
     bad = []
     for direction in DIRECTIONS:
         cfg = run_config('case1', overrides={
             'plant': {'current.speed': speed, 'current.direction': direction}})
         err = _window_error(cfg, 400.0, CASE1)
-        if not np.all(err[:3] <= TOL[:3]):
+        if not (np.all(err[:3] <= TOL[:3]) and err[3] <= 0.06):
             bad.append((direction, err))
+    assert not bad, bad
+
+
+@pytest.mark.parametrize('speed', (0.03, 0.3))
+def test_station_keeping_weathervanes_in_a_current_with_the_tracking_off(speed):
+    """guidance.track_keep 0: the station keeping of before finds the current and turns the
+    bow downstream along the flow (within 0.6 rad: the vane steers by its angle off the
+    flow), with the body origin on the target."""
+    bad = []
+    for direction in DIRECTIONS:
+        cfg = run_config('case1', overrides={
+            'controller': {'guidance.track_keep': 0.0},
+            'plant': {'current.speed': speed, 'current.direction': direction}})
+        res = simulate(cfg, 400.0)
+        e = res.eta[res.t >= 390.0] - np.array(CASE1)
+        err = np.abs(e).max(axis=0)
+        along = abs(wrap_angle(float(res.eta[-1, 3]) - direction))     # bow downstream
+        if not (np.all(err[:3] <= TOL[:3]) and along < 0.6):
+            bad.append((direction, err, along))
     assert not bad, bad
 
 
@@ -128,16 +146,7 @@ def test_pushed_out_of_station_keeping_the_legs_are_planned_again():
              'vehicle.N_r': -13.9282, 'current.speed': 0.0162, 'current.direction': 1.9594}
     target = [10.7227, 6.1901, -4.0810, 0.4897]
     cfg = run_config('case1', overrides={
+        'controller': {'guidance.track_keep': 0.0},
         'plant': plant, 'trajectory': {'case': 'setpoint', 'setpoint': target}})
     err = _window_error(cfg, 400.0, target)
     assert np.all(err[:3] <= TOL[:3]), err
-
-
-@pytest.mark.xfail(strict=True, reason='issue 3 open: about cur_v_weak (0.006-0.01 m/s) the '
-                   'dither leaves 5-6 cm and the vane is too weak; 4-7 of 8 directions hold')
-def test_case1_holds_position_in_weak_currents_from_any_direction():
-    for direction in DIRECTIONS:
-        cfg = run_config('case1', overrides={
-            'plant': {'current.speed': 0.009, 'current.direction': direction}})
-        err = _window_error(cfg, 400.0, CASE1)
-        assert np.all(err[:3] <= TOL[:3]), (direction, err)

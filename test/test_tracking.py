@@ -76,21 +76,3 @@ def test_the_turn_takes_the_sway_wave_out_of_the_body_origin():
     on, off = wave_band_rms(t, e_on), wave_band_rms(t, e_off)
     assert on[1] <= 0.67 * off[1], (on, off)
     assert np.hypot(on[0], on[1]) <= 0.85 * np.hypot(off[0], off[1]), (on, off)
-
-
-@pytest.mark.parametrize('speed, psi_tol', ((0.009, 0.02), (0.3, 0.06)))
-def test_tracking_holds_a_fixed_set_point_and_its_heading_in_a_current(speed, psi_tol):
-    """guidance.track_keep (not the default yet): the tracking holds case 1's set-point too,
-    in currents from 8 directions, with the heading at psi_d instead of weathervaned. At
-    0.009 m/s the default station keeping holds 5 of 8 (test_generality's xfail)."""
-    from auv_afhsmc.core.trajectory import CASE1
-    for direction in np.linspace(-np.pi, np.pi, 8, endpoint=False):
-        cfg = run_config('case1', overrides={
-            'controller': {'guidance.track_keep': 0.5},
-            'plant': {'current.speed': speed, 'current.direction': float(direction)}})
-        r = simulate(cfg, 400.0)
-        last = r.t >= r.t[-1] - 10.0
-        e = r.eta[last] - np.array(CASE1)
-        e[:, 3] = wrap_angle(e[:, 3])
-        err = np.abs(e).max(axis=0)
-        assert np.all(err[:3] <= [0.05, 0.05, 0.02]) and err[3] <= psi_tol, (direction, err)

@@ -49,7 +49,8 @@ STATUS_OK, STATUS_NO_SETPOINT, STATUS_BAD_STATE, STATUS_STALE = 0, 1, 2, 3
 L_THETA = 7
 L_PID_INT = 16
 L_PID_SAT = 19
-N_LAW_STATE = 22
+L_PID_RREF = 22              # the last yaw-rate reference [rad/s] and whether it is set (0/1)
+N_LAW_STATE = 24
 KIND_SLIDING, KIND_PID = 0.0, 1.0
 
 
@@ -138,7 +139,10 @@ def pid_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple, gs
     u_ref = go[0] + nu[3] * lp.py
     err = (u_ref - nu[0], eta_d[2] - eta[2], go[2] - nu[3])
     derr = (0.0, lp.kd_z * (eta_d_dot[2] - nu[2]), 0.0)
-    ff = (lp.m_eff_x * go[1], 0.0, 0.0)     # the surge acceleration, fed forward
+    # the accelerations fed forward: the guidance's surge rate, and the yaw reference's
+    r_dot = (go[2] - ls[L_PID_RREF]) / lp.dt if ls[L_PID_RREF + 1] != 0.0 else 0.0
+    ls[L_PID_RREF], ls[L_PID_RREF + 1] = go[2], 1.0
+    ff = (lp.m_eff_x * go[1], 0.0, lp.m_eff_n * r_dot)
     kp, ki = (lp.kp_u, lp.kp_z, lp.kp_r), (lp.ki_u, lp.ki_z, lp.ki_r)
     lim = (lp.lim_x, lp.lim_z, lp.lim_n)
     out = np.empty(3)
@@ -228,10 +232,11 @@ class ControlLaw:
 class PidLaw(ControlLaw):
     """PID baseline: surge speed and yaw rate follow the guidance, depth by a position PID.
 
-    Of the model only the surge inertia: the guidance's surge acceleration is fed forward
-    (M_11 u_dot_ref), which its tracking of a moving set-point needs (a fast along-track loop
-    and a 4 rad/s dither, above the speed loop's bandwidth of kp_u / M_11, about 2 rad/s). The
-    surge-yaw coupling through the CG offset is left to the yaw loop.
+    Of the model only the inertias of surge and yaw: the guidance's surge acceleration and the
+    rate of its yaw-rate reference are fed forward (M_11 u_dot_ref, M_44 r_dot_ref), which
+    its tracking needs (a fast along-track loop and a 4 rad/s dither, above the bandwidths of
+    the speed and yaw-rate loops, kp_u / M_11 and kp_r / M_44, about 2 rad/s). The surge-yaw
+    coupling through the CG offset is left to the yaw loop.
     """
 
     name = 'pid'

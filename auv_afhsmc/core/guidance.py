@@ -52,7 +52,8 @@ guided by three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) 
    pivot's velocity along the bow b. u_ref (the pivot's surge) is integrated from it and kept
    within u_band of the measured value (no wind-up).
 
-4. Station keeping, within keep_radius of a fixed set-point once the legs are done. At rest
+4. Station keeping (with track_keep 0; else stage 6 holds a fixed set-point), within
+   keep_radius of a fixed set-point once the legs are done. At rest
    the tilt of the bow (the lead) turns no force sideways, because there is no along force to
    turn, so the stages above leave a lateral error or drift at rest in place. Two facts of the
    puck do instead (theta = wrap(psi - psi_d), drift = :func:`turn_drift`, negative):
@@ -84,7 +85,8 @@ guided by three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) 
    thrust astern). docs/controller.md gives why downstream.
 
 6. Tracking, within track_radius of a set-point moving slower than track_speed (the paper's
-   case 2, :func:`_track_kernel`), instead of all the above. The bow stays near psi_d: a fast
+   case 2, :func:`_track_kernel`), and within track_keep of a fixed one once the legs are
+   done, instead of all the above. The bow stays near psi_d: a fast
    PD along the bow on the raw error takes out the surge wave; across it, a PID on the
    wave-filtered error asks for an acceleration that a surge-yaw dither meets (the along
    acceleration A sin(phi) on a bow tilted by Theta sin(phi) pushes sideways by A Theta / 2);
@@ -219,7 +221,7 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
     ('track_off_max', 0.4, '... limit of the heading offset in all [rad]', schema.positive),
     ('track_a_ref', 0.001, '... lateral demand below which the dither\'s tilt shrinks with it, '
      'so at rest it stops (0: a fixed tilt) [m/s^2]', schema.non_negative),
-    ('track_keep', 0.0, 'tracking also holds a fixed set-point within this once the legs are '
+    ('track_keep', 0.5, 'tracking also holds a fixed set-point within this once the legs are '
      'done, the heading held in a current, instead of station keeping (0: off) [m]',
      schema.non_negative),
 )
@@ -487,8 +489,8 @@ def _track_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, psi: float, nu:
     a_n = arx * nx + ary * ny - 3.0 * w * w * c_l - 3.0 * w * v_l - w * w * w * gs[_T_IC]
     if p.track_a_ref > 0.0:
         # a small demand tilts less (and accelerates as much): at rest the dither stops
-        th_d *= max(1e-3, min(1.0, abs(a_n) / p.track_a_ref))
-    amp = max(-p.track_a_max, min(p.track_a_max, 2.0 * a_n / th_d))
+        th_d *= min(1.0, abs(a_n) / p.track_a_ref)
+    amp = max(-p.track_a_max, min(p.track_a_max, 2.0 * a_n / th_d)) if th_d > 0.0 else 0.0
     ph = gs[_T_PH]
     gs[_T_PH] = ph + w_d * dt
     a_dith = amp * math.sin(ph)
@@ -518,7 +520,8 @@ def _track_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, psi: float, nu:
         - 0.05 * ws * ws * gs[_T_IS]
     # heading: the dither's tilt and the lever's turn, and their rates as the feed-forward
     lx, ly = py * tx + px * ty, py * ty - px * tx
-    k_l = -p.track_lever / (px * px + py * py)
+    l2 = px * px + py * py
+    k_l = -p.track_lever / l2 if l2 > 0.0 else 0.0     # no lever with the pivot at the origin
     if p.track_lever_ramp > 0.0:
         k_l *= min(1.0, gs[_T_TIME] / p.track_lever_ramp)
     th_l = k_l * ((ex - gs[_TF_X]) * lx + (ey - gs[_TF_Y]) * ly)
