@@ -81,6 +81,8 @@ def extrapolate(eta_d: np.ndarray, eta_d_dot: np.ndarray, age: float) -> np.ndar
     between the graph and the headless run. The controller node and both headless loops
     carry it forward so.
     """
+    if age == 0.0 or not np.any(eta_d_dot):
+        return eta_d                        # nothing to carry (a fixed set-point: as it is)
     out = np.empty(4)
     extrapolate_kernel(np.asarray(eta_d, dtype=float), np.asarray(eta_d_dot, dtype=float),
                        float(age), out)
