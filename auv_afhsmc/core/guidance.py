@@ -431,6 +431,13 @@ def _current_kernel(p: GuidanceParams, mod: Tuple, gs: np.ndarray, psi: float, v
 
 
 @njit
+def _lever(px: float, py: float, c: float, s: float) -> Tuple[float, float]:
+    """L = R(psi) (y_P, -x_P), cos and sin of psi given: how the body origin moves against the
+    pivot per radian of turn [m/rad]."""
+    return py * c + px * s, py * s - px * c
+
+
+@njit
 def _track_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, psi: float, nu: np.ndarray,
                   err: Tuple, eta_d_dot: np.ndarray, psid: float, hold: bool,
                   go: np.ndarray) -> None:
@@ -519,7 +526,7 @@ def _track_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, psi: float, nu:
     a_s = arx * tx + ary * ty + a_dith - ws * ws * s_e - 1.4 * ws * (rvx * tx + rvy * ty) \
         - 0.05 * ws * ws * gs[_T_IS]
     # heading: the dither's tilt and the lever's turn, and their rates as the feed-forward
-    lx, ly = py * tx + px * ty, py * ty - px * tx
+    lx, ly = _lever(px, py, tx, ty)
     l2 = px * px + py * py
     k_l = -p.track_lever / l2 if l2 > 0.0 else 0.0     # no lever with the pivot at the origin
     if p.track_lever_ramp > 0.0:
@@ -873,7 +880,7 @@ def lever_floor(M_inv: np.ndarray, psi: float) -> Tuple[float, float]:
     """
     px, py = pivot_point(M_inv)
     c, s = math.cos(psi), math.sin(psi)
-    lx, ly = c * py + s * px, s * py - c * px
+    lx, ly = _lever(px, py, c, s)
     n = math.hypot(lx, ly)
     lx, ly = lx / n, ly / n
     vx, vy = -s, c                          # the body y axis in the world

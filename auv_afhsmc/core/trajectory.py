@@ -11,6 +11,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 import numpy as np
 
 from . import schema
+from .dynamics import wrap_kernel
 from .jit import njit
 
 TRAJECTORY: Dict[str, schema.Param] = {
@@ -67,7 +68,7 @@ def extrapolate_kernel(eta_d: np.ndarray, eta_d_dot: np.ndarray, age: float,
         # wrapped only when it left [-pi, pi]: a fixed set-point stays bit for bit what it
         # was (the guidance plans its legs again when the set-point changes)
         if abs(out[3]) > math.pi:
-            out[3] = math.atan2(math.sin(out[3]), math.cos(out[3]))
+            out[3] = wrap_kernel(out[3])
 
 
 def extrapolate(eta_d: np.ndarray, eta_d_dot: np.ndarray, age: float) -> np.ndarray:
