@@ -344,7 +344,7 @@ def cmd_bringup(a: argparse.Namespace, defaults: Callable, overrides_of: Callabl
     defaults(a)
     over = overrides_of(a)
     over.setdefault('plant', {}).setdefault('mode', 'lockstep')
-    config = run_config(a.case, a.params_file, over)
+    config = run_config(a.case, a.params_file, over, a.vehicle)
     t0 = time.monotonic()
     try:
         codes = run(config, a.duration, a.output, _progress(a.duration),

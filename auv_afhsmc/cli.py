@@ -25,6 +25,9 @@ def _progress(duration: float):
 def _run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument('--case', default='case1',
                    help='case1, case2 or a parameters file that sets the case (default case1)')
+    p.add_argument('--vehicle', default=None,
+                   help='a shipped vehicle (paper, remus100, bluerov2_heavy: config/vehicles) '
+                   'or a vehicle file; the plant and the nominal model alike (default paper)')
     p.add_argument('--params-file', action='append', default=[],
                    help='ROS 2 parameters file overriding any node parameter (repeatable)')
     p.add_argument('--duration', type=float, default=None,
@@ -63,7 +66,7 @@ def cmd_sim(a: argparse.Namespace) -> int:
     from .core.simulation import simulate
     from .ros.recording import SimRecorder, store_config
     _defaults(a)
-    config = run_config(a.case, a.params_file, overrides_of(a))
+    config = run_config(a.case, a.params_file, overrides_of(a), a.vehicle)
     t0 = time.monotonic()
     with BagWriter(a.output) as writer:
         store_config(writer, config, {'command': 'sim', 'case': a.case,

@@ -1,27 +1,28 @@
 """The whole graph on a full ROS 2 install: ros2 launch auv_afhsmc afhsmc.launch.py.
 
 Plant, controller, trajectory and recorder with one parameters file, as ``auv-afhsmc bringup``
-starts them. Arguments: params_file (default: the package's vehicle.yaml; pass a file written
-by ``auv-afhsmc bringup`` or your own), case (case1, case2, setpoint, waypoints), namespace
+starts them. Arguments: params_file (default: the vehicle's file; pass a file written by
+``auv-afhsmc bringup`` or your own), vehicle (a shipped vehicle of config/vehicles: paper,
+remus100, bluerov2_heavy; default paper), case (case1, case2, setpoint, waypoints), namespace
 (default auv), mode (realtime or lockstep), output (the recording).
 """
-import os
-
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
-from launch.substitutions import LaunchConfiguration
+from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
 
 
 def generate_launch_description():
     share = get_package_share_directory('auv_afhsmc')
     params = LaunchConfiguration('params_file')
+    vehicle = PathJoinSubstitution([share, 'config', 'vehicles',
+                                    [LaunchConfiguration('vehicle'), '.yaml']])
     ns = LaunchConfiguration('namespace')
     sim_time = {'use_sim_time': True}
     return LaunchDescription([
-        DeclareLaunchArgument('params_file',
-                              default_value=os.path.join(share, 'config', 'vehicle.yaml')),
+        DeclareLaunchArgument('vehicle', default_value='paper'),
+        DeclareLaunchArgument('params_file', default_value=vehicle),
         DeclareLaunchArgument('case', default_value='case1'),
         DeclareLaunchArgument('namespace', default_value='auv'),
         DeclareLaunchArgument('mode', default_value='realtime'),
@@ -30,10 +31,10 @@ def generate_launch_description():
              parameters=[params, sim_time, {'output': LaunchConfiguration('output'),
                                             'graph_namespace': ns}]),
         Node(package='auv_afhsmc', executable='plant', name='plant', namespace=ns,
-             output='screen', parameters=[params, {'mode': LaunchConfiguration('mode')}]),
+             output='screen', parameters=[vehicle, params, {'mode': LaunchConfiguration('mode')}]),
         Node(package='auv_afhsmc', executable='trajectory', name='trajectory', namespace=ns,
-             output='screen', parameters=[params, sim_time,
+             output='screen', parameters=[vehicle, params, sim_time,
                                           {'case': LaunchConfiguration('case')}]),
         Node(package='auv_afhsmc', executable='controller', name='controller', namespace=ns,
-             output='screen', parameters=[params, sim_time]),
+             output='screen', parameters=[vehicle, params, sim_time]),
     ])

@@ -34,7 +34,7 @@ def test_colcon_installs_every_node_and_the_share_files(install):
         assert os.access(lib / node, os.X_OK), node
     share = install / 'auv_afhsmc' / 'share' / 'auv_afhsmc'
     for f in ('package.xml', 'launch/afhsmc.launch.py', 'launch/plant.launch.py',
-              'config/vehicle.yaml', 'config/case1.yaml'):
+              'config/vehicles/paper.yaml', 'config/case1.yaml'):
         assert (share / f).is_file(), f
     assert (install.parent / 'install' / 'setup.bash').is_file()
 

@@ -1,7 +1,8 @@
 """Run configuration: ROS 2 parameters files merged into one set per node.
 
-Layers, later ones winning: the schema defaults, ``config/vehicle.yaml`` (Table 3 for the
-plant's vehicle and the controller's nominal model), the case file (``config/<case>.yaml`` or a
+Layers, later ones winning: the schema defaults, the vehicle file (``config/vehicles/<name>.yaml``
+or a path; ``paper``, Table 3, by default: the plant's vehicle and the controller's nominal model
+alike), the case file (``config/<case>.yaml`` or a
 path), then each ``--params-file``. A parameters file is the standard ROS 2 form
 ``node_name: {ros__parameters: {...}}`` (``/**`` applies to every node); nested keys are
 flattened to dotted names. ``auv-afhsmc sim`` and ``bringup`` both use :func:`run_config`, so
@@ -12,7 +13,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 import sys
-from typing import Any, Dict, Iterable, Mapping, Optional
+from typing import Any, Dict, Iterable, Mapping, Optional, Tuple
 
 import yaml
 
@@ -22,6 +23,8 @@ from .trajectory import TRAJECTORY
 
 NODES = ('plant', 'controller', 'trajectory', 'recorder', 'player')
 CASES = ('case1', 'case2')
+#: the vehicle of the paper's Table 3, the default
+DEFAULT_VEHICLE = 'paper'
 
 
 def node_schemas() -> Dict[str, Dict[str, schema.Param]]:
@@ -39,9 +42,9 @@ def config_dir() -> Path:
     candidates.append(Path(sys.prefix) / 'share' / 'auv_afhsmc' / 'config')
     candidates.append(Path(__file__).resolve().parents[2] / 'config')
     for c in candidates:
-        if (c / 'vehicle.yaml').is_file():
+        if (c / 'vehicles' / f'{DEFAULT_VEHICLE}.yaml').is_file():
             return c
-    raise FileNotFoundError('auv_afhsmc config folder (vehicle.yaml) not found in '
+    raise FileNotFoundError('auv_afhsmc config folder (vehicles/paper.yaml) not found in '
                             + ', '.join(map(str, candidates)))
 
 
@@ -87,14 +90,34 @@ def case_file(case: str) -> Path:
     return Path(case)
 
 
+def vehicles() -> Tuple[str, ...]:
+    """The names of the shipped vehicle files (``config/vehicles/<name>.yaml``)."""
+    return tuple(sorted(f.stem for f in (config_dir() / 'vehicles').glob('*.yaml')))
+
+
+def vehicle_file(vehicle: str) -> Path:
+    """A shipped vehicle's name -> its file; anything else is a path.
+
+    :raises ValueError: when it is neither.
+    """
+    f = config_dir() / 'vehicles' / f'{vehicle}.yaml'
+    if f.is_file():
+        return f
+    if Path(vehicle).is_file():
+        return Path(vehicle)
+    raise ValueError(f'vehicle {vehicle!r}: no such vehicle (shipped: '
+                     f'{", ".join(vehicles())}) or file')
+
+
 def run_config(case: Optional[str] = 'case1', params_files: Iterable[str] = (),
-               overrides: Optional[Mapping[str, Mapping[str, Any]]] = None
-               ) -> Dict[str, Dict[str, Any]]:
+               overrides: Optional[Mapping[str, Mapping[str, Any]]] = None,
+               vehicle: Optional[str] = None) -> Dict[str, Dict[str, Any]]:
     """The merged, validated parameters of every node for one run.
 
+    :param vehicle: a shipped vehicle's name or a vehicle file (default ``paper``).
     :raises ValueError: naming the node and parameter of the first bad value.
     """
-    layers = [load_params_file(str(config_dir() / 'vehicle.yaml'))]
+    layers = [load_params_file(str(vehicle_file(vehicle or DEFAULT_VEHICLE)))]
     if case:
         f = case_file(case)
         if not f.is_file():

@@ -80,10 +80,9 @@ class VehicleParams:
         d_lin = np.abs([p['X_u'], p['Y_v'], p['Z_w'], p['N_r']]).astype(float)
         d_quad = np.abs([p['X_uu'], p['Y_vv'], p['Z_ww'], p['N_rr']]).astype(float)
         d_vr = -float(p['Y_r'])
-        if np.any(d_lin <= 0):
-            raise ValueError('linear damping X_u, Y_v, Z_w, N_r must be non-zero')
-        if 4.0 * d_lin[V] * d_lin[R] <= d_vr ** 2:
-            raise ValueError('damping is not dissipative: need 4 |Y_v| |N_r| > Y_r^2')
+        why = dissipative(d_lin, d_quad, d_vr)
+        if why:
+            raise ValueError(f'damping is not dissipative: {why}')
         added = {k: float(p[k]) for k in ('X_u_dot', 'Y_v_dot', 'Z_w_dot', 'N_r_dot',
                                           'Z_u_dot', 'N_v_dot')}
         for a in (M_RB, M_A, M, B, limits, lag, d_lin, d_quad):
@@ -95,6 +94,22 @@ class VehicleParams:
         return cls(m=m, I_z=iz, x_g=xg, y_g=yg, added=added, d_lin=d_lin, d_quad=d_quad,
                    d_vr=d_vr, Z_0=float(p['Z_0']), B=B, limits=limits, lag=lag,
                    M_RB=M_RB, M_A=M_A, M=M, M_inv=M_inv, B_pinv=B_pinv)
+
+
+def dissipative(d_lin: np.ndarray, d_quad: np.ndarray, d_vr: float) -> str:
+    """Why D(nu) is not dissipative (nu^T D(nu) nu > 0 for every nu != 0), or ''.
+
+    Each DOF needs a linear or a quadratic term: quadratic-only damping (BlueROV2, REMUS 100)
+    is dissipative. The sway-yaw term adds d_vr v r to nu^T D nu; near rest only the linear
+    terms can outweigh it, so d_vr != 0 needs 4 d_v d_r > d_vr^2.
+    """
+    names = ('X_u/X_uu', 'Y_v/Y_vv', 'Z_w/Z_ww', 'N_r/N_rr')
+    for i, name in enumerate(names):
+        if d_lin[i] + d_quad[i] <= 0.0:
+            return f'{name}: every DOF needs a linear or a quadratic term'
+    if d_vr != 0.0 and 4.0 * d_lin[V] * d_lin[R] <= d_vr ** 2:
+        return 'a sway-yaw term Y_r needs 4 |Y_v| |N_r| > Y_r^2'
+    return ''
 
 
 def rigid_body_mass(m: float, iz: float, xg: float, yg: float) -> np.ndarray:

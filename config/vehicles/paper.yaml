@@ -1,7 +1,9 @@
-# The vehicle of the paper's Table 3 as docs/model.md reads it, with the default actuator layout
+# The vehicle of the paper's Table 3 as docs/model.md reads it (the default vehicle), with the
+# default actuator layout
 # (X from the propeller, Z from the pump and auxiliary rudders, N from the steering wing; sway
 # unactuated). The plant simulates `vehicle`; the controller's nominal model `model` starts equal
 # to it (YAML anchor) and can be overridden separately to simulate model uncertainty.
+# Actuator limits and lags: docs/model.md ("Actuators"); the paper states none.
 /**/plant:
   ros__parameters:
     vehicle: &table3
