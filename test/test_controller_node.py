@@ -87,7 +87,8 @@ def test_bad_parameters_are_refused_at_run_time_with_a_reason(graph):
     node, pubs, got, proc = graph
     client = node.create_client(SetParameters, '/auv/controller/set_parameters')
     assert client.wait_for_service(timeout_sec=20)
-    for name, value, why in (('sliding.k', -1.0, 'sliding.k'), ('law', 'magic', 'law'),
+    for name, value, why in (('sliding.lag_ratio', -1.0, 'sliding.lag_ratio'),
+                             ('law', 'magic', 'law'),
                              ('rate', 50.0, 'restart')):
         req = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
         fut = client.call_async(req)

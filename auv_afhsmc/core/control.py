@@ -18,6 +18,8 @@ from .guidance import floats, guidance_kernel, GuidanceParams, note_wrench_kerne
     PARAMETERS as GUIDANCE_PARAMETERS, pivot_point, sway_mass, ThrustDirectionGuidance, \
     turn_drift
 from .jit import njit
+from .rest import N_REST_STATE, PARAMETERS as REST_PARAMETERS, rest_kernel, rest_params, \
+    RestParams, resting_kernel
 from .vehicle import VehicleParams
 
 #: Layout of ``/auv/controller/state`` (std_msgs/Float64MultiArray, one dimension labelled with
@@ -32,6 +34,7 @@ STATE_FIELDS = (
     'psi_ref', 'dist', 'cross_track',    # guidance: heading reference, distance to the set-point,
     'reverse',                           # cross-track error [rad, m, m]; 1 when thrusting astern
     'status',                            # 0 ok, 1 no set-point, 2 bad state, 3 stale state
+    'resting',                           # 1 in the dead band at a fixed set-point (rest.py)
 )
 FIELD_INDEX = {n: i for i, n in enumerate(STATE_FIELDS)}
 STATUS_OK, STATUS_NO_SETPOINT, STATUS_BAD_STATE, STATUS_STALE = 0, 1, 2, 3
@@ -40,7 +43,7 @@ STATUS_OK, STATUS_NO_SETPOINT, STATUS_BAD_STATE, STATUS_STALE = 0, 1, 2, 3
 #: STATE_FIELDS positions, for the kernels
 (D_S_U, D_S_Z, D_S_R, D_S_V, D_SX, D_SZ, D_SN, D_FUZZY_K, D_ADAPTIVE_NORM, D_SAT_X, D_SAT_Z,
  D_SAT_N, D_U_REF, D_R_REF, D_PSI_REF, D_DIST, D_CROSS_TRACK, D_REVERSE,
- D_STATUS) = range(len(STATE_FIELDS))
+ D_STATUS, D_RESTING) = range(len(STATE_FIELDS))
 #: Layout of a law's state vector (``ControlLaw.state``): the sliding laws' integrals, the
 #: previous period's yaw reference and heading error, the surge-limited flag, the fuzzy weight
 #: and the adaptive weights (3 x 3, one row per channel X, Z, N); the PID's integrals and
@@ -50,7 +53,8 @@ L_THETA = 7
 L_PID_INT = 16
 L_PID_SAT = 19
 L_PID_RREF = 22              # the last yaw-rate reference [rad/s] and whether it is set (0/1)
-N_LAW_STATE = 24
+L_REST = 24                  # the rest state (rest.N_REST_STATE)
+N_LAW_STATE = L_REST + N_REST_STATE
 KIND_SLIDING, KIND_PID = 0.0, 1.0
 
 
@@ -61,8 +65,10 @@ class LawParams(NamedTuple):
     kind: float = KIND_SLIDING   # which kernel: sliding (0) or PID (1)
     dt: float = 0.01             # control period [s]
     py: float = 0.0              # pivot's body y [m] (guidance.pivot_point)
-    k: float = 100.0             # reaching gain [N per unit of S]
-    delta: float = 5.0           # switching gain [N]
+    om_x: float = 5.0            # reaching rate of the X, Z, N surfaces [1/s] (reaching_rates)
+    om_z: float = 5.0
+    om_n: float = 5.0
+    share: float = 0.5           # share of that rate from the switching term, delta/(k phi+delta)
     phi: float = 0.05            # boundary-layer width [unit of S]
     k1: float = 0.05             # first-layer gain of surge and yaw [1/s]
     k2: float = 5.0              # first-layer gain of depth [1/s]
@@ -88,7 +94,7 @@ class LawParams(NamedTuple):
     col_z: float = 1.0
     col_n: float = 2.0
     col_y: float = 0.0
-    kp_u: float = 40.0           # PID gains (pid.*)
+    kp_u: float = 40.0           # PID gains from pid.* and the model (pid_gains)
     kp_z: float = 30.0
     kp_r: float = 20.0
     ki_u: float = 4.0
@@ -98,6 +104,25 @@ class LawParams(NamedTuple):
     lim_x: float = 0.0           # per-DOF force limits of the layout [N, N m]
     lim_z: float = 0.0
     lim_n: float = 0.0
+    # the dead band at rest (rest.RestParams, whose fields these are, read by rest_kernel)
+    band: float = RestParams.band
+    band_psi: float = RestParams.band_psi
+    exit: float = RestParams.exit
+    force: float = RestParams.force
+    k_lp: float = RestParams.k_lp
+    horizon: float = RestParams.horizon
+    m_u: float = 1.0
+    m_v: float = 1.0
+    m_w: float = 1.0
+    m_r: float = 1.0
+    d_u: float = 1.0
+    d_v: float = 1.0
+    d_w: float = 1.0
+    d_r: float = 1.0
+    q_u: float = 0.0
+    q_v: float = 0.0
+    q_w: float = 0.0
+    q_r: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -129,11 +154,26 @@ def guidance_diagnostics_kernel(go: np.ndarray, diag: np.ndarray) -> None:
 
 
 @njit
+def rest_start_kernel(lp: LawParams, ls: np.ndarray, eta: np.ndarray, eta_d: np.ndarray,
+                      eta_d_dot: np.ndarray, wrench: np.ndarray, diag: np.ndarray) -> bool:
+    """What every law does first: while at rest (:func:`rest.resting_kernel`) the command is
+    zero and the law is not stepped; returns whether it rests."""
+    if not resting_kernel(lp, ls[L_REST:L_REST + N_REST_STATE], eta, eta_d, eta_d_dot):
+        return False
+    wrench[:] = 0.0
+    diag[:] = 0.0
+    diag[D_RESTING] = 1.0
+    return True
+
+
+@njit
 def pid_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple, gs: np.ndarray,
                vp: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
                eta_d_dot: np.ndarray, go: np.ndarray, wrench: np.ndarray,
                diag: np.ndarray) -> None:
     """One period of the PID baseline (:class:`PidLaw`) into ``wrench`` and ``diag``."""
+    if rest_start_kernel(lp, ls, eta, eta_d, eta_d_dot, wrench, diag):
+        return
     guidance_kernel(gp, geo, gs, eta, nu, eta_d, eta_d_dot, ls[L_PID_SAT] != 0.0, go)
     # the origin's surge reference: the pivot's plus the swing r y_P of the origin
     u_ref = go[0] + nu[3] * lp.py
@@ -159,8 +199,65 @@ def pid_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple, gs
     if go[8] != 0.0:
         out[0] = 0.0                        # turning on the spot: the propeller off
     wrench[0], wrench[1], wrench[2], wrench[3] = out[0], 0.0, out[1], out[2]
+    finish_kernel(lp, ls, gs, geo, vp, eta, nu, eta_d, eta_d_dot, go, wrench, diag)
+
+
+@njit
+def finish_kernel(lp: LawParams, ls: np.ndarray, gs: np.ndarray, geo: Tuple, vp: np.ndarray,
+                  eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray,
+                  go: np.ndarray, wrench: np.ndarray, diag: np.ndarray) -> None:
+    """What every law does with its command last: whether it comes to rest now
+    (:func:`rest.rest_kernel`), the guidance told the final wrench, and the guidance's
+    diagnostics."""
+    resting = rest_kernel(lp, ls[L_REST:L_REST + N_REST_STATE], eta, nu, eta_d, eta_d_dot,
+                          wrench)
     note_wrench_kernel(gs, geo, vp, nu, wrench)
     guidance_diagnostics_kernel(go, diag)
+    diag[D_RESTING] = 1.0 if resting else 0.0
+
+
+def channel_lags(model: VehicleParams) -> Tuple[float, float, float]:
+    """The actuator lag [s] behind the X, Z and N channels: of the actuator that gives most
+    of each (the largest |B| entry in its row)."""
+    B = np.abs(model.B)
+    return tuple(float(model.lag[int(np.argmax(B[dof]))]) for dof in (0, 2, 3))
+
+
+def reaching_rates(rates: Tuple[float, ...], lags: Tuple[float, ...], lag_ratio: float,
+                   rate_max: float) -> Tuple[float, ...]:
+    """The reaching rate of each surface [1/s]: ``rates`` (the paper's k and delta over the
+    channel's inertia, (k + delta / phi) / m_j) bounded by lag_ratio / T_j and rate_max.
+
+    Why: a surface S_dot = -omega S acting through a first-order actuator lag T has the
+    characteristic polynomial T s^2 + s + omega, of damping ratio 1 / (2 sqrt(omega T)). On the
+    paper's vehicle (M_11 = 18.5 kg, M_44 = 8.3 kg m^2, 0.1 s lags) the paper's constants give
+    11 /s and 24 /s (omega T 1.1 and 2.4); on a BlueROV2's yaw (0.59 kg m^2) 340 /s, omega T 34,
+    which went bang-bang against the lag (docs/controller.md, "Gains that carry over").
+    """
+    return tuple(min(w, lag_ratio / t, rate_max) if t > 0.0 else min(w, rate_max)
+                 for w, t in zip(rates, lags))
+
+
+def pid_gains(model: VehicleParams, lags: Tuple[float, ...], g: Mapping[str, Any],
+              dt: float) -> Dict[str, float]:
+    """The PID baseline's gains in force units from rates and the nominal inertias.
+
+    The speed loops (surge, yaw rate) get the bandwidth pid.lag_ratio / T_j (at most
+    sliding.rate_max / dt), kp = M_jj omega_j; depth a PD of natural frequency half the surge's
+    loop and damping pid.zeta_z, kp_z = M_33 omega_z^2, kd_z = 2 zeta M_33 omega_z; the
+    integral gains are kp times their rates pid.i_*. On the paper's vehicle this gives the
+    gains it had as forces (kp_u 46, kp_r 21, kp_z 29, kd_z 39, within 15 %).
+    """
+    def get(name: str) -> float:
+        return float(g.get(name, CONTROLLER[name].default))
+    cap = get('sliding.rate_max') / dt
+    w_u, w_z, w_r = (min(get('pid.lag_ratio') / t, cap) if t > 0 else cap for t in lags)
+    w_n = 0.5 * min(w_u, w_z)
+    m_u, m_z, m_r = model.M[0, 0], model.M[2, 2], model.M[3, 3]
+    kp_u, kp_z, kp_r = m_u * w_u, m_z * w_n * w_n, m_r * w_r
+    return {'kp_u': kp_u, 'kp_z': kp_z, 'kp_r': kp_r, 'kd_z': 2.0 * get('pid.zeta_z') * m_z * w_n,
+            'ki_u': kp_u * get('pid.i_u'), 'ki_z': kp_z * get('pid.i_z'),
+            'ki_r': kp_r * get('pid.i_r')}
 
 
 class ControlLaw:
@@ -191,17 +288,27 @@ class ControlLaw:
         values = {'kind': self.kind, 'dt': self.dt, 'py': self.guidance.pivot[1],
                   'm_eff_x': model.M[0, 0], 'm_eff_z': model.M[2, 2], 'm_eff_n': model.M[3, 3],
                   'lim_x': self.limits[0], 'lim_z': self.limits[2], 'lim_n': self.limits[3]}
-        for name, key in (('k', 'sliding.k'), ('delta', 'sliding.delta'),
-                          ('phi', 'sliding.phi'), ('k1', 'sliding.k1'), ('k2', 'sliding.k2'),
+        for name, key in (('phi', 'sliding.phi'), ('k1', 'sliding.k1'), ('k2', 'sliding.k2'),
                           ('lam', 'sliding.lambda'), ('c_v', 'sliding.c_v'),
                           ('k_fixed', 'sliding.k_fixed'), ('w_max', 'sliding.w_max'),
                           ('e_scale', 'fuzzy.e_scale'), ('edot_scale', 'fuzzy.edot_scale'),
                           ('gamma', 'adaptive.gamma'), ('sigma', 'adaptive.sigma'),
-                          ('a_scale', 'adaptive.scale'), ('kp_u', 'pid.kp_u'),
-                          ('kp_z', 'pid.kp_z'), ('kp_r', 'pid.kp_r'), ('ki_u', 'pid.ki_u'),
-                          ('ki_z', 'pid.ki_z'), ('ki_r', 'pid.ki_r'), ('kd_z', 'pid.kd_z')):
+                          ('a_scale', 'adaptive.scale')):
             if key in g:
                 values[name] = g[key]
+        lags = channel_lags(model)
+        k, delta, phi = (float(g.get(n, CONTROLLER[n].default))
+                         for n in ('sliding.k', 'sliding.delta', 'sliding.phi'))
+        inertia = (model.M[0, 0], model.M[2, 2], model.M[3, 3])
+        rates = reaching_rates(tuple((k + delta / phi) / m for m in inertia), lags,
+                               float(g.get('sliding.lag_ratio', CONTROLLER[
+                                   'sliding.lag_ratio'].default)),
+                               float(g.get('sliding.rate_max', CONTROLLER[
+                                   'sliding.rate_max'].default)) / self.dt)
+        values.update(om_x=rates[0], om_z=rates[1], om_n=rates[2],
+                      share=delta / (k * phi + delta))
+        values.update(pid_gains(model, lags, g, self.dt))
+        values.update(rest_params(model, self.limits, g, self.dt))
         values.update(extra or {})
         self.params = LawParams(**{k: float(v) for k, v in values.items()})
         self._wrench = np.zeros(4)
@@ -258,19 +365,31 @@ CONTROLLER: Dict[str, schema.Param] = {
 for _key, _default, _desc, _check in GUIDANCE_PARAMETERS:
     CONTROLLER[f'guidance.{_key}'] = schema.Param(_default, 'guidance: ' + _desc, _check)
 CONTROLLER.update({
-    'pid.kp_u': schema.Param(40.0, 'PID surge-speed gain [N s/m]', schema.non_negative),
-    'pid.ki_u': schema.Param(4.0, 'PID surge-speed integral gain [N/m]', schema.non_negative),
-    'pid.kp_z': schema.Param(30.0, 'PID depth gain [N/m]', schema.non_negative),
-    'pid.ki_z': schema.Param(1.0, 'PID depth integral gain [N/(m s)]', schema.non_negative),
-    'pid.kd_z': schema.Param(40.0, 'PID depth derivative gain [N s/m]', schema.non_negative),
-    'pid.kp_r': schema.Param(20.0, 'PID yaw-rate gain [N m s/rad]', schema.non_negative),
-    'pid.ki_r': schema.Param(10.0, 'PID yaw-rate integral gain [N m/rad]', schema.non_negative),
+    'pid.lag_ratio': schema.Param(0.25, 'PID: bandwidth of the surge-speed and yaw-rate loops '
+                                  'times their actuator lag [-]', schema.positive),
+    'pid.i_u': schema.Param(0.1, 'PID: surge integral rate, ki_u / kp_u [1/s]',
+                            schema.non_negative),
+    'pid.i_z': schema.Param(0.033, 'PID: depth integral rate, ki_z / kp_z [1/s]',
+                            schema.non_negative),
+    'pid.i_r': schema.Param(0.5, 'PID: yaw-rate integral rate, ki_r / kp_r [1/s]',
+                            schema.non_negative),
+    'pid.zeta_z': schema.Param(0.85, 'PID: damping ratio of the depth loop, whose natural '
+                               'frequency is half the speed loops\' bandwidth [-]',
+                               schema.positive),
+    **REST_PARAMETERS,
     'sliding.k': schema.Param(100.0, 'reaching gain k of Table 3 in force units [N per unit '
-                              'of S]', schema.positive),
+                              'of S]; over each channel\'s inertia a rate, bounded by the lag',
+                              schema.positive),
     'sliding.delta': schema.Param(5.0, 'switching gain delta of Table 3 [N]',
                                   schema.non_negative),
-    'sliding.phi': schema.Param(0.05, 'boundary-layer width of sat(S/phi) [unit of S]',
-                                schema.positive),
+    'sliding.lag_ratio': schema.Param(2.5, 'reaching rate of each surface at most this over '
+                                      'its actuator\'s lag (damping ratio 1 / (2 sqrt(ratio)) '
+                                      'against the lag; Table 3\'s yaw runs at 2.4) [-]',
+                                      schema.positive),
+    'sliding.rate_max': schema.Param(0.3, 'reaching rate at most, times the control period '
+                                     '(a lag-free actuator) [-]', schema.positive),
+    'sliding.phi': schema.Param(0.05, 'boundary-layer width of sat(S/phi) [unit of S: m/s, '
+                                'rad/s]', schema.positive),
     'sliding.k1': schema.Param(0.05, 'first-layer gain k1 (Table 3) of surge and yaw [1/s]',
                                schema.non_negative),
     'sliding.k2': schema.Param(5.0, 'first-layer gain k2 (Table 3) of depth [1/s]',

@@ -105,3 +105,46 @@ def table(res: Dict[str, Any]) -> str:
         lines.append(f"effort {res['effort']:.1f} N^2 s; chattering [N/s]: "
                      + ', '.join(f'{k} {v:.2f}' for k, v in ch.items()))
     return '\n'.join(lines)
+
+
+#: vehicles.md's criteria of a vehicle that works (calm water, 180 s runs)
+CRITERIA = {
+    'settle_by_s': 120.0,             # every DOF inside its 5 % band by then, and staying
+    'final_pos_m': 0.02,              # |error| over the last FINAL_WINDOW [m]
+    'final_psi_rad': 0.01,            # ... [rad]
+    'rest_window_s': 30.0,            # the commands at rest: over the last 30 s,
+    'rest_rms': 0.01,                 # RMS at most this share of each actuator's limit
+    'rest_p2p': 0.02,                 # peak-to-peak at most this share
+}
+
+
+def criteria(t: np.ndarray, eta: np.ndarray, eta_d: np.ndarray, wrench: np.ndarray,
+             limits: Sequence[float]) -> Dict[str, Any]:
+    """vehicles.md's figures of one run towards a fixed set-point: worst settling time [s]
+    (None: never), the largest final |error| in position [m] and heading [rad], and the
+    commands' RMS and peak-to-peak over the last 30 s as shares of the X, Z and N limits
+    ``limits``; ``ok`` when every one meets :data:`CRITERIA`."""
+    c = CRITERIA
+    settle: Optional[float] = 0.0
+    pos = 0.0
+    psi = 0.0
+    for i, name in enumerate(DOFS):
+        m = dof_metrics(t, eta[:, i], eta_d[:, i], name == 'psi')
+        if m['settling_s'] is None or settle is None:
+            settle = None
+        else:
+            settle = max(settle, m['settling_s'])
+        if name == 'psi':
+            psi = m['final_abs_error_max']
+        else:
+            pos = max(pos, m['final_abs_error_max'])
+    rest = t >= t[-1] - c['rest_window_s']
+    w = wrench[rest][:, [0, 2, 3]] / np.asarray(limits, dtype=float)
+    rms = np.sqrt(np.mean(w ** 2, axis=0))
+    p2p = np.ptp(w, axis=0)
+    ok = (settle is not None and settle <= c['settle_by_s'] and pos <= c['final_pos_m']
+          and psi <= c['final_psi_rad'] and bool(np.all(rms <= c['rest_rms']))
+          and bool(np.all(p2p <= c['rest_p2p'])))
+    return {'settle_s': settle, 'final_pos_m': pos, 'final_psi_rad': psi,
+            'rest_rms': [float(x) for x in rms], 'rest_p2p': [float(x) for x in p2p],
+            'ok': bool(ok)}

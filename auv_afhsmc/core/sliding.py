@@ -12,9 +12,13 @@ First layer (paper eq. 6-7, s = k e + e_dot):
 Second layer (eq. 7, 14): one surface per input,
     S_X = s_u,  S_Z = s_z,  S_N = lambda s_r + beta s_v,  beta = k * lambda * c_v
 with k from the fuzzy system of Table 2 (AFHSMC) or fixed (HSMC); SMC has beta = 0.
-Reaching law (eq. 11-13 with a boundary layer): S_dot = -(k S + delta sat(S/phi)) / m_j - d_hat
-with m_j the channel's effective inertia from the nominal model, so the paper's k and delta act
-in force units. The equivalent control (eq. 5, 12, 13) solves the nominal model
+Reaching law (eq. 11-13 with a boundary layer):
+    S_dot = -omega_j ((1 - sigma_s) S + sigma_s phi_j sat(S / phi_j)) - d_hat
+with omega_j the channel's reaching rate (:func:`control.reaching_rates`) and sigma_s the
+switching term's share of it in the layer, delta / (k phi + delta): the
+paper's k S + delta sat(S/phi), divided by the channel's inertia, with k phi = delta as in
+Table 3, is this law with omega = (k + delta / phi) / m_j, the rate bounded by the actuator's
+lag (docs/controller.md). The equivalent control (eq. 5, 12, 13) solves the nominal model
 M nu_dot + n(nu) = B a together with the three surface-rate equations for nu_dot and a (the
 unactuated sway acceleration included), which generalizes eq. 13's division by
 lambda g1 + beta g2: the sign sigma_v makes that denominator lambda g_r + beta |g_v| > 0.
@@ -33,12 +37,13 @@ from typing import Any, Mapping, Tuple
 import numpy as np
 
 from .control import (ControlLaw, D_ADAPTIVE_NORM, D_FUZZY_K, D_S_R, D_S_U, D_S_V, D_S_Z,
-                      D_SAT_X, D_SN, D_SX, D_SZ, guidance_diagnostics_kernel, L_INT_R,
+                      D_SAT_X, D_SN, D_SX, D_SZ, finish_kernel, L_INT_R,
+                      rest_start_kernel,
                       L_INT_U, L_KF, L_LIMITED, L_PREV_E, L_PREV_R, L_PREV_SET, L_THETA,
                       LawParams)
 from .dynamics import _B, _M, _N, nominal_forces_kernel, wrap_kernel
 from .fuzzy import basis_kernel, layer_weight_kernel
-from .guidance import guidance_kernel, GuidanceParams, note_wrench_kernel
+from .guidance import guidance_kernel, GuidanceParams
 from .jit import njit
 from .vehicle import VehicleParams
 
@@ -117,7 +122,7 @@ def _allocate_kernel(lp: LawParams, vp: np.ndarray, nu: np.ndarray, acc_u: float
     cols = (int(lp.col_x), int(lp.col_z), int(lp.col_n))
     if lp.sway_actuated != 0.0:
         A[7, 1] = 1.0
-        rhs[7, 0] = -(lp.k / vp[_M + 5]) * nu[1]   # sway: damp it (v_ref = 0)
+        rhs[7, 0] = -lp.om_x * nu[1]               # sway: damp it (v_ref = 0)
     if coast:
         for j in range(m):
             A[4, j] = 0.0
@@ -185,6 +190,8 @@ def sliding_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple
 
     ``ls`` is the law state (layout in ``control.py``), ``vp`` the packed nominal model.
     """
+    if rest_start_kernel(lp, ls, eta, eta_d, eta_d_dot, wrench, diag):
+        return
     dt = lp.dt
     guidance_kernel(gp, geo, gs, eta, nu, eta_d, eta_d_dot, ls[L_LIMITED] != 0.0, go)
     u_ref, du_r, r_ref, psi_ref, v_ref = go[0], go[1], go[2], go[3], go[4]
@@ -218,7 +225,7 @@ def sliding_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple
     # reaching law in force units, plus the adaptive estimate
     xi = np.empty((3, 3))
     scale = (1.0, 1.0, lp.lam)
-    m_eff = (lp.m_eff_x, lp.m_eff_z, lp.m_eff_n)
+    om = (lp.om_x, lp.om_z, lp.om_n)
     S_dot = np.empty(3)
     for j in range(3):
         basis_kernel(S[j] / lp.a_scale, xi[j])
@@ -229,8 +236,8 @@ def sliding_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple
         if lp.sgn != 0.0:
             sw = 1.0 if S[j] > 0.0 else (-1.0 if S[j] < 0.0 else 0.0)
         else:
-            sw = min(1.0, max(-1.0, S[j] / lp.phi))
-        S_dot[j] = -(lp.k * S[j] + lp.delta * sw) * scale[j] / m_eff[j] - d_hat
+            sw = min(1.0, max(-1.0, S[j] / (lp.phi * scale[j])))
+        S_dot[j] = -om[j] * ((1.0 - lp.share) * S[j] + lp.share * lp.phi * scale[j] * sw) - d_hat
     # surface-rate equations -> desired accelerations
     acc_u = S_dot[0] + du_r - lp.k1 * (u_p - u_ref)
     acc_w = S_dot[1] - lp.k2 * (1.0 - th * th) * ez_dot
@@ -257,7 +264,6 @@ def sliding_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple
         for j in range(n):
             acc += vp[_B + i * n + j] * a[j]
         wrench[i] = acc
-    note_wrench_kernel(gs, geo, vp, nu, wrench)
     diag[:] = 0.0
     diag[D_S_U], diag[D_S_Z], diag[D_S_R], diag[D_S_V] = s_u, s_z, s_r, s_v
     diag[D_SX], diag[D_SZ], diag[D_SN] = S[0], S[1], S[2]
@@ -265,7 +271,7 @@ def sliding_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple
     diag[D_ADAPTIVE_NORM] = math.sqrt(norm2)
     for i in range(3):
         diag[D_SAT_X + i] = 1.0 if limited[i] else 0.0
-    guidance_diagnostics_kernel(go, diag)
+    finish_kernel(lp, ls, gs, geo, vp, eta, nu, eta_d, eta_d_dot, go, wrench, diag)
 
 
 class SlidingLaw(ControlLaw):

@@ -1,0 +1,160 @@
+"""Rest at a fixed set-point: a dead band with hysteresis, as dynamic positioning does.
+
+A neutrally buoyant vehicle at its set-point in still water needs no force; a command that
+keeps moving there (a dither, a limit cycle against the actuator lag) wears the thrusters.
+So every law's command passes :func:`rest_kernel`:
+
+- it *enters* rest when the set-point is fixed, the recent command is small (its low-pass,
+  time constant ``rest.tau``, within ``rest.force`` of each actuator's limit: nothing, such as a
+  current or a net buoyancy, is being held), and each DOF's error plus the distance it would
+  still coast with no force stays inside the band (``rest.position`` [m], ``rest.heading``
+  [rad]);
+- while it rests the command is zero and the law is not stepped (its state waits);
+- it *leaves* rest when an error passes ``rest.exit`` times the band, or the set-point moves
+  or changes; the law then corrects as before.
+
+The coast distance comes from the nominal model, per DOF with inertia m, linear and quadratic
+damping d, d_q and speed v: with d > 0 the vehicle stops after (m / d_q) ln(1 + d_q |v| / d)
+(m |v| / d when d_q = 0); with d_q only it never stops, and in the horizon T it goes
+(m / d_q) ln(1 + d_q |v| T / m); at most |v| T in any case.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Dict, NamedTuple
+
+import numpy as np
+
+from . import schema
+from .dynamics import wrap_kernel
+from .jit import njit
+from .vehicle import VehicleParams
+
+#: Controller parameters ``rest.*``
+PARAMETERS: Dict[str, schema.Param] = {
+    'rest.position': schema.Param(0.0, 'rest: position band, error plus coast distance, per '
+                                  'axis of x-y and in z (0: never rest; 0.01 with station '
+                                  'keeping, docs/controller.md) [m]', schema.non_negative),
+    'rest.heading': schema.Param(0.005, 'rest: heading band, error plus coast angle [rad]',
+                                 schema.positive),
+    'rest.exit': schema.Param(2.0, 'rest: an error past this many bands ends the rest '
+                              '(hysteresis) [-]', schema.positive),
+    'rest.force': schema.Param(0.005, 'rest: the low-passed command must lie within this share '
+                               'of each actuator limit [-]', schema.non_negative),
+    'rest.tau': schema.Param(2.0, 'rest: time constant of that low-pass [s]', schema.positive),
+    'rest.horizon': schema.Param(60.0, 'rest: horizon of the coast distance [s]',
+                                 schema.positive),
+}
+
+
+class RestParams(NamedTuple):
+    """The constants of :func:`rest_kernel`, as floats."""
+
+    band: float = 0.01           # position band [m] (0: never rest)
+    band_psi: float = 0.005      # heading band [rad]
+    exit: float = 2.0            # hysteresis factor [-]
+    force: float = 0.005         # command share [-]
+    k_lp: float = 0.005          # low-pass step, dt / tau [-]
+    horizon: float = 60.0        # coast horizon [s]
+    m_u: float = 1.0             # nominal inertias [kg, kg m^2]
+    m_v: float = 1.0
+    m_w: float = 1.0
+    m_r: float = 1.0
+    d_u: float = 1.0             # linear damping [N s/m, N m s]
+    d_v: float = 1.0
+    d_w: float = 1.0
+    d_r: float = 1.0
+    q_u: float = 0.0             # quadratic damping [N s^2/m^2, N m s^2]
+    q_v: float = 0.0
+    q_w: float = 0.0
+    q_r: float = 0.0
+    lim_x: float = 1.0           # per-DOF force limits [N, N m]
+    lim_z: float = 1.0
+    lim_n: float = 1.0
+
+
+#: Layout of the rest state (in the law's state vector): resting (0/1), the low-passed X, Z, N
+#: command, the set-point the rest began at
+N_REST_STATE = 8
+
+
+def rest_params(model: VehicleParams, limits: np.ndarray, g: Dict[str, Any],
+                dt: float) -> Dict[str, float]:
+    """The fields of :class:`RestParams` from the controller parameters ``g``, the nominal
+    model and the per-DOF force limits [N, N m] of the layout. A law's own constants tuple
+    carries these fields too, and :func:`rest_kernel` reads them from it."""
+    def get(name: str) -> float:
+        return float(g.get(name, PARAMETERS[name].default))
+    M, d, q = model.M, model.d_lin, model.d_quad
+    return dict(
+        band=get('rest.position'), band_psi=get('rest.heading'), exit=get('rest.exit'),
+        force=get('rest.force'), k_lp=min(1.0, dt / get('rest.tau')),
+        horizon=get('rest.horizon'), m_u=M[0, 0], m_v=M[1, 1], m_w=M[2, 2], m_r=M[3, 3],
+        d_u=d[0], d_v=d[1], d_w=d[2], d_r=d[3], q_u=q[0], q_v=q[1], q_w=q[2], q_r=q[3],
+        lim_x=limits[0], lim_z=limits[2], lim_n=limits[3])
+
+
+@njit
+def coast_kernel(v: float, m: float, d: float, dq: float, horizon: float) -> float:
+    """How far [m or rad] a DOF moving at ``v`` still goes with no force, within ``horizon``
+    [s] (module docstring)."""
+    a = abs(v)
+    out = a * horizon
+    if d > 0.0:
+        out = min(out, m * a / d if dq <= 0.0 else m / dq * math.log1p(dq * a / d))
+    if dq > 0.0:
+        out = min(out, m / dq * math.log1p(dq * a * horizon / m))
+    return out
+
+
+@njit
+def resting_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray,
+                   eta_d_dot: np.ndarray) -> bool:
+    """Whether a rest goes on this period, checked before the law runs: the law is then not
+    stepped at all (its integrals, adaptation and guidance state keep their values until it
+    resumes) and the command is zero. A set-point that moves or changes, or an error past
+    ``rest.exit`` bands, ends the rest."""
+    if st[0] == 0.0:
+        return False
+    moving = abs(eta_d_dot[0]) + abs(eta_d_dot[1]) + abs(eta_d_dot[2]) + abs(eta_d_dot[3]) > 0.0
+    far = max(abs(eta[0] - eta_d[0]), abs(eta[1] - eta_d[1]), abs(eta[2] - eta_d[2])) > \
+        rp.exit * rp.band or abs(wrap_kernel(eta[3] - eta_d[3])) > rp.exit * rp.band_psi
+    changed = eta_d[0] != st[4] or eta_d[1] != st[5] or eta_d[2] != st[6] or eta_d[3] != st[7]
+    if moving or far or changed:
+        st[0] = 0.0
+        return False
+    return True
+
+
+@njit
+def rest_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
+                eta_d_dot: np.ndarray, wrench: np.ndarray) -> bool:
+    """Whether the vehicle comes to rest now, checked after the law ran; if so ``wrench`` is
+    set to zero.
+
+    ``rp`` is a :class:`RestParams` or any named tuple with its fields (a law's constants),
+    ``st`` the rest state (:data:`N_REST_STATE`), ``wrench`` the law's command [N, N m].
+    """
+    k = rp.k_lp
+    st[1] += (wrench[0] - st[1]) * k
+    st[2] += (wrench[2] - st[2]) * k
+    st[3] += (wrench[3] - st[3]) * k
+    moving = abs(eta_d_dot[0]) + abs(eta_d_dot[1]) + abs(eta_d_dot[2]) + abs(eta_d_dot[3]) > 0.0
+    if rp.band <= 0.0 or moving:
+        return False
+    ex, ey, ez = eta[0] - eta_d[0], eta[1] - eta_d[1], eta[2] - eta_d[2]
+    e_psi = abs(wrap_kernel(eta[3] - eta_d[3]))
+    h = rp.horizon
+    c_xy = coast_kernel(nu[0], rp.m_u, rp.d_u, rp.q_u, h) + \
+        coast_kernel(nu[1], rp.m_v, rp.d_v, rp.q_v, h)
+    near = abs(ex) + c_xy <= rp.band and abs(ey) + c_xy <= rp.band and \
+        abs(ez) + coast_kernel(nu[2], rp.m_w, rp.d_w, rp.q_w, h) <= rp.band and \
+        e_psi + coast_kernel(nu[3], rp.m_r, rp.d_r, rp.q_r, h) <= rp.band_psi
+    quiet = abs(st[1]) <= rp.force * rp.lim_x and abs(st[2]) <= rp.force * rp.lim_z and \
+        abs(st[3]) <= rp.force * rp.lim_n
+    if not (near and quiet):
+        return False
+    st[0] = 1.0
+    st[4], st[5], st[6], st[7] = eta_d[0], eta_d[1], eta_d[2], eta_d[3]
+    wrench[:] = 0.0
+    return True

@@ -1,0 +1,192 @@
+"""Vehicle files, the envelope's random family, the gains derived from each vehicle, and the
+dead band at rest (issue 14)."""
+import numpy as np
+import pytest
+
+from auv_afhsmc.core import schema
+from auv_afhsmc.core.config import run_config, vehicles
+from auv_afhsmc.core.control import CONTROLLER, FIELD_INDEX, make_law, reaching_rates
+from auv_afhsmc.core.family import ENVELOPE, family
+from auv_afhsmc.core.integrators import rk4_step
+from auv_afhsmc.core.metrics import criteria
+from auv_afhsmc.core.rest import coast_kernel, N_REST_STATE, rest_kernel, RestParams, \
+    resting_kernel
+from auv_afhsmc.core.simulation import simulate
+from auv_afhsmc.core.vehicle import VehicleParams
+
+SHIPPED = ('bluerov2_heavy', 'paper', 'remus100')
+
+
+def test_the_shipped_vehicles_are_listed_and_physically_consistent():
+    assert vehicles() == SHIPPED
+    for name in SHIPPED:
+        cfg = run_config('case1', vehicle=name)
+        plant = schema.section(cfg['plant'], 'vehicle')
+        model = schema.section(cfg['controller'], 'model')
+        assert plant == model, name                     # one file: plant and model alike
+        v = VehicleParams.from_dict(plant)
+        assert np.all(np.linalg.eigvalsh(v.M) > 0)
+        for nu in np.random.default_rng(0).normal(size=(50, 4)):
+            f = v.d_lin * nu + v.d_quad * np.abs(nu) * nu
+            f[1] += v.d_vr * nu[3]
+            assert nu @ f > 0, (name, nu)
+
+
+def test_a_vehicle_is_one_option_a_name_or_a_file(tmp_path):
+    cfg = run_config('case1', vehicle='remus100')
+    assert cfg['plant']['vehicle.m'] == 30.48
+    f = tmp_path / 'mine.yaml'
+    f.write_text('/**/plant:\n  ros__parameters:\n    vehicle:\n      m: 42.0\n')
+    assert run_config('case1', vehicle=str(f))['plant']['vehicle.m'] == 42.0
+    with pytest.raises(ValueError, match='no such vehicle'):
+        run_config('case1', vehicle='nautilus')
+
+
+def test_quadratic_only_damping_is_dissipative_and_accepted():
+    v = VehicleParams.from_dict({'X_u': 0.0, 'Y_v': 0.0, 'Z_w': 0.0, 'N_r': 0.0, 'Y_r': 0.0,
+                                 'X_uu': -141.0, 'Y_vv': -217.0, 'Z_ww': -190.0,
+                                 'N_rr': -1.5})
+    assert np.all(v.d_lin == 0.0)
+    with pytest.raises(ValueError, match='Y_v/Y_vv'):
+        VehicleParams.from_dict({'Y_v': 0.0, 'Y_vv': 0.0, 'Y_r': 0.0})
+    # near rest the cross term v r of Y_r outweighs quadratic terms: it needs linear ones
+    with pytest.raises(ValueError, match='Y_r'):
+        VehicleParams.from_dict({'Y_v': 0.0, 'N_r': 0.0, 'Y_r': -1.0})
+
+
+def test_the_family_is_seeded_consistent_and_inside_the_envelope():
+    a, b = family(20, seed=3), family(20, seed=3)
+    assert a == b and a != family(20, seed=4)
+    for d in a:
+        v = VehicleParams.from_dict(d)
+        m = d['m']
+        assert ENVELOPE['m'][0] <= m <= ENVELOPE['m'][1]
+        L = (m / 20.0) ** (1.0 / 3.0)
+        assert 0.15 * L - 1e-9 <= np.sqrt(d['I_z'] / m) <= 0.45 * L + 1e-9
+        acc = v.limits / np.array([v.M[0, 0], v.M[2, 2], v.M[3, 3]])
+        assert 0.15 - 1e-9 <= acc[0] <= 2.0 + 1e-9 and 0.3 - 1e-9 <= acc[2] <= 5.0 + 1e-9
+        # the top speed at full thrust lies in the table's range, linear share <= 1/2
+        for dof, lim, (lo, hi) in ((0, v.limits[0], ENVELOPE['top_u']),
+                                   (3, v.limits[2], ENVELOPE['top_r'])):
+            d_l, d_q = v.d_lin[dof], v.d_quad[dof]
+            top = (2 * lim / (d_l + np.sqrt(d_l ** 2 + 4 * d_q * lim)))
+            assert lo - 1e-9 <= top <= hi + 1e-9
+            assert d_l * top <= 0.5 * lim + 1e-9
+
+
+def test_the_reaching_rates_are_bounded_by_the_lags():
+    assert reaching_rates((30.0, 1.0, 50.0), (0.1, 0.2, 0.0), 2.5, 30.0) == (25.0, 1.0, 30.0)
+    paper = make_law({})
+    assert paper.params.om_n == pytest.approx(200.0 / paper.model.M[3, 3])   # 24 /s: as before
+    rov = make_law({f'model.{k}': v for k, v in
+                    schema.section(run_config('case1', vehicle='bluerov2_heavy')['plant'],
+                                   'vehicle').items()})
+    assert rov.params.om_n == pytest.approx(CONTROLLER['sliding.lag_ratio'].default / 0.1)
+    slow = make_law({'model.actuator_lag': [0.3, 0.3, 0.3]})
+    assert slow.params.om_n == pytest.approx(2.5 / 0.3)
+
+
+def test_a_rate_at_the_lag_bound_is_damped_through_the_lag():
+    """omega T = 0.5 gives damping ratio 1 / (2 sqrt(omega T)) = 0.71 for S_dot = -omega S
+    through a first-order lag T: the step response overshoots by about 4 %. The bound's
+    default, 2.5, gives 0.32, about the paper's own yaw loop (2.4), which is left as it was."""
+    T, dt = 0.1, 0.001
+
+    def f(t, x, u, om):
+        return np.array([x[1], (-om * x[0] - x[1]) / T])
+    for om, lo, hi in ((5.0, -0.05, -0.02), (25.0, -0.40, -0.30)):
+        xs = [np.array([1.0, 0.0])]         # surface S, the lagged actuator's rate
+        for k in range(3000):
+            xs.append(rk4_step(f, k * dt, xs[-1], None, dt, om))
+        s = np.array(xs)[:, 0]
+        assert lo < s.min() < hi and abs(s[-1]) < 1e-2, (om, s.min())
+
+
+def test_coast_distance_against_the_integrated_drag():
+    for v, m, d, dq in ((0.01, 20.0, 5.0, 1.0), (0.002, 20.0, 0.0, 200.0),
+                        (0.001, 20.0, 0.08, 0.6), (0.03, 8.0, 12.0, 0.0)):
+        x, vel, dt = 0.0, v, 0.01
+        for _ in range(6000):               # 60 s
+            vel -= (d * vel + dq * abs(vel) * vel) / m * dt
+            x += vel * dt
+        # exact where the vehicle stops within the horizon; never less than the true distance
+        c = coast_kernel(v, m, d, dq, 60.0)
+        assert x * 0.99 <= c <= x * 1.15, (v, m, d, dq, c, x)
+
+
+def _rest(eta, nu, eta_d_dot=(0.0, 0.0, 0.0, 0.0), st=None, wrench=(0.1, 0.0, 0.0, 0.01)):
+    rp = RestParams(m_u=20.0, m_v=20.0, m_w=20.0, m_r=8.0, lim_x=40.0, lim_z=40.0, lim_n=10.0)
+    st = np.zeros(N_REST_STATE) if st is None else st
+    w = np.array(wrench, dtype=float)
+    eta, dot = np.array(eta, float), np.array(eta_d_dot, float)
+    # as the laws do: a rest goes on (the law not stepped), or the law's command may start one
+    if resting_kernel(rp, st, eta, np.zeros(4), dot):
+        w[:] = 0.0
+        return True, w, st
+    return rest_kernel(rp, st, eta, np.array(nu, float), np.zeros(4), dot, w), w, st
+
+
+def test_rest_zeroes_the_command_inside_the_band_and_leaves_it_past_the_exit():
+    resting, w, st = _rest([0.004, -0.003, 0.002, 0.002], [0.0, 0.0, 0.0, 0.0])
+    assert resting and np.all(w == 0.0)
+    # inside the exit band it stays at rest; past it the command comes back
+    resting, w, st = _rest([0.015, 0.0, 0.0, 0.0], [0.0] * 4, st=st)
+    assert resting
+    resting, w, _ = _rest([0.021, 0.0, 0.0, 0.0], [0.0] * 4, st=st)
+    assert not resting and w[0] == 0.1
+
+
+@pytest.mark.parametrize('eta, nu, dot, wrench', [
+    ([0.004, 0.0, 0.0, 0.0], [0.0] * 4, [0.01, 0.0, 0.0, 0.0], (0.1, 0, 0, 0)),   # moving
+    ([0.004, 0.0, 0.0, 0.0], [0.01, 0.0, 0.0, 0.0], [0.0] * 4, (0.1, 0, 0, 0)),   # coasting
+    ([0.004, 0.0, 0.0, 0.008], [0.0] * 4, [0.0] * 4, (0.1, 0, 0, 0)),             # heading
+    ([0.004, 0.0, 0.0, 0.0], [0.0] * 4, [0.0] * 4, (5.0, 0, 0, 0)),   # holding a force
+])
+def test_rest_is_not_entered(eta, nu, dot, wrench):
+    st = np.zeros(N_REST_STATE)
+    st[1:4] = np.array(wrench)[[0, 2, 3]]         # the low-pass has settled on the command
+    resting, w, _ = _rest(eta, nu, dot, st=st, wrench=wrench)
+    assert not resting and w[0] == wrench[0]
+
+
+#: the hold that comes to rest: station keeping with the dead band
+QUIET = {'guidance.track_keep': 0.0, 'rest.position': 0.01}
+
+
+def _criteria(vehicle, setpoint=None, duration=180.0, controller=None):
+    over = {'trajectory': {'case': 'setpoint', 'setpoint': setpoint}} if setpoint else {}
+    over['controller'] = dict(controller or {})
+    cfg = run_config('case1', overrides=over, vehicle=vehicle)
+    res = simulate(cfg, duration)
+    lim = VehicleParams.from_dict(schema.section(cfg['plant'], 'vehicle')).limits
+    return criteria(res.t, res.eta, res.eta_d, res.wrench, lim), res
+
+
+@pytest.mark.parametrize('vehicle', ('paper', 'bluerov2_heavy'))
+def test_station_keeping_with_the_dead_band_meets_every_criterion(vehicle):
+    """With the default tracking hold the dither never stops (paper: X RMS 2 %, N 4 % of the
+    limits over the last 30 s). Station keeping with the dead band meets every vehicles.md
+    criterion in case 1, and the command is exactly zero at rest."""
+    c, res = _criteria(vehicle, controller=QUIET)
+    assert c['ok'], c
+    last = res.t >= res.t[-1] - 30.0
+    if vehicle == 'paper':              # (the BlueROV2's station keeping is quiet by itself)
+        assert np.all(res.wrench[last] == 0.0)
+        assert res.diagnostics[last, FIELD_INDEX['resting']].min() == 1.0
+
+
+def test_the_bluerov2_yaw_command_no_longer_chatters_against_its_lag():
+    """With the paper's k and delta as forces its yaw surface ran at about 340 /s against a
+    0.1 s lag and the yaw command went bang-bang, RMS 93 % of the limit at rest. Bounded by
+    the lag it stays under 1 % with the default settings, and the vehicle reaches case 1."""
+    c, _ = _criteria('bluerov2_heavy')
+    assert c['rest_rms'][2] <= 0.01 and c['rest_p2p'][2] <= 0.02, c
+    assert c['settle_s'] is not None and c['settle_s'] <= 120.0, c
+    assert c['final_pos_m'] <= 0.02 and c['final_psi_rad'] <= 0.01, c
+
+
+@pytest.mark.xfail(strict=True, reason='the guidance is still built on the paper vehicle\'s '
+                   'near-undamped sway: REMUS 100 never settles its heading (issue 14)')
+def test_remus100_meets_the_criteria_in_case_1():
+    c, _ = _criteria('remus100', controller=QUIET)
+    assert c['ok'], c
