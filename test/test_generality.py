@@ -103,16 +103,31 @@ def test_station_keeping_with_a_light_vehicle_does_not_weathervane_in_still_wate
 @pytest.mark.parametrize('speed', (0.002, 0.005, 0.006, 0.009, 0.01, 0.012, 0.02, 0.03, 0.1, 0.2,
                                    0.3))
 def test_case1_holds_position_and_heading_in_steady_currents_from_any_direction(speed):
-    """Position first, and here the heading too: the tracking holds the set-point with the bow
-    at psi_d (within 0.06 rad), its surge-yaw dither meeting the cross-flow drag. The station
-    keeping before it had to weathervane (bow downstream) and held 4-7 of 8 directions at
-    0.006-0.01 m/s; before the weathervane, 0 of 8 held at 0.3 m/s."""
+    """Position first, and here the heading too: the tracking hold (guidance.track_keep 0.5)
+    holds the set-point with the bow at psi_d (within 0.06 rad), its surge-yaw dither meeting
+    the cross-flow drag. The station keeping, the default since it comes to rest, weathervanes
+    instead (test_station_keeping_holds_position_in_steady_currents_from_any_direction)."""
+    bad = []
+    for direction in DIRECTIONS:
+        cfg = run_config('case1', overrides={
+            'controller': {'guidance.track_keep': 0.5},
+            'plant': {'current.speed': speed, 'current.direction': direction}})
+        err = _window_error(cfg, 400.0, CASE1)
+        if not (np.all(err[:3] <= TOL[:3]) and err[3] <= 0.06):
+            bad.append((direction, err))
+    assert not bad, bad
+
+
+@pytest.mark.parametrize('speed', (0.006, 0.01, 0.02, 0.1))
+def test_station_keeping_holds_position_in_steady_currents_from_any_direction(speed):
+    """The default hold: position within 5 cm over the last 5 s of 400 s from 8 directions
+    (vehicles.md's current criterion), the bow weathervaned where the current needs it."""
     bad = []
     for direction in DIRECTIONS:
         cfg = run_config('case1', overrides={
             'plant': {'current.speed': speed, 'current.direction': direction}})
-        err = _window_error(cfg, 400.0, CASE1)
-        if not (np.all(err[:3] <= TOL[:3]) and err[3] <= 0.06):
+        err = _window_error(cfg, 400.0, CASE1, window=5.0)
+        if not np.all(err[:3] <= 0.05):
             bad.append((direction, err))
     assert not bad, bad
 

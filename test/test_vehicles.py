@@ -149,44 +149,70 @@ def test_rest_is_not_entered(eta, nu, dot, wrench):
     assert not resting and w[0] == wrench[0]
 
 
-#: the hold that comes to rest: station keeping with the dead band
-QUIET = {'guidance.track_keep': 0.0, 'rest.position': 0.01}
-
-
 def _criteria(vehicle, setpoint=None, duration=180.0, controller=None):
     over = {'trajectory': {'case': 'setpoint', 'setpoint': setpoint}} if setpoint else {}
     over['controller'] = dict(controller or {})
     cfg = run_config('case1', overrides=over, vehicle=vehicle)
     res = simulate(cfg, duration)
     lim = VehicleParams.from_dict(schema.section(cfg['plant'], 'vehicle')).limits
-    return criteria(res.t, res.eta, res.eta_d, res.wrench, lim), res
+    return criteria(res.t, res.eta, res.eta_d, res.wrench, lim, overshoot=not setpoint), res
 
 
-@pytest.mark.parametrize('vehicle', ('paper', 'bluerov2_heavy'))
-def test_station_keeping_with_the_dead_band_meets_every_criterion(vehicle):
-    """With the default tracking hold the dither never stops (paper: X RMS 2 %, N 4 % of the
+def test_the_paper_vehicle_comes_to_rest_in_case_1():
+    """With the tracking hold of before its dither never stopped (X RMS 2 %, N 4 % of the
     limits over the last 30 s). Station keeping with the dead band meets every vehicles.md
     criterion in case 1, and the command is exactly zero at rest."""
-    c, res = _criteria(vehicle, controller=QUIET)
+    c, res = _criteria('paper')
     assert c['ok'], c
     last = res.t >= res.t[-1] - 30.0
-    if vehicle == 'paper':              # (the BlueROV2's station keeping is quiet by itself)
-        assert np.all(res.wrench[last] == 0.0)
-        assert res.diagnostics[last, FIELD_INDEX['resting']].min() == 1.0
+    assert np.all(res.wrench[last] == 0.0)
+    assert res.diagnostics[last, FIELD_INDEX['resting']].min() == 1.0
 
 
 def test_the_bluerov2_yaw_command_no_longer_chatters_against_its_lag():
     """With the paper's k and delta as forces its yaw surface ran at about 340 /s against a
     0.1 s lag and the yaw command went bang-bang, RMS 93 % of the limit at rest. Bounded by
-    the lag it stays under 1 % with the default settings, and the vehicle reaches case 1."""
-    c, _ = _criteria('bluerov2_heavy')
-    assert c['rest_rms'][2] <= 0.01 and c['rest_p2p'][2] <= 0.02, c
-    assert c['settle_s'] is not None and c['settle_s'] <= 120.0, c
-    assert c['final_pos_m'] <= 0.02 and c['final_psi_rad'] <= 0.01, c
-
-
-@pytest.mark.xfail(strict=True, reason='the guidance is still built on the paper vehicle\'s '
-                   'near-undamped sway: REMUS 100 never settles its heading (issue 14)')
-def test_remus100_meets_the_criteria_in_case_1():
-    c, _ = _criteria('remus100', controller=QUIET)
+    the lag, and under the thrust-direction guidance that chattered, every criterion holds."""
+    c, _ = _criteria('bluerov2_heavy', controller={'guidance.puck_tau': 0.0})
     assert c['ok'], c
+
+
+@pytest.mark.parametrize('vehicle', (
+    pytest.param('bluerov2_heavy', marks=pytest.mark.xfail(
+        strict=True, reason='heading overshoot 0.168 rad against the 0.15 allowed (issue 14)')),
+    'remus100'))
+def test_the_line_guidance_brings_the_published_vehicles_to_rest_in_case_1(vehicle):
+    """Both have damped sway, so the line-of-sight guidance steers them. Before it REMUS 100
+    never settled its heading (0.12-0.35 rad off) and neither came to rest."""
+    c, res = _criteria(vehicle)
+    assert res.config['controller']['guidance.puck_tau'] > 0.0
+    assert c['ok'], c
+
+
+def test_the_line_guidance_is_chosen_by_the_sway_time_constant():
+    assert make_law(run_config('case1')['controller']).guidance.line is None   # the puck
+    rov = run_config('case1', vehicle='bluerov2_heavy')['controller']
+    assert make_law(rov).guidance.line is not None
+    rov['guidance.puck_tau'] = 0.0
+    assert make_law(rov).guidance.line is None
+
+
+DIRECTIONS = [float(d) for d in np.linspace(-np.pi, np.pi, 8, endpoint=False)]
+
+
+@pytest.mark.parametrize('vehicle', SHIPPED)
+def test_every_shipped_vehicle_holds_position_in_a_0_1_m_s_current_from_8_directions(vehicle):
+    """vehicles.md: a 0.1 m/s current, position within 5 cm over the last 5 s of 400 s.
+    The paper's vehicle weathervanes in station keeping; the others estimate the current from
+    their drag model and hold with the bow upstream (line_guidance). Before the upstream
+    hold neither held a single direction (2-16 m off)."""
+    bad = []
+    for direction in DIRECTIONS:
+        cfg = run_config('case1', vehicle=vehicle, overrides={
+            'plant': {'current.speed': 0.1, 'current.direction': direction}})
+        res = simulate(cfg, 400.0)
+        last = res.t >= res.t[-1] - 5.0
+        err = np.abs(res.eta[last, :3] - np.array([11.0, 8.0, -5.0])).max()
+        if err > 0.05:
+            bad.append((direction, err))
+    assert not bad, bad

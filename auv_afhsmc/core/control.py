@@ -8,16 +8,19 @@ vector of diagnostics (:data:`STATE_FIELDS`), which the controller node publishe
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 from typing import Any, Dict, Mapping, NamedTuple, Optional, Tuple
 
 import numpy as np
 
 from . import schema
 from .dynamics import pack_vehicle
-from .guidance import floats, guidance_kernel, GuidanceParams, note_wrench_kernel, \
+from .guidance import floats, guidance_kernel, GuidanceParams, may_rest_kernel, \
+    note_wrench_kernel, \
     PARAMETERS as GUIDANCE_PARAMETERS, pivot_point, sway_mass, ThrustDirectionGuidance, \
     turn_drift
 from .jit import njit
+from .line_guidance import line_constants
 from .rest import N_REST_STATE, PARAMETERS as REST_PARAMETERS, rest_kernel, rest_params, \
     RestParams, resting_kernel
 from .vehicle import VehicleParams
@@ -163,6 +166,9 @@ def rest_start_kernel(lp: LawParams, ls: np.ndarray, eta: np.ndarray, eta_d: np.
     wrench[:] = 0.0
     diag[:] = 0.0
     diag[D_RESTING] = 1.0
+    # at rest the reference is the set-point itself
+    diag[D_PSI_REF] = eta_d[3]
+    diag[D_DIST] = math.hypot(eta[0] - eta_d[0], eta[1] - eta_d[1])
     return True
 
 
@@ -207,10 +213,10 @@ def finish_kernel(lp: LawParams, ls: np.ndarray, gs: np.ndarray, geo: Tuple, vp:
                   eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray,
                   go: np.ndarray, wrench: np.ndarray, diag: np.ndarray) -> None:
     """What every law does with its command last: whether it comes to rest now
-    (:func:`rest.rest_kernel`), the guidance told the final wrench, and the guidance's
-    diagnostics."""
-    resting = rest_kernel(lp, ls[L_REST:L_REST + N_REST_STATE], eta, nu, eta_d, eta_d_dot,
-                          wrench)
+    (:func:`rest.rest_kernel`, where the guidance's hold may rest), the guidance told the
+    final wrench, and the guidance's diagnostics."""
+    st = ls[L_REST:L_REST + N_REST_STATE]
+    resting = may_rest_kernel(gs) and rest_kernel(lp, st, eta, nu, eta_d, eta_d_dot, wrench)
     note_wrench_kernel(gs, geo, vp, nu, wrench)
     guidance_diagnostics_kernel(go, diag)
     diag[D_RESTING] = 1.0 if resting else 0.0
@@ -275,16 +281,30 @@ class ControlLaw:
         self.model = model
         self.gains = dict(gains)
         self.dt = float(dt)
+        g = self.gains
+        self.limits = model.B @ model.limits  # per-DOF force limit of the layout [N, N m]
+        lags = channel_lags(model)
+        k, delta, phi = (float(g.get(n, CONTROLLER[n].default))
+                         for n in ('sliding.k', 'sliding.delta', 'sliding.phi'))
+        inertia = (model.M[0, 0], model.M[2, 2], model.M[3, 3])
+        rates = reaching_rates(tuple((k + delta / phi) / m for m in inertia), lags,
+                               float(g.get('sliding.lag_ratio', CONTROLLER[
+                                   'sliding.lag_ratio'].default)),
+                               float(g.get('sliding.rate_max', CONTROLLER[
+                                   'sliding.rate_max'].default)) / self.dt)
+        gp = GuidanceParams(**{k: float(v) for k, v in schema.section(gains, 'guidance').items()})
+        line = None
+        if gp.puck_tau > 0.0 and \
+                model.M[1, 1] < gp.puck_tau * (model.d_lin[1] + 0.05 * model.d_quad[1]):
+            line = line_constants(model.M, model.d_lin, model.d_quad, self.limits, dt,
+                                  rates[2], gp, pivot_point(model.M_inv))
         self.guidance = ThrustDirectionGuidance(
-            GuidanceParams(**{k: float(v) for k, v in schema.section(gains, 'guidance').items()}),
-            mass=model.M[0, 0], dt=dt,
+            gp, mass=model.M[0, 0], dt=dt,
             pivot=pivot_point(model.M_inv),
             drift=turn_drift(model.M_inv, model.d_lin, model.d_vr),
             damping=(model.d_lin[0], model.d_quad[0], model.d_lin[1], model.d_quad[1]),
-            sway_mass=sway_mass(model.M_inv))
-        self.limits = model.B @ model.limits  # per-DOF force limit of the layout [N, N m]
+            sway_mass=sway_mass(model.M_inv), line=line)
         self.model_packed = pack_vehicle(model)
-        g = self.gains
         values = {'kind': self.kind, 'dt': self.dt, 'py': self.guidance.pivot[1],
                   'm_eff_x': model.M[0, 0], 'm_eff_z': model.M[2, 2], 'm_eff_n': model.M[3, 3],
                   'lim_x': self.limits[0], 'lim_z': self.limits[2], 'lim_n': self.limits[3]}
@@ -296,15 +316,6 @@ class ControlLaw:
                           ('a_scale', 'adaptive.scale')):
             if key in g:
                 values[name] = g[key]
-        lags = channel_lags(model)
-        k, delta, phi = (float(g.get(n, CONTROLLER[n].default))
-                         for n in ('sliding.k', 'sliding.delta', 'sliding.phi'))
-        inertia = (model.M[0, 0], model.M[2, 2], model.M[3, 3])
-        rates = reaching_rates(tuple((k + delta / phi) / m for m in inertia), lags,
-                               float(g.get('sliding.lag_ratio', CONTROLLER[
-                                   'sliding.lag_ratio'].default)),
-                               float(g.get('sliding.rate_max', CONTROLLER[
-                                   'sliding.rate_max'].default)) / self.dt)
         values.update(om_x=rates[0], om_z=rates[1], om_n=rates[2],
                       share=delta / (k * phi + delta))
         values.update(pid_gains(model, lags, g, self.dt))

@@ -110,7 +110,7 @@ from typing import Any, Callable, Tuple
 
 import numpy as np
 
-from . import schema
+from . import line_guidance, schema
 from .dynamics import nominal_accel_kernel, wrap_kernel
 from .jit import njit
 
@@ -221,9 +221,36 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
     ('track_off_max', 0.4, '... limit of the heading offset in all [rad]', schema.positive),
     ('track_a_ref', 0.001, '... lateral demand below which the dither\'s tilt shrinks with it, '
      'so at rest it stops (0: a fixed tilt) [m/s^2]', schema.non_negative),
-    ('track_keep', 0.5, 'tracking also holds a fixed set-point within this once the legs are '
-     'done, the heading held in a current, instead of station keeping (0: off) [m]',
+    ('track_keep', 0.0, 'tracking also holds a fixed set-point within this once the legs are '
+     'done, the heading held in a current, instead of station keeping, which weathervanes but '
+     'comes to rest (0: off) [m]',
      schema.non_negative),
+    ('puck_tau', 60.0, 'a vehicle whose sway decays slower than this at 5 cm/s is steered by '
+     'the thrust direction; a faster one by the line-of-sight guidance (0: always the '
+     'thrust direction) [s]', schema.non_negative),
+    ('line_u_share', 0.75, 'line guidance: cruise speed as a share of the top speed [-]',
+     schema.positive),
+    ('line_munk_share', 0.3, "... and at most where the Munk moment of a sideslip line_beta "
+     "takes this share of the yaw authority [-]", schema.positive),
+    ('line_beta', 0.2, '... that sideslip [rad]', schema.positive),
+    ('line_r_share', 0.5, '... yaw-rate limit as a share of the top yaw rate [-]',
+     schema.positive),
+    ('line_a_share', 0.25, '... acceleration limit as a share of the surge authority [-]',
+     schema.positive),
+    ('line_k_s', 0.6, '... along-track gain of the final leg [1/s]', schema.positive),
+    ('line_look', 3.0, '... LOS lookahead [vehicle lengths (m / 20 kg)^(1/3) m]',
+     schema.positive),
+    ('line_leg', 5.0, '... final leg length [vehicle lengths]', schema.positive),
+    ('line_fade', 0.5, '... distance over which the LOS direction fades at the target '
+     '[vehicle lengths]', schema.positive),
+    ('line_c_tol', 0.01, '... lateral error at the target that calls for a re-approach [m]',
+     schema.positive),
+    ('line_n_re', 6.0, '... re-approaches at most [-]', schema.non_negative),
+    ('line_tilt', 0.05, '... limit of the tilt of the bow that brakes the sway out [rad]',
+     schema.non_negative),
+    ('line_cur_v0', 0.01, '... a current estimated past this turns the hold upstream [m/s]',
+     schema.positive),
+    ('line_cur_tau', 10.0, '... time constant of that estimate [s]', schema.positive),
 )
 
 GuidanceParams = namedtuple('GuidanceParams', [row[0] for row in PARAMETERS],  # type: ignore
@@ -254,7 +281,9 @@ class GuidanceOutput:
  _EPS_LP, _VX_PREV, _VY_PREV, _OBS_SET, _CUR, _VANE, _OBS_T, _A_PRED, _DET_T, _WEAK_T, _THR,
  _KEPT, _TRACK, _TF_X, _TF_VX, _TF_Y, _TF_VY, _T_IC, _T_IS, _T_PH, _T_VDX, _T_VDY,
  _T_TIME, _T_ARX, _T_ARY) = range(45)
-N_STATE = 45
+#: the line-of-sight guidance's state follows (line_guidance.FIELDS)
+_LINE = 45
+N_STATE = _LINE + line_guidance.N_STATE
 #: time constant of the tracked set-point's acceleration estimate [s]: a generator's rate held
 #: between its messages (20 Hz) makes the difference of two periods a spike every fourth
 _T_AR_TAU = 0.5
@@ -572,7 +601,12 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarr
         state, updated.
     :param hold: freeze the integral this period (the surge input is saturated).
     """
-    mass, dt, px, py, drift, d_u, d_uq, d_v, d_vq, m_v = geo
+    if geo[10] != 0.0:
+        line_guidance.line_kernel(geo[11], gs[_LINE:], eta, nu, eta_d, eta_d_dot, gs[_X_CMD],
+                                  go)
+        return
+    mass, dt, px, py, drift = geo[0], geo[1], geo[2], geo[3], geo[4]
+    d_u, d_uq, d_v, d_vq, m_v = geo[5], geo[6], geo[7], geo[8], geo[9]
     psi = eta[3]
     u, v, r = nu[0], nu[1], nu[3]
     cp, sp = math.cos(psi), math.sin(psi)
@@ -769,6 +803,14 @@ def note_wrench_kernel(gs: np.ndarray, geo: Tuple, vp: np.ndarray, nu: np.ndarra
     gs[_A_PRED] = nd[1] + px * nd[3] + nu[3] * (nu[0] - nu[3] * py)
 
 
+@njit
+def may_rest_kernel(gs: np.ndarray) -> bool:
+    """Whether the guidance's hold may come to rest (``rest.py``): not while the tracking
+    holds the set-point, whose surge-yaw dither is its way of holding (resting interrupted
+    it, and its return swung the heading out of the band)."""
+    return gs[_TRACK] == 0.0
+
+
 def output_of(go: np.ndarray) -> GuidanceOutput:
     """The :class:`GuidanceOutput` of a kernel output vector."""
     return GuidanceOutput(float(go[0]), float(go[1]), float(go[2]), float(go[3]), float(go[4]),
@@ -790,21 +832,29 @@ class ThrustDirectionGuidance:
         for the current's estimate.
     :param sway_mass: the pivot's sway inertia [kg]; see :func:`sway_mass`.
 
-    :attr:`geo` is (mass, dt, x_P, y_P, drift, d_u, d_uq, d_v, d_vq, sway_mass), as the
-    kernel takes it.
+    :param line: the constants of the line-of-sight guidance (:mod:`line_guidance`), which
+        then steers instead (a vehicle with damped sway).
+
+    :attr:`geo` is (mass, dt, x_P, y_P, drift, d_u, d_uq, d_v, d_vq, sway_mass, line mode
+    (0/1), line constants), as the kernel takes it.
     """
 
     def __init__(self, params: GuidanceParams, mass: float, dt: float,
                  pivot: tuple = (0.0, 0.0), drift: float = 0.0,
-                 damping: tuple = (1.0, 0.0, 1.0, 0.0), sway_mass: float = 1.0) -> None:
+                 damping: tuple = (1.0, 0.0, 1.0, 0.0), sway_mass: float = 1.0,
+                 line: 'line_guidance.LineConstants | None' = None) -> None:
         self.p = GuidanceParams(*(float(v) for v in params))
         self.pivot = (float(pivot[0]), float(pivot[1]))
         self.mass = float(mass)
         self.dt = float(dt)
         self.drift = float(drift)
         d = tuple(float(x) for x in damping)
+        #: the line-of-sight guidance's constants, None: the thrust direction steers
+        self.line = line
+        lc = line if line is not None else line_guidance.LineConstants()
         self.geo = (self.mass, self.dt, self.pivot[0], self.pivot[1], self.drift,
-                    d[0], d[1], d[2], d[3], float(sway_mass))
+                    d[0], d[1], d[2], d[3], float(sway_mass), 0.0 if line is None else 1.0,
+                    line_guidance.LineConstants(*(float(v) for v in lc)))
         self.reset()
 
     def reset(self) -> None:

@@ -115,19 +115,22 @@ CRITERIA = {
     'rest_window_s': 30.0,            # the commands at rest: over the last 30 s,
     'rest_rms': 0.01,                 # RMS at most this share of each actuator's limit
     'rest_p2p': 0.02,                 # peak-to-peak at most this share
+    'overshoot_share': 0.25,          # case 1: heading overshoot at most this share of the
+    'overshoot_rad': 0.05,            # step, or this [rad] if more
 }
 
 
 def criteria(t: np.ndarray, eta: np.ndarray, eta_d: np.ndarray, wrench: np.ndarray,
-             limits: Sequence[float]) -> Dict[str, Any]:
+             limits: Sequence[float], overshoot: bool = False) -> Dict[str, Any]:
     """vehicles.md's figures of one run towards a fixed set-point: worst settling time [s]
-    (None: never), the largest final |error| in position [m] and heading [rad], and the
-    commands' RMS and peak-to-peak over the last 30 s as shares of the X, Z and N limits
-    ``limits``; ``ok`` when every one meets :data:`CRITERIA`."""
+    (None: never), the largest final |error| in position [m] and heading [rad], the heading
+    overshoot [rad], and the commands' RMS and peak-to-peak over the last 30 s as shares of
+    the X, Z and N limits ``limits``; ``ok`` when every one meets :data:`CRITERIA` (the
+    overshoot only with ``overshoot``: vehicles.md asks it in case 1's geometry)."""
     c = CRITERIA
     settle: Optional[float] = 0.0
-    pos = 0.0
-    psi = 0.0
+    pos = psi = over = 0.0
+    over_ok = True
     for i, name in enumerate(DOFS):
         m = dof_metrics(t, eta[:, i], eta_d[:, i], name == 'psi')
         if m['settling_s'] is None or settle is None:
@@ -136,6 +139,8 @@ def criteria(t: np.ndarray, eta: np.ndarray, eta_d: np.ndarray, wrench: np.ndarr
             settle = max(settle, m['settling_s'])
         if name == 'psi':
             psi = m['final_abs_error_max']
+            over = m['overshoot_pct'] / 100.0 * abs(m['step'])
+            over_ok = over <= max(c['overshoot_share'] * abs(m['step']), c['overshoot_rad'])
         else:
             pos = max(pos, m['final_abs_error_max'])
     rest = t >= t[-1] - c['rest_window_s']
@@ -144,7 +149,8 @@ def criteria(t: np.ndarray, eta: np.ndarray, eta_d: np.ndarray, wrench: np.ndarr
     p2p = np.ptp(w, axis=0)
     ok = (settle is not None and settle <= c['settle_by_s'] and pos <= c['final_pos_m']
           and psi <= c['final_psi_rad'] and bool(np.all(rms <= c['rest_rms']))
-          and bool(np.all(p2p <= c['rest_p2p'])))
+          and bool(np.all(p2p <= c['rest_p2p'])) and (over_ok or not overshoot))
     return {'settle_s': settle, 'final_pos_m': pos, 'final_psi_rad': psi,
+            'psi_overshoot_rad': over,
             'rest_rms': [float(x) for x in rms], 'rest_p2p': [float(x) for x in p2p],
             'ok': bool(ok)}

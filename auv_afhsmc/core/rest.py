@@ -32,9 +32,9 @@ from .vehicle import VehicleParams
 
 #: Controller parameters ``rest.*``
 PARAMETERS: Dict[str, schema.Param] = {
-    'rest.position': schema.Param(0.0, 'rest: position band, error plus coast distance, per '
-                                  'axis of x-y and in z (0: never rest; 0.01 with station '
-                                  'keeping, docs/controller.md) [m]', schema.non_negative),
+    'rest.position': schema.Param(0.01, 'rest: position band, error plus coast distance, per '
+                                  'axis of x-y and in z (0: never rest) [m]',
+                                  schema.non_negative),
     'rest.heading': schema.Param(0.005, 'rest: heading band, error plus coast angle [rad]',
                                  schema.positive),
     'rest.exit': schema.Param(2.0, 'rest: an error past this many bands ends the rest '

@@ -1,0 +1,317 @@
+"""Line-of-sight guidance for vehicles whose sway is damped (docs/controller.md, "Any vehicle").
+
+A vehicle whose sway dies out within seconds moves where its bow points, like a car: a tilt
+theta of the bow off a line, at speed u, moves it across the line at about u sin(theta). So a
+fixed set-point (p_d, psi_d) is reached along the line L through p_d along psi_d, and the
+final heading comes with the arrival (docs/model.md item 5). Like the thrust-direction
+guidance it steers the pivot point, which a yaw moment does not accelerate (through a CG
+offset a yaw moment pushes the body origin sideways).
+
+1. *Approach* (phase ``APPROACH``): to the waypoint W = p_d - D t on L, D behind the target
+   (t = [cos psi_d, sin psi_d]), with the bow on the bearing to W.
+2. *Final leg* (phase ``FINAL``), once within the lookahead of W, or from a start already on
+   L behind the target. With the along-track error s = e . t to the leg's goal and the
+   cross-track error c = e . n:
+
+       u_ref   = sat(-k_s s, U), |u_ref| <= sqrt(2 a |s|)           (brakes to the goal)
+       sigma   = tanh(-s / s_0)                                    (+1 ahead, -1 astern)
+       psi_ref = psi_d - sigma atan(c / Delta') - slip,  Delta' = max(Delta, |s| / 2)
+       slip    = min(1, (u / U)^2) atan(v u / (u^2 + u_0^2)),  |slip| <= 0.1 rad
+
+   This is LOS in either direction on the course: the sideslip held at cruise is taken out
+   (u_0 = U / 10). Not while braking, where the turns it asks for would leave a sway the
+   vehicle then drifts on; and at most 0.1 rad, since more fed a turn's sway back into it.
+   c decays at |u| / Delta' per metre run, and the correction fades with sigma as the vehicle
+   stops, so the heading ends on psi_d. The lookahead grows with the distance to go, so a
+   start off L does not turn steeply far out (the heading's overshoot).
+3. *Re-approach*: stopped at the target with |c| past ``c_tol`` (or, once it had arrived
+   within that, past twice it: hysteresis), the vehicle backs off astern along L to ``D_re``
+   behind the target and runs in again, at most ``n_re`` times; the LOS takes the error out
+   both ways.
+
+4. *Current*: holding still near the target, the current is estimated from the drag model
+   (:func:`_current`); past ``cur_v0`` the hold's line turns upstream through the target (the
+   only rest in a steady current has the bow into the flow) and the LOS acts at full
+   strength, the flow past the bow being its speed: a tilt theta moves the vehicle across
+   at U_c theta. Position comes first, the heading where physics allows (docs/model.md
+   item 4).
+
+A moving set-point is pursued directly: the bow on its bearing, the speed its own plus k_s
+times the distance.
+
+The sway at the stop. With theta = psi - psi_d, m_v v_dot = -m_u u r - D v and theta_dot = r,
+the lateral momentum zeta = m_v v + m_u u theta has zeta_dot = -D v + m_u u_dot theta: no
+turn changes it, only the damping and a surge acceleration on a tilted bow. What is left of it
+at the stop is sway, which quadratic sway damping hardly removes (0.2 mm/s carries a BlueROV2
+2 cm in 100 s). So while the final leg brakes the bow is tilted by zeta / (m_u u), at most
+``tilt_max``: zeta then falls with u, and the vehicle stops without sway. The tilt is taken
+back at rest, where a turn changes no sway. In every
+phase the speed waits for the bow (``align``), and it is cut in a spin (|r| past 1.5 r_max:
+at speed the Munk moment can beat the yaw authority).
+
+The output has the thrust-direction guidance's layout (``guidance.N_OUT``), so the laws take
+it as they are; the sway is left to the plant (v_ref = v). Every constant
+(:class:`LineConstants`) is derived at start-up from the nominal model, the actuator limits
+and the law's yaw rate (:func:`line_constants`).
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple, Tuple
+
+import numpy as np
+
+from .dynamics import wrap_kernel
+from .jit import njit
+
+#: the guidance state's fields, in order (a float vector): the plan's key set-point (set flag,
+#: x, y, psi), the phase, the waypoint, the surge reference (and whether it is set), the
+#: re-approaches made, the final leg's goal on L (along-track; 0 the target, < 0 backing off),
+#: whether it stopped at the target within c_tol; the low-passed surge command [N], the
+#: current's world estimate [m/s], whether the hold weathervanes (0/1), how long the
+#: estimate has run [s], the last surge [m/s] and its low-passed rate [m/s^2]
+FIELDS = ('key_set', 'key_x', 'key_y', 'key_psi', 'phase', 'wp_x', 'wp_y', 'u_ref',
+          'u_ref_set', 'n_re', 'goal_s', 'arrived', 'x_lp', 'cur_x', 'cur_y', 'cur_on',
+          'cur_t', 'u_prev', 'udot_lp')
+(KEY_SET, KEY_X, KEY_Y, KEY_PSI, PHASE, WP_X, WP_Y, UREF, UREF_SET, N_RE,
+ GOAL_S, ARRIVED, X_LP, CUR_X, CUR_Y, CUR_ON, CUR_T, U_PREV, UDOT_LP) = range(len(FIELDS))
+N_STATE = len(FIELDS)
+#: phases
+APPROACH, FINAL, PURSUIT = 0.0, 1.0, 2.0
+
+
+class LineConstants(NamedTuple):
+    """What :func:`line_kernel` reads, derived by :func:`line_constants` [SI units]."""
+
+    dt: float = 0.01            # control period [s]
+    U: float = 0.5              # cruise speed [m/s]
+    a: float = 0.2              # surge acceleration and braking limit [m/s^2]
+    r_max: float = 0.3          # yaw-rate reference limit [rad/s]
+    k_psi: float = 1.0          # heading gain [1/s]
+    k_s: float = 0.3            # along-track gain of the final leg [1/s]
+    look: float = 1.0           # LOS lookahead Delta [m]
+    D: float = 6.0              # final leg length [m]
+    D_re: float = 3.0           # re-approach leg length [m]
+    s_0: float = 0.2            # distance over which the LOS direction fades [m]
+    c_tol: float = 0.01         # lateral error that calls for a re-approach [m]
+    n_re: float = 3.0           # re-approaches at most [-]
+    align: float = 0.3          # heading error that cuts the speed to 1/e [rad]
+    u_band: float = 0.3         # anti-windup band of the surge reference [m/s]
+    px: float = 0.0             # the pivot point in the body (guidance.pivot_point) [m]
+    py: float = 0.0
+    mass_ratio: float = 1.0     # the pivot's sway over surge inertia, m_v / m_u [-]
+    tilt_max: float = 0.05      # limit of the braking tilt [rad]
+    d_u: float = 1.0            # nominal surge damping [N s/m, N s^2/m^2], for the current
+    q_u: float = 0.0
+    m_u: float = 1.0            # nominal surge inertia [kg]
+    cur_v0: float = 0.01        # a current past this turns the hold upstream [m/s]
+    k_cur: float = 0.001        # the current estimate's low-pass step, dt / tau [-]
+
+
+def top_speed(d: float, dq: float, force: float) -> float:
+    """The speed [m/s or rad/s] at which the drag (d + dq |v|) v meets ``force``."""
+    den = d + math.sqrt(d * d + 4.0 * dq * force)
+    return 2.0 * force / den if den > 0.0 else math.inf
+
+
+def line_constants(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
+                   limits: np.ndarray, dt: float, yaw_rate: float, p,
+                   pivot: Tuple[float, float] = (0.0, 0.0)) -> LineConstants:
+    """The constants of a vehicle: nominal mass matrix ``M``, damping ``d_lin``/``d_quad``,
+    per-DOF force limits ``limits`` [X, Y, Z, N] of the layout, control period ``dt`` [s], the
+    law's yaw reaching rate [1/s], the guidance parameters ``p`` (``line_*`` fields) and the
+    pivot point [m] (``guidance.pivot_point``), the point steered.
+
+    - scale L = (m / 20 kg)^(1/3) m, the envelope's length scale (vehicles.md); the lookahead,
+      the final leg and the fade distance are multiples of it;
+    - cruise U: at most ``u_max``, a share ``line_u_share`` of the top speed at full surge
+      thrust, and the speed at which the Munk moment (M_vv - M_uu) u^2 beta of a sideslip
+      ``line_beta`` takes a share ``line_munk_share`` of the yaw authority;
+    - acceleration a: a share ``line_a_share`` of the surge authority X_max / M_uu;
+    - r_max: a share ``line_r_share`` of the top yaw rate at full yaw moment (and r_max);
+    - k_psi: a quarter of the law's yaw reaching rate (the outer loop well inside the inner),
+      at most k_psi.
+    """
+    m_u, m_v = M[0, 0], M[1, 1]
+    L = (M[0, 0] / 20.0) ** (1.0 / 3.0)
+    munk = abs(m_v - m_u)
+    U = min(p.u_max, p.line_u_share * top_speed(d_lin[0], d_quad[0], limits[0]))
+    if munk > 0.0:
+        U = min(U, math.sqrt(p.line_munk_share * limits[3] / (munk * p.line_beta)))
+    r_max = min(p.r_max, p.line_r_share * top_speed(d_lin[3], d_quad[3], limits[3]))
+    return LineConstants(
+        dt=dt, U=U, a=p.line_a_share * limits[0] / m_u, r_max=r_max,
+        k_psi=min(p.k_psi, 0.25 * yaw_rate), k_s=p.line_k_s,
+        look=p.line_look * L,
+        D=p.line_leg * L, D_re=0.5 * p.line_leg * L, s_0=p.line_fade * L, c_tol=p.line_c_tol,
+        n_re=p.line_n_re, align=p.align_width, u_band=p.u_band, px=pivot[0], py=pivot[1],
+        mass_ratio=m_v / m_u, tilt_max=p.line_tilt, d_u=d_lin[0], q_u=d_quad[0], m_u=m_u,
+        cur_v0=p.line_cur_v0, k_cur=min(1.0, dt / p.line_cur_tau))
+
+
+@njit
+def _plan(lc: LineConstants, gs: np.ndarray, x: float, y: float, eta_d: np.ndarray) -> None:
+    """A new plan to the fixed set-point: the final leg at once from behind the target on L
+    within the lookahead, else an approach to W, D behind it; (x, y) is the pivot's place."""
+    tx, ty = math.cos(eta_d[3]), math.sin(eta_d[3])
+    gx = eta_d[0] + tx * lc.px - ty * lc.py
+    gy = eta_d[1] + ty * lc.px + tx * lc.py
+    ex, ey = x - gx, y - gy
+    s, c = ex * tx + ey * ty, -ex * ty + ey * tx
+    gs[WP_X], gs[WP_Y] = gx - lc.D * tx, gy - lc.D * ty
+    gs[GOAL_S] = gs[ARRIVED] = 0.0
+    on_line = s <= 0.0 and abs(c) < lc.look and -s >= 2.0 * abs(c)
+    gs[PHASE] = FINAL if on_line else APPROACH
+
+
+@njit
+def _current(lc: LineConstants, gs: np.ndarray, psi: float, u: float, v: float,
+             x_cmd: float, steady: bool) -> None:
+    """The current's estimate while the vehicle moves steadily near the target (``steady``,
+    and its surge not accelerating): the speed through the water u_r whose drag meets the
+    low-passed surge command less the inertia's share, and no
+    relative sway (damped), so the current in the body frame is (u - u_r, v); low-passed in
+    the world frame. It decides once it has run three time constants: past cur_v0 the hold
+    weathervanes; under half of it, no more."""
+    k = min(1.0, 50.0 * lc.k_cur)
+    gs[X_LP] += (x_cmd - gs[X_LP]) * k
+    gs[UDOT_LP] += ((u - gs[U_PREV]) / lc.dt - gs[UDOT_LP]) * k
+    gs[U_PREV] = u
+    if not steady or abs(gs[UDOT_LP]) > 0.01:
+        return
+    xf = gs[X_LP] - lc.m_u * gs[UDOT_LP]               # the drag: the force less the inertia's
+    den = lc.d_u + math.sqrt(lc.d_u * lc.d_u + 4.0 * lc.q_u * abs(xf))
+    u_r = 2.0 * xf / den if den > 0.0 else 0.0
+    bx, by = u - u_r, v
+    cp, sp = math.cos(psi), math.sin(psi)
+    gs[CUR_X] += (cp * bx - sp * by - gs[CUR_X]) * lc.k_cur
+    gs[CUR_Y] += (sp * bx + cp * by - gs[CUR_Y]) * lc.k_cur
+    gs[CUR_T] += lc.dt
+    speed = math.hypot(gs[CUR_X], gs[CUR_Y])
+    if gs[CUR_T] * lc.k_cur < 3.0 * lc.dt:
+        return                          # not yet three time constants: it may still be settling
+    if gs[CUR_ON] == 0.0 and speed > lc.cur_v0:
+        gs[CUR_ON] = 1.0
+    elif gs[CUR_ON] != 0.0 and speed < 0.5 * lc.cur_v0:
+        gs[CUR_ON] = 0.0
+
+
+@njit
+def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarray,
+                eta_d: np.ndarray, eta_d_dot: np.ndarray, x_cmd: float,
+                go: np.ndarray) -> None:
+    """One period (module docstring) into ``go`` (``guidance.GuidanceOutput``'s fields);
+    ``x_cmd`` is the surge force the law commanded last period [N]."""
+    # the pivot, which a yaw moment does not accelerate: its place and body velocity
+    psi = eta[3]
+    cp, sp = math.cos(psi), math.sin(psi)
+    x = eta[0] + cp * lc.px - sp * lc.py
+    y = eta[1] + sp * lc.px + cp * lc.py
+    u, v = nu[0] - nu[3] * lc.py, nu[1] + nu[3] * lc.px
+    static = abs(eta_d_dot[0]) + abs(eta_d_dot[1]) < 1e-12
+    if not static:
+        gs[PHASE] = PURSUIT
+        gs[KEY_SET] = 0.0
+    elif gs[KEY_SET] == 0.0 or eta_d[0] != gs[KEY_X] or eta_d[1] != gs[KEY_Y] or \
+            eta_d[3] != gs[KEY_PSI]:
+        gs[KEY_SET], gs[KEY_X], gs[KEY_Y], gs[KEY_PSI] = 1.0, eta_d[0], eta_d[1], eta_d[3]
+        gs[N_RE] = 0.0
+        _plan(lc, gs, x, y, eta_d)
+    psid = eta_d[3]
+    if gs[PHASE] == FINAL:
+        # the drag balance holds at any steady speed: near the target, on the final leg or
+        # backing off, not turning (and, in _current, not accelerating)
+        steady = math.hypot(x - eta_d[0], y - eta_d[1]) < 2.0 * lc.look and \
+            abs(nu[3]) < 0.1 * lc.r_max
+        _current(lc, gs, psi, u, v, x_cmd, steady)
+    weathervane = gs[CUR_ON] != 0.0 and gs[PHASE] == FINAL
+    if weathervane:
+        # in a current the only rest has the bow into the flow: the hold's line turns
+        # upstream through the target, and the flow past the bow is the LOS's speed
+        psid = math.atan2(-gs[CUR_Y], -gs[CUR_X])
+        gs[GOAL_S] = 0.0
+        if math.hypot(x - eta_d[0], y - eta_d[1]) > 2.0 * lc.look:
+            # pushed away: approach again, into the current along the upstream line
+            up = eta_d.copy()
+            up[3] = psid
+            _plan(lc, gs, x, y, up)
+            weathervane = gs[PHASE] == FINAL
+    tx, ty = math.cos(psid), math.sin(psid)
+    gx = eta_d[0] + tx * lc.px - ty * lc.py              # the pivot's place at the set-point
+    gy = eta_d[1] + ty * lc.px + tx * lc.py
+    ex, ey = x - gx, y - gy
+    s, c = ex * tx + ey * ty, -ex * ty + ey * tx
+    dist = math.hypot(ex, ey)
+    reverse = False
+    psi_ref, u_t = psi, 0.0
+    if gs[PHASE] == PURSUIT:
+        psi_ref = math.atan2(-ey, -ex) if dist > 1e-6 else psi
+        u_t = min(lc.U, math.hypot(eta_d_dot[0], eta_d_dot[1]) + lc.k_s * dist)
+    elif gs[PHASE] == APPROACH:
+        wx, wy = gs[WP_X] - x, gs[WP_Y] - y
+        d_w = math.hypot(wx, wy)
+        if d_w < lc.look:
+            gs[PHASE] = FINAL
+        psi_ref = math.atan2(wy, wx)
+        u_t = min(lc.U, math.sqrt(2.0 * lc.a * max(d_w, 0.0)) + 0.5 * lc.U)
+    if gs[PHASE] == FINAL:
+        # along L to the goal: the target, or a point behind it while backing off
+        e_s = s - gs[GOAL_S]
+        if gs[GOAL_S] != 0.0 and abs(e_s) < lc.s_0:
+            gs[GOAL_S] = 0.0                          # backed off: run in again
+            e_s = s
+        sigma = 1.0 if weathervane else math.tanh(-e_s / lc.s_0)
+        # the course, not the heading: the sideslip v / u the vehicle holds (a yaw moment
+        # through a CG offset, a turn) is taken out, fading at low speed
+        q = min(1.0, (u / lc.U) ** 2)
+        slip = max(-0.1, min(0.1, q * math.atan(v * u / (u * u + (0.1 * lc.U) ** 2))))
+        # the lookahead grows with the distance to go: no steep correction far from the goal;
+        # in the upstream hold the flow's speed U_c moves the vehicle across, so there it is
+        # U_c times 15 s (the lateral error's time constant), within 0.2 .. 1 lookaheads
+        look = max(lc.look, 0.5 * abs(e_s))
+        if weathervane:
+            u_c = math.hypot(gs[CUR_X], gs[CUR_Y])
+            look = max(0.2 * lc.look, min(lc.look, 15.0 * u_c))
+        psi_ref = wrap_kernel(psid - sigma * math.atan(c / look) - slip)
+        u_t = max(-lc.U, min(lc.U, -lc.k_s * e_s))
+        brake = math.sqrt(2.0 * lc.a * abs(e_s))
+        u_t = max(-brake, min(brake, u_t))
+        reverse = u_t < 0.0
+        # stopped at the target with a lateral error left (past c_tol, or past twice that
+        # once it had arrived within it): back off along L, astern, and run in again, the
+        # LOS taking the error out both ways
+        if gs[GOAL_S] == 0.0 and abs(s) < lc.c_tol and abs(u) < 0.01 and not weathervane:
+            tol = 2.0 * lc.c_tol if gs[ARRIVED] != 0.0 else lc.c_tol
+            if abs(c) <= tol:
+                gs[ARRIVED] = 1.0
+            elif gs[N_RE] < lc.n_re:
+                gs[N_RE] += 1.0
+                gs[GOAL_S] = -lc.D_re
+                gs[ARRIVED] = 0.0
+    e_psi = wrap_kernel(psi_ref - psi)
+    # the speed waits for the bow, and stops in a spin (a Munk moment past the yaw authority)
+    u_t *= math.exp(-(e_psi / lc.align) ** 2)
+    if abs(nu[3]) > 1.5 * lc.r_max:
+        u_t = 0.0
+    if gs[UREF_SET] == 0.0:
+        gs[UREF], gs[UREF_SET] = u, 1.0
+    step = max(-lc.a * lc.dt, min(lc.a * lc.dt, u_t - gs[UREF]))
+    u_ref = min(max(gs[UREF] + step, u - lc.u_band), u + lc.u_band)
+    u_dot = (u_ref - gs[UREF]) / lc.dt
+    gs[UREF] = u_ref
+    if gs[PHASE] == FINAL and u_dot * u < 0.0 and abs(u) > 0.02 * lc.U and not weathervane:
+        # braking: the lateral momentum zeta = m_v v + m_u u theta (theta = psi - psi_d)
+        # changes by no turn, only by m_u u_dot theta, and what is left of it at the stop is
+        # sway. The tilt zeta / (m_u u) brings it to zero with the speed (docs/controller.md)
+        theta = wrap_kernel(psi - psid)
+        zeta = lc.mass_ratio * v + u * theta            # zeta / m_u [m/s]
+        psi_ref = wrap_kernel(psid + max(-lc.tilt_max, min(lc.tilt_max, zeta / u)))
+        e_psi = wrap_kernel(psi_ref - psi)
+    r_ref = max(-lc.r_max, min(lc.r_max, lc.k_psi * e_psi))
+    go[0], go[1], go[2], go[3], go[4] = u_ref, u_dot, r_ref, psi_ref, nu[1]
+    go[5], go[6], go[7], go[8] = dist, c, 1.0 if reverse else 0.0, 0.0
+
+
+def constants_tuple(lc: LineConstants) -> Tuple[float, ...]:
+    """The constants as a plain tuple of floats."""
+    return tuple(float(v) for v in lc)
