@@ -7,6 +7,7 @@ vector of diagnostics (:data:`STATE_FIELDS`), which the controller node publishe
 """
 from __future__ import annotations
 
+from collections import namedtuple
 from dataclasses import dataclass
 import math
 from typing import Any, Dict, Mapping, NamedTuple, Optional, Tuple
@@ -61,9 +62,9 @@ N_LAW_STATE = L_REST + N_REST_STATE
 KIND_SLIDING, KIND_PID = 0.0, 1.0
 
 
-class LawParams(NamedTuple):
-    """Every constant a law's kernel reads, as floats (flags 0/1); built by :class:`ControlLaw`
-    from the controller parameters and the nominal model."""
+class _LawFields(NamedTuple):
+    """The law's own constants (:data:`LawParams` adds the dead band's, among them the per-DOF
+    force limits of the layout ``lim_x``, ``lim_z``, ``lim_n`` [N, N m])."""
 
     kind: float = KIND_SLIDING   # which kernel: sliding (0) or PID (1)
     dt: float = 0.01             # control period [s]
@@ -104,28 +105,15 @@ class LawParams(NamedTuple):
     ki_z: float = 1.0
     ki_r: float = 10.0
     kd_z: float = 40.0
-    lim_x: float = 0.0           # per-DOF force limits of the layout [N, N m]
-    lim_z: float = 0.0
-    lim_n: float = 0.0
-    # the dead band at rest (rest.RestParams, whose fields these are, read by rest_kernel)
-    band: float = RestParams.band
-    band_psi: float = RestParams.band_psi
-    exit: float = RestParams.exit
-    force: float = RestParams.force
-    k_lp: float = RestParams.k_lp
-    horizon: float = RestParams.horizon
-    m_u: float = 1.0
-    m_v: float = 1.0
-    m_w: float = 1.0
-    m_r: float = 1.0
-    d_u: float = 1.0
-    d_v: float = 1.0
-    d_w: float = 1.0
-    d_r: float = 1.0
-    q_u: float = 0.0
-    q_v: float = 0.0
-    q_w: float = 0.0
-    q_r: float = 0.0
+
+
+#: Every constant a law's kernel reads, as floats (flags 0/1): the law's own
+#: (:class:`_LawFields`) and the dead band's (:class:`rest.RestParams`, which
+#: :func:`rest.rest_kernel` reads from it); built by :class:`ControlLaw` from the controller
+#: parameters and the nominal model.
+LawParams = namedtuple('LawParams', _LawFields._fields + RestParams._fields,  # type: ignore
+                       defaults=tuple(_LawFields._field_defaults.values())
+                       + tuple(RestParams._field_defaults.values()))
 
 
 @dataclass(frozen=True)
