@@ -3,9 +3,12 @@
 Each run draws, from one seed, a plant vehicle off the controller's nominal model (mass, yaw
 inertia, added mass and damping each scaled by U(1 - p, 1 + p)), a steady current (speed
 U(0, c_max) towards a uniform direction), and a set-point around case 1 (x, y +- 2 m,
-z +- 1 m, psi +- 0.2 rad). Every law runs the same draws. The runs go to worker processes, with
-a progress bar. The result is a CSV table, one row per (run, law), with settling time,
-overshoot and final error per DOF, and histogram PNGs per law. The core only, no ROS.
+z +- 1 m, psi +- 0.2 rad). With ``--family`` each run draws instead a vehicle of the envelope of
+``shared/design/vehicles.md`` (``core/family.py``: plant and nominal model alike) and a
+set-point within 30 m with any heading and a depth of 1-10 m. Every law runs the same draws.
+The runs go to worker processes, with a progress bar. The result is a CSV table, one row per
+(run, law), with settling time, overshoot and final error per DOF and whether vehicles.md's
+criteria hold (``metrics.criteria``), and histogram PNGs per law. The core only, no ROS.
 """
 from __future__ import annotations
 
@@ -20,19 +23,33 @@ from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 
+from .core import schema
 from .core.config import run_config
-from .core.metrics import DOFS, run_metrics
+from .core.family import as_overrides, random_vehicle
+from .core.metrics import criteria, DOFS, run_metrics
 from .core.simulation import simulate
 from .core.trajectory import CASE1
+from .core.vehicle import VehicleParams
 
 #: vehicle parameters scaled by the draw (name, nominal value)
 PERTURBED = (('m', 18.5), ('I_z', 1.57), ('Y_v_dot', -0.85), ('N_r_dot', -2.15),
              ('X_u', 6.53), ('Y_v', 0.08), ('N_r', -12.32))
 
 
-def draw(seed: int, index: int, spread: float, current_max: float) -> Dict[str, Any]:
-    """The perturbations of run ``index`` (the same for every law)."""
+def draw(seed: int, index: int, spread: float, current_max: float,
+         family: bool = False) -> Dict[str, Any]:
+    """The perturbations of run ``index`` (the same for every law); with ``family``, a vehicle
+    of the envelope and a set-point within 30 m."""
     rng = np.random.default_rng([seed, index])
+    if family:
+        over = as_overrides(random_vehicle(rng))
+        r, th = rng.uniform(1.0, 30.0), rng.uniform(-math.pi, math.pi)
+        target = [r * math.cos(th), r * math.sin(th), -rng.uniform(1.0, 10.0),
+                  rng.uniform(-math.pi, math.pi)]
+        over['plant'].update({'current.speed': float(rng.uniform(0, current_max)),
+                              'current.direction': float(rng.uniform(-math.pi, math.pi))})
+        over['trajectory'] = {'case': 'setpoint', 'setpoint': [float(v) for v in target]}
+        return over
     vehicle = {f'vehicle.{k}': v * float(rng.uniform(1 - spread, 1 + spread))
                for k, v in PERTURBED}
     target = [CASE1[0] + rng.uniform(-2, 2), CASE1[1] + rng.uniform(-2, 2),
@@ -46,12 +63,17 @@ def draw(seed: int, index: int, spread: float, current_max: float) -> Dict[str, 
 def one(job: Tuple[int, str, Dict[str, Any], float]) -> Dict[str, Any]:
     """Run one (index, law, draw, duration) and measure it."""
     index, law, d, duration = job
-    over = {'plant': d['plant'], 'trajectory': d['trajectory'], 'controller': {'law': law}}
-    r = simulate(run_config('case1', overrides=over), duration)
+    over = {'plant': d['plant'], 'trajectory': d['trajectory'],
+            'controller': dict(d.get('controller', {}), law=law)}
+    cfg = run_config('case1', overrides=over)
+    r = simulate(cfg, duration)
     m = run_metrics(r.t, r.eta, r.t, r.eta_d, r.t, r.wrench)
+    limits = VehicleParams.from_dict(schema.section(cfg['plant'], 'vehicle')).limits
+    c = criteria(r.t, r.eta, r.eta_d, r.wrench, limits)
     row: Dict[str, Any] = {'run': index, 'law': law,
                            'current_speed': d['plant']['current.speed'],
-                           'mass': d['plant']['vehicle.m']}
+                           'mass': d['plant']['vehicle.m'], 'criteria_ok': int(c['ok']),
+                           'rest_rms_max': max(c['rest_rms'])}
     for dof in DOFS:
         row[f'settle_{dof}'] = m[dof]['settling_s']
         row[f'overshoot_{dof}'] = m[dof]['overshoot_pct']
@@ -63,9 +85,9 @@ def one(job: Tuple[int, str, Dict[str, Any], float]) -> Dict[str, Any]:
 
 def run_sweep(runs: int, laws: Sequence[str], seed: int = 0, duration: float = 120.0,
               workers: int = 2, spread: float = 0.2, current_max: float = 0.2,
-              progress: bool = True) -> List[Dict[str, Any]]:
+              progress: bool = True, family: bool = False) -> List[Dict[str, Any]]:
     """All rows of the study (see the module docstring)."""
-    jobs = [(i, law, draw(seed, i, spread, current_max), duration)
+    jobs = [(i, law, draw(seed, i, spread, current_max, family), duration)
             for i in range(runs) for law in laws]
     rows: List[Dict[str, Any]] = []
     start = time.monotonic()
@@ -137,8 +159,9 @@ def summary(rows: List[Dict[str, Any]]) -> str:
                             or [np.nan]) for d in DOFS}
         # in a current the heading turns with the flow (docs/model.md item 4): the position
         # alone is the share that held
+        crit = sum(r['criteria_ok'] for r in mine)
         lines.append(f'{law}: {ok}/{len(mine)} runs within the final tolerance, {len(at)} in '
-                     'position; median settling '
+                     f'position, {crit} meet every criterion of vehicles.md; median settling '
                      + ', '.join(f'{d} {v:.1f} s' for d, v in med.items()))
     return '\n'.join(lines)
 
@@ -146,7 +169,8 @@ def summary(rows: List[Dict[str, Any]]) -> str:
 def cmd_sweep(a: argparse.Namespace) -> int:
     t0 = time.monotonic()
     laws = [x for x in a.laws.split(',') if x]
-    rows = run_sweep(a.runs, laws, a.seed, a.duration, a.workers, a.spread, a.current_max)
+    rows = run_sweep(a.runs, laws, a.seed, a.duration, a.workers, a.spread, a.current_max,
+                     family=a.family)
     os.makedirs(a.out, exist_ok=True)
     table = os.path.join(a.out, 'sweep.csv')
     write_csv(rows, table)
@@ -169,5 +193,9 @@ def add_parser(sub: Any) -> None:
     p.add_argument('--spread', type=float, default=0.2,
                    help='relative spread of the vehicle parameters')
     p.add_argument('--current-max', type=float, default=0.2, help='largest current [m/s]')
+    p.add_argument('--family', action='store_true',
+                   help='each run a vehicle of the envelope (core/family.py) and a set-point '
+                   'within 30 m, instead of the Table 3 vehicle perturbed around case 1 (use '
+                   '--current-max 0 and --duration 180 for vehicles.md\'s calm-water criteria)')
     p.add_argument('--out', default=os.path.join('runs', 'sweep'))
     p.set_defaults(func=cmd_sweep)

@@ -24,3 +24,15 @@ def test_sweep_writes_a_table_and_plots(tmp_path):
     assert all(len(masses) == 1 for masses in by_run.values())    # same draw for each law
     for name in ('settle', 'overshoot', 'final'):
         assert (out / f'sweep_{name}.png').stat().st_size > 1000
+
+
+def test_a_family_sweep_draws_envelope_vehicles_and_counts_the_criteria(tmp_path):
+    a, b = draw(4, 0, 0.2, 0.0, family=True), draw(4, 1, 0.2, 0.0, family=True)
+    assert a == draw(4, 0, 0.2, 0.0, family=True) and a != b
+    assert a['plant']['vehicle.m'] == a['controller']['model.m']     # the model is exact
+    out = tmp_path / 'fam'
+    assert main(['sweep', '--family', '--runs', '2', '--laws', 'afhsmc', '--duration', '20',
+                 '--current-max', '0', '--workers', '1', '--out', str(out)]) == 0
+    rows = list(csv.DictReader(open(out / 'sweep.csv')))
+    assert len(rows) == 2 and all(r['criteria_ok'] in ('0', '1') for r in rows)
+    assert len({r['mass'] for r in rows}) == 2
