@@ -40,8 +40,10 @@ def load_run(path: str, namespace: str = '/auv') -> Dict[str, Any]:
             row = convert.twist_from_msg(msg)
         elif rel == 'controller/state':
             row = np.array(msg.data)
-            if len(row) != len(STATE_FIELDS):
+            if len(row) > len(STATE_FIELDS):
                 continue
+            # a recording of an earlier layout lacks the fields added at its end since
+            row = np.pad(row, (0, len(STATE_FIELDS) - len(row)))
         else:
             continue
         t = convert.from_time(msg.header.stamp) if hasattr(msg, 'header') else m.log_time * 1e-9
