@@ -394,14 +394,6 @@ def _leg_kernel(p: GuidanceParams, px: float, py: float, gs: np.ndarray, psi: fl
 
 
 @njit
-def _drag_speed(f: float, d: float, dq: float) -> float:
-    """The relative flow speed v [m/s] whose drag (d + dq |v|) v is the force f [N]: the root
-    2 f / (d + sqrt(d^2 + 4 dq |f|)), 0 for no force (quadratic-only damping included)."""
-    den = d + math.sqrt(d * d + 4.0 * dq * abs(f))
-    return 2.0 * f / den if den > 0.0 else 0.0
-
-
-@njit
 def _current_kernel(p: GuidanceParams, mod: Tuple, gs: np.ndarray, psi: float, vx: float,
                     vy: float, psid: float) -> bool:
     """Estimate the current at rest in station keeping; whether it calls for the weathervane.
@@ -438,8 +430,8 @@ def _current_kernel(p: GuidanceParams, mod: Tuple, gs: np.ndarray, psi: float, v
     gs[_OBS_T] += dt
     gs[_VX_PREV], gs[_VY_PREV] = vx, vy
     x, f_v = gs[_X_LP], m_v * gs[_EPS_LP]
-    u_c = -_drag_speed(x, d_u, d_uq)
-    v_c = _drag_speed(f_v, d_v, d_vq)
+    u_c = -line_guidance.drag_speed(x, d_u, d_uq)
+    v_c = line_guidance.drag_speed(f_v, d_v, d_vq)
     speed = math.hypot(u_c, v_c)
     # how long the estimate has stood on the other side of its thresholds: cur_v0, or the
     # weak one for longer (model error passes for a current for a while, a current stays)

@@ -108,10 +108,12 @@ class LineConstants(NamedTuple):
     k_cur: float = 0.001        # the current estimate's low-pass step, dt / tau [-]
 
 
-def top_speed(d: float, dq: float, force: float) -> float:
-    """The speed [m/s or rad/s] at which the drag (d + dq |v|) v meets ``force``."""
-    den = d + math.sqrt(d * d + 4.0 * dq * force)
-    return 2.0 * force / den if den > 0.0 else math.inf
+@njit
+def drag_speed(f: float, d: float, dq: float) -> float:
+    """The speed v [m/s or rad/s] whose drag (d + dq |v|) v is the force ``f`` [N or N m]: the
+    root 2 f / (d + sqrt(d^2 + 4 dq |f|)), 0 for no force (quadratic-only damping included)."""
+    den = d + math.sqrt(d * d + 4.0 * dq * abs(f))
+    return 2.0 * f / den if den > 0.0 else 0.0
 
 
 def line_constants(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
@@ -122,7 +124,8 @@ def line_constants(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
     law's yaw reaching rate [1/s], the guidance parameters ``p`` (``line_*`` fields) and the
     pivot point [m] (``guidance.pivot_point``), the point steered.
 
-    - scale L = (m / 20 kg)^(1/3) m, the envelope's length scale (vehicles.md); the lookahead,
+    - scale L = (M_uu / 20 kg)^(1/3) m, the envelope's length scale (vehicles.md, there of
+      the mass alone; the surge inertia includes its added mass); the lookahead,
       the final leg and the fade distance are multiples of it;
     - cruise U: at most ``u_max``, a share ``line_u_share`` of the top speed at full surge
       thrust, and the speed at which the Munk moment (M_vv - M_uu) u^2 beta of a sideslip
@@ -135,10 +138,10 @@ def line_constants(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
     m_u, m_v = M[0, 0], M[1, 1]
     L = (M[0, 0] / 20.0) ** (1.0 / 3.0)
     munk = abs(m_v - m_u)
-    U = min(p.u_max, p.line_u_share * top_speed(d_lin[0], d_quad[0], limits[0]))
+    U = min(p.u_max, p.line_u_share * drag_speed(limits[0], d_lin[0], d_quad[0]))
     if munk > 0.0:
         U = min(U, math.sqrt(p.line_munk_share * limits[3] / (munk * p.line_beta)))
-    r_max = min(p.r_max, p.line_r_share * top_speed(d_lin[3], d_quad[3], limits[3]))
+    r_max = min(p.r_max, p.line_r_share * drag_speed(limits[3], d_lin[3], d_quad[3]))
     return LineConstants(
         dt=dt, U=U, a=p.line_a_share * limits[0] / m_u, r_max=r_max,
         k_psi=min(p.k_psi, 0.25 * yaw_rate), k_s=p.line_k_s,
@@ -179,9 +182,8 @@ def _current(lc: LineConstants, gs: np.ndarray, psi: float, u: float, v: float,
     gs[U_PREV] = u
     if not steady or abs(gs[UDOT_LP]) > 0.01:
         return
-    xf = gs[X_LP] - lc.m_u * gs[UDOT_LP]               # the drag: the force less the inertia's
-    den = lc.d_u + math.sqrt(lc.d_u * lc.d_u + 4.0 * lc.q_u * abs(xf))
-    u_r = 2.0 * xf / den if den > 0.0 else 0.0
+    # the drag: the force less the inertia's share, and the speed through the water it meets
+    u_r = drag_speed(gs[X_LP] - lc.m_u * gs[UDOT_LP], lc.d_u, lc.q_u)
     bx, by = u - u_r, v
     cp, sp = math.cos(psi), math.sin(psi)
     gs[CUR_X] += (cp * bx - sp * by - gs[CUR_X]) * lc.k_cur
