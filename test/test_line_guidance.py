@@ -1,0 +1,101 @@
+"""The line-of-sight guidance mode by mode: given this state, this reference
+(core/line_guidance.py)."""
+import math
+
+import numpy as np
+import pytest
+
+from auv_afhsmc.core import line_guidance as lg
+from auv_afhsmc.core.line_guidance import drag_speed, line_kernel, LineConstants
+
+LC = LineConstants(dt=0.01, U=0.5, a=0.2, r_max=0.3, k_psi=1.0, k_s=0.6, look=2.0, D=5.0,
+                   D_re=2.5, s_0=0.5, c_tol=0.01, n_re=3.0, mass_ratio=1.5, tilt_max=0.05,
+                   d_u=2.0, q_u=1.0, m_u=20.0, cur_v0=0.01, k_cur=0.001)
+TARGET = np.array([10.0, 0.0, -2.0, 0.0])
+ZERO = np.zeros(4)
+
+
+def _step(gs, eta, nu, target=TARGET, x_cmd=0.0):
+    go = np.zeros(9)
+    line_kernel(LC, gs, np.asarray(eta, float), np.asarray(nu, float), target, ZERO, x_cmd, go)
+    return go
+
+
+def test_drag_speed_inverts_the_drag():
+    for d, dq, v in ((2.0, 1.0, 0.7), (0.0, 141.0, -0.3), (13.7, 0.0, 0.2)):
+        assert drag_speed((d + dq * abs(v)) * v, d, dq) == pytest.approx(v)
+    assert drag_speed(0.0, 0.0, 5.0) == 0.0
+
+
+def test_a_start_on_the_line_behind_the_target_runs_the_final_leg_with_the_los():
+    gs = np.zeros(lg.N_STATE)
+    go = _step(gs, [0.0, -0.5, -2.0, 0.0], ZERO)
+    assert gs[lg.PHASE] == lg.FINAL
+    # ahead (sigma = +1): c = -0.5 steers left, psi_d + atan(|c| / Delta'), Delta' = |s| / 2
+    assert go[3] == pytest.approx(math.atan(0.5 / 5.0), rel=1e-6)
+    assert 0.0 < go[0] <= LC.a * LC.dt + 1e-12        # the surge reference ramps at a
+
+
+def test_a_start_off_the_line_approaches_the_waypoint_behind_the_target():
+    gs = np.zeros(lg.N_STATE)
+    go = _step(gs, [10.0, 8.0, -2.0, 0.0], ZERO)
+    assert gs[lg.PHASE] == lg.APPROACH
+    assert (gs[lg.WP_X], gs[lg.WP_Y]) == pytest.approx((10.0 - LC.D, 0.0))
+    assert go[3] == pytest.approx(math.atan2(-8.0, -LC.D))
+    # facing away from W, the speed waits for the bow
+    assert abs(go[0]) < 1e-6
+
+
+def test_stopped_at_the_target_with_a_lateral_error_it_backs_off_astern():
+    gs = np.zeros(lg.N_STATE)
+    _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO)              # plan from behind, on the line
+    go = _step(gs, [10.0, 0.03, -2.0, 0.0], ZERO)       # at the target, 3 cm off, stopped
+    assert gs[lg.GOAL_S] == -LC.D_re and gs[lg.N_RE] == 1.0
+    go = _step(gs, [10.0, 0.03, -2.0, 0.0], ZERO)
+    assert go[7] == 1.0                                 # astern
+    assert go[3] > 0.0                                  # astern, c > 0: the bow turns left
+
+
+def test_within_the_tolerance_it_counts_as_arrived_and_holds():
+    gs = np.zeros(lg.N_STATE)
+    _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO)
+    go = _step(gs, [10.0, 0.005, -2.0, 0.0], ZERO)
+    assert gs[lg.ARRIVED] == 1.0 and gs[lg.GOAL_S] == 0.0
+    # the hysteresis: 1.5 cm (under 2 c_tol) keeps it arrived
+    go = _step(gs, [10.0, 0.015, -2.0, 0.0], ZERO)
+    assert gs[lg.ARRIVED] == 1.0 and gs[lg.GOAL_S] == 0.0
+    assert abs(go[3]) < 1e-3                            # the heading ends on psi_d
+
+
+def test_braking_tilts_the_bow_by_the_lateral_momentum_over_the_speed():
+    gs = np.zeros(lg.N_STATE)
+    _step(gs, [9.0, 0.0, -2.0, 0.0], [0.3, 0.0, 0.0, 0.0])
+    gs[lg.UREF] = 0.3                                   # cruising at 0.3 m/s, 1 m to go
+    v = 0.004
+    go = _step(gs, [9.5, 0.0, -2.0, 0.0], [0.3, v, 0.0, 0.0])
+    assert go[1] < 0.0                                  # braking
+    zeta_over_mu = LC.mass_ratio * v + 0.3 * 0.0        # theta = 0
+    assert go[3] == pytest.approx(zeta_over_mu / 0.3)
+
+
+def test_in_a_current_the_hold_turns_upstream():
+    gs = np.zeros(lg.N_STATE)
+    _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO)
+    gs[lg.CUR_ON], gs[lg.CUR_X], gs[lg.CUR_Y] = 1.0, 0.0, 0.1     # flowing towards +y
+    go = _step(gs, [10.0, 0.0, -2.0, -math.pi / 2], ZERO)
+    assert go[3] == pytest.approx(-math.pi / 2, abs=1e-6)          # the bow upstream
+
+
+def test_the_current_is_estimated_from_the_drag_while_holding_still():
+    """At rest in a current u_c towards +x, bow upstream (-x), the thrust that holds it is
+    the drag of the flow past the bow: the estimate settles on the current."""
+    gs = np.zeros(lg.N_STATE)
+    _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO)
+    gs[lg.PHASE], gs[lg.UREF] = lg.FINAL, 0.0
+    u_c = 0.1
+    x_hold = (LC.d_u + LC.q_u * u_c) * u_c              # thrust ahead, bow at pi (upstream)
+    eta = [10.0, 0.0, -2.0, math.pi]
+    for _ in range(6000):
+        lg._current(LC, gs, eta[3], 0.0, 0.0, x_hold, True)
+    assert (gs[lg.CUR_X], gs[lg.CUR_Y]) == pytest.approx((u_c, 0.0), abs=2e-3)
+    assert gs[lg.CUR_ON] == 1.0
