@@ -74,8 +74,9 @@ def test_plain_python_kernels_give_the_compiled_result(tmp_path):
 @pytest.mark.skipif(not jit.ENABLED, reason='numba is not installed: nothing is cached')
 def test_an_edit_of_a_callee_module_is_not_hidden_by_the_cache(tmp_path):
     """numba keys a cached function on its own file; the compiled loop (simulation.py) calls
-    the guidance (guidance.py). An edit of the guidance alone must change the compiled loop's
-    result, which jit.cache_dir's digest of every core source ensures."""
+    the guidance (guidance/thrust.py, in a subpackage). An edit of the guidance alone must
+    change the compiled loop's result, which jit.cache_dir's digest of every core source, its
+    subpackages' too, ensures."""
     import shutil
     pkg = os.path.dirname(os.path.dirname(os.path.abspath(jit.__file__)))
     copy = tmp_path / 'auv_afhsmc'
@@ -91,7 +92,7 @@ def test_an_edit_of_a_callee_module_is_not_hidden_by_the_cache(tmp_path):
         assert res.returncode == 0, res.stderr
         return float(res.stdout)
     before = yaw_moment()
-    guidance = copy / 'core' / 'guidance.py'
+    guidance = copy / 'core' / 'guidance' / 'thrust.py'
     text = guidance.read_text()
     line = '    r_ref = max(-p.r_max, min(p.r_max, r_ref))\n'
     assert line in text

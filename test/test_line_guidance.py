@@ -1,12 +1,12 @@
 """The line-of-sight guidance mode by mode: given this state, this reference
-(core/line_guidance.py)."""
+(core/guidance/line.py)."""
 import math
 
 import numpy as np
 import pytest
 
-from auv_afhsmc.core import line_guidance as lg
-from auv_afhsmc.core.line_guidance import drag_speed, line_kernel, LineConstants
+from auv_afhsmc.core.guidance import line as lg
+from auv_afhsmc.core.guidance.line import drag_speed, line_kernel, LineConstants
 
 LC = LineConstants(dt=0.01, U=0.5, a=0.2, r_max=0.3, k_psi=1.0, k_s=0.6, look=2.0, D=5.0,
                    D_re=2.5, s_0=0.5, c_tol=0.01, n_re=3.0, mass_ratio=1.5, tilt_max=0.05,

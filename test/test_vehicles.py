@@ -204,7 +204,7 @@ DIRECTIONS = [float(d) for d in np.linspace(-np.pi, np.pi, 8, endpoint=False)]
 def test_every_shipped_vehicle_holds_position_in_a_0_1_m_s_current_from_8_directions(vehicle):
     """vehicles.md: a 0.1 m/s current, position within 5 cm over the last 5 s of 400 s.
     The paper's vehicle weathervanes in station keeping; the others estimate the current from
-    their drag model and hold with the bow upstream (line_guidance). Before the upstream
+    their drag model and hold with the bow upstream (guidance/line.py). Before the upstream
     hold neither held a single direction (2-16 m off)."""
     bad = []
     for direction in DIRECTIONS:

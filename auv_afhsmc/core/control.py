@@ -21,7 +21,7 @@ from .guidance import floats, guidance_kernel, GuidanceParams, may_rest_kernel, 
     PARAMETERS as GUIDANCE_PARAMETERS, pivot_point, sway_mass, ThrustDirectionGuidance, \
     turn_drift
 from .jit import njit
-from .line_guidance import line_constants
+from .guidance import line_constants
 from .rest import N_REST_STATE, PARAMETERS as REST_PARAMETERS, rest_kernel, rest_params, \
     RestParams, resting_kernel
 from .vehicle import VehicleParams

@@ -43,10 +43,15 @@ def cache_dir() -> str:
     if _CACHE_DIR is None:
         here = os.path.dirname(os.path.abspath(__file__))
         digest = hashlib.sha256()
-        for name in sorted(os.listdir(here)):
-            if name.endswith('.py'):
-                with open(os.path.join(here, name), 'rb') as fh:
-                    digest.update(name.encode() + b'\0' + fh.read())
+        # every source of the core, its subpackages too (guidance/): a kernel compiled
+        # against an old callee must not be reused
+        for root, dirs, names in os.walk(here):
+            dirs[:] = sorted(d for d in dirs if d != '__pycache__')
+            for name in sorted(names):
+                if name.endswith('.py'):
+                    rel = os.path.relpath(os.path.join(root, name), here)
+                    with open(os.path.join(root, name), 'rb') as fh:
+                        digest.update(rel.encode() + b'\0' + fh.read())
         leaf = f'numba-{digest.hexdigest()[:16]}'
         base = os.path.join(here, '__pycache__')
         try:

@@ -1,8 +1,8 @@
 """The sliding-mode family: AFHSMC (the paper's law), HSMC, SMC (docs/controller.md).
 
-All three sit under the same thrust-direction guidance (``guidance.py``), which turns the planar
-pose error into references u_r (with its rate), r_r and v_r for surge, yaw and the unactuated
-sway; depth is regulated directly.
+All three sit under the same guidance (``guidance/``: the thrust direction or the line of
+sight), which turns the planar pose error into references u_r (with its rate), r_r and v_r for
+surge, yaw and the unactuated sway; depth is regulated directly.
 
 First layer (paper eq. 6-7, s = k e + e_dot):
     s_u = (u - u_r) + k1 * int(u - u_r)                 surge, e = integral of the speed error

@@ -61,8 +61,8 @@ from typing import NamedTuple, Tuple
 
 import numpy as np
 
-from .dynamics import wrap_kernel
-from .jit import njit
+from ..dynamics import wrap_kernel
+from ..jit import njit
 
 #: the guidance state's fields, in order (a float vector): the plan's key set-point (set flag,
 #: x, y, psi), the phase, the waypoint, the surge reference (and whether it is set), the
