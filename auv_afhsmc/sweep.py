@@ -23,13 +23,11 @@ from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 
-from .core import schema
-from .core.config import run_config
-from .core.family import as_overrides, random_vehicle
+from .core.config import plant_vehicle, run_config
+from .core.family import as_overrides, random_setpoint, random_vehicle
 from .core.metrics import criteria, DOFS, run_metrics
 from .core.simulation import simulate
 from .core.trajectory import CASE1
-from .core.vehicle import VehicleParams
 
 #: vehicle parameters scaled by the draw (name, nominal value)
 PERTURBED = (('m', 18.5), ('I_z', 1.57), ('Y_v_dot', -0.85), ('N_r_dot', -2.15),
@@ -43,12 +41,10 @@ def draw(seed: int, index: int, spread: float, current_max: float,
     rng = np.random.default_rng([seed, index])
     if family:
         over = as_overrides(random_vehicle(rng))
-        r, th = rng.uniform(1.0, 30.0), rng.uniform(-math.pi, math.pi)
-        target = [r * math.cos(th), r * math.sin(th), -rng.uniform(1.0, 10.0),
-                  rng.uniform(-math.pi, math.pi)]
+        target = random_setpoint(rng)
         over['plant'].update({'current.speed': float(rng.uniform(0, current_max)),
                               'current.direction': float(rng.uniform(-math.pi, math.pi))})
-        over['trajectory'] = {'case': 'setpoint', 'setpoint': [float(v) for v in target]}
+        over['trajectory'] = {'case': 'setpoint', 'setpoint': target}
         return over
     vehicle = {f'vehicle.{k}': v * float(rng.uniform(1 - spread, 1 + spread))
                for k, v in PERTURBED}
@@ -68,8 +64,7 @@ def one(job: Tuple[int, str, Dict[str, Any], float]) -> Dict[str, Any]:
     cfg = run_config('case1', overrides=over)
     r = simulate(cfg, duration)
     m = run_metrics(r.t, r.eta, r.t, r.eta_d, r.t, r.wrench)
-    limits = VehicleParams.from_dict(schema.section(cfg['plant'], 'vehicle')).limits
-    c = criteria(r.t, r.eta, r.eta_d, r.wrench, limits)
+    c = criteria(r.t, r.eta, r.eta_d, r.wrench, plant_vehicle(cfg).limits)
     row: Dict[str, Any] = {'run': index, 'law': law,
                            'current_speed': d['plant']['current.speed'],
                            'mass': d['plant']['vehicle.m'], 'criteria_ok': int(c['ok']),

@@ -17,12 +17,10 @@ from typing import Any, Dict, Optional
 import numpy as np
 
 from auv_afhsmc.cli import main as cli_main
-from auv_afhsmc.core import schema
-from auv_afhsmc.core.config import run_config, vehicles
-from auv_afhsmc.core.family import as_overrides, family
+from auv_afhsmc.core.config import plant_vehicle, run_config, vehicles
+from auv_afhsmc.core.family import as_overrides, family, random_setpoint
 from auv_afhsmc.core.metrics import criteria, CRITERIA, hold
 from auv_afhsmc.core.simulation import simulate
-from auv_afhsmc.core.vehicle import VehicleParams
 from auv_afhsmc.report import load_run, metrics_of
 
 LAWS = ('afhsmc', 'hsmc', 'smc', 'pid')
@@ -35,10 +33,6 @@ def _fmt(v: Optional[float], nd: int = 1) -> str:
 
 #: the random family of the table: seed, vehicles, set-points each (case 1 and random ones)
 FAMILY = (5, 12, 4)
-
-
-def _limits(config: Dict[str, Any]) -> np.ndarray:
-    return VehicleParams.from_dict(schema.section(config['plant'], 'vehicle')).limits
 
 
 def vehicle_run(vehicle: str, law: str, out_dir: str) -> Dict[str, Any]:
@@ -54,19 +48,8 @@ def vehicle_run(vehicle: str, law: str, out_dir: str) -> Dict[str, Any]:
     t_cmd, wrench = rec['cmd_wrench']
     held = hold(t_cmd, wrench, t)
     out = criteria(t - t[0], eta, hold(t_ref, eta_d, t), held,
-                   _limits(run_config('case1', vehicle=vehicle)), overshoot=True)
+                   plant_vehicle(run_config('case1', vehicle=vehicle)).limits, overshoot=True)
     out['metrics'] = metrics_of(rec)
-    return out
-
-
-def setpoints(n: int, seed: int) -> list:
-    """Random set-points within 30 m, any heading, depth 1-10 m (vehicles.md)."""
-    rng = np.random.default_rng(seed)
-    out = []
-    for _ in range(n):
-        r, th = rng.uniform(1.0, 30.0), rng.uniform(-np.pi, np.pi)
-        out.append([float(r * np.cos(th)), float(r * np.sin(th)), float(-rng.uniform(1, 10)),
-                    float(rng.uniform(-np.pi, np.pi))])
     return out
 
 
@@ -75,13 +58,14 @@ def family_runs() -> Dict[str, int]:
     seed, n, per = FAMILY
     ok = total = 0
     for v in family(n, seed):
-        for sp in [None] + setpoints(per - 1, 1):
+        rng = np.random.default_rng(1)
+        for sp in [None] + [random_setpoint(rng) for _ in range(per - 1)]:
             over = as_overrides(v)
             if sp is not None:
                 over['trajectory'] = {'case': 'setpoint', 'setpoint': sp}
             cfg = run_config('case1', overrides=over)
             r = simulate(cfg, 180.0)
-            ok += criteria(r.t, r.eta, r.eta_d, r.wrench, _limits(cfg),
+            ok += criteria(r.t, r.eta, r.eta_d, r.wrench, plant_vehicle(cfg).limits,
                            overshoot=sp is None)['ok']
             total += 1
     return {'ok': ok, 'total': total}

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from auv_afhsmc.core import schema
-from auv_afhsmc.core.config import run_config, vehicles
+from auv_afhsmc.core.config import plant_vehicle, run_config, vehicles
 from auv_afhsmc.core.control import CONTROLLER, FIELD_INDEX, make_law, reaching_rates
 from auv_afhsmc.core.family import ENVELOPE, family
 from auv_afhsmc.core.integrators import rk4_step
@@ -154,8 +154,8 @@ def _criteria(vehicle, setpoint=None, duration=180.0, controller=None):
     over['controller'] = dict(controller or {})
     cfg = run_config('case1', overrides=over, vehicle=vehicle)
     res = simulate(cfg, duration)
-    lim = VehicleParams.from_dict(schema.section(cfg['plant'], 'vehicle')).limits
-    return criteria(res.t, res.eta, res.eta_d, res.wrench, lim, overshoot=not setpoint), res
+    return criteria(res.t, res.eta, res.eta_d, res.wrench, plant_vehicle(cfg).limits,
+                    overshoot=not setpoint), res
 
 
 def test_the_paper_vehicle_comes_to_rest_in_case_1():

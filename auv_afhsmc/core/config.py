@@ -20,6 +20,7 @@ import yaml
 from . import schema
 from .control import controller_schema
 from .trajectory import TRAJECTORY
+from .vehicle import VehicleParams
 
 NODES = ('plant', 'controller', 'trajectory', 'recorder', 'player')
 CASES = ('case1', 'case2')
@@ -138,6 +139,11 @@ def run_config(case: Optional[str] = 'case1', params_files: Iterable[str] = (),
             if unknown:
                 raise ValueError(f'{node}: unknown parameter {unknown[0]!r}')
     return merged
+
+
+def plant_vehicle(config: Mapping[str, Mapping[str, Any]]) -> VehicleParams:
+    """The plant's vehicle of a run configuration (its actuator limits, for one)."""
+    return VehicleParams.from_dict(schema.section(config['plant'], 'vehicle'))
 
 
 def unflatten(values: Mapping[str, Any]) -> Dict[str, Any]:

@@ -91,9 +91,6 @@ class _LawFields(NamedTuple):
     sgn: float = 0.0
     sway_actuated: float = 0.0
     sigma_v: float = 1.0         # sign of the sway's response to the yaw input
-    m_eff_x: float = 1.0         # effective inertia of X, Z, N [kg, kg m^2]
-    m_eff_z: float = 1.0
-    m_eff_n: float = 1.0
     col_x: float = 0.0           # actuator column of X, Z, N, Y
     col_z: float = 1.0
     col_n: float = 2.0
@@ -176,7 +173,7 @@ def pid_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple, gs
     # the accelerations fed forward: the guidance's surge rate, and the yaw reference's
     r_dot = (go[2] - ls[L_PID_RREF]) / lp.dt if ls[L_PID_RREF + 1] != 0.0 else 0.0
     ls[L_PID_RREF], ls[L_PID_RREF + 1] = go[2], 1.0
-    ff = (lp.m_eff_x * go[1], 0.0, lp.m_eff_n * r_dot)
+    ff = (lp.m_u * go[1], 0.0, lp.m_r * r_dot)         # the nominal M_11, M_44
     kp, ki = (lp.kp_u, lp.kp_z, lp.kp_r), (lp.ki_u, lp.ki_z, lp.ki_r)
     lim = (lp.lim_x, lp.lim_z, lp.lim_n)
     out = np.empty(3)
@@ -208,6 +205,11 @@ def finish_kernel(lp: LawParams, ls: np.ndarray, gs: np.ndarray, geo: Tuple, vp:
     note_wrench_kernel(gs, geo, vp, nu, wrench)
     guidance_diagnostics_kernel(go, diag)
     diag[D_RESTING] = 1.0 if resting else 0.0
+
+
+def gain(g: Mapping[str, Any], name: str) -> float:
+    """A controller parameter from ``g``, or its default (:data:`CONTROLLER`)."""
+    return float(g.get(name, CONTROLLER[name].default))
 
 
 def channel_lags(model: VehicleParams) -> Tuple[float, float, float]:
@@ -242,16 +244,15 @@ def pid_gains(model: VehicleParams, lags: Tuple[float, ...], g: Mapping[str, Any
     integral gains are kp times their rates pid.i_*. On the paper's vehicle this gives the
     gains it had as forces (kp_u 46, kp_r 21, kp_z 29, kd_z 39, within 15 %).
     """
-    def get(name: str) -> float:
-        return float(g.get(name, CONTROLLER[name].default))
-    cap = get('sliding.rate_max') / dt
-    w_u, w_z, w_r = (min(get('pid.lag_ratio') / t, cap) if t > 0 else cap for t in lags)
+    cap = gain(g, 'sliding.rate_max') / dt
+    w_u, w_z, w_r = (min(gain(g, 'pid.lag_ratio') / t, cap) if t > 0 else cap for t in lags)
     w_n = 0.5 * min(w_u, w_z)
     m_u, m_z, m_r = model.M[0, 0], model.M[2, 2], model.M[3, 3]
     kp_u, kp_z, kp_r = m_u * w_u, m_z * w_n * w_n, m_r * w_r
-    return {'kp_u': kp_u, 'kp_z': kp_z, 'kp_r': kp_r, 'kd_z': 2.0 * get('pid.zeta_z') * m_z * w_n,
-            'ki_u': kp_u * get('pid.i_u'), 'ki_z': kp_z * get('pid.i_z'),
-            'ki_r': kp_r * get('pid.i_r')}
+    return {'kp_u': kp_u, 'kp_z': kp_z, 'kp_r': kp_r,
+            'kd_z': 2.0 * gain(g, 'pid.zeta_z') * m_z * w_n,
+            'ki_u': kp_u * gain(g, 'pid.i_u'), 'ki_z': kp_z * gain(g, 'pid.i_z'),
+            'ki_r': kp_r * gain(g, 'pid.i_r')}
 
 
 class ControlLaw:
@@ -272,14 +273,11 @@ class ControlLaw:
         g = self.gains
         self.limits = model.B @ model.limits  # per-DOF force limit of the layout [N, N m]
         lags = channel_lags(model)
-        k, delta, phi = (float(g.get(n, CONTROLLER[n].default))
-                         for n in ('sliding.k', 'sliding.delta', 'sliding.phi'))
+        k, delta, phi = (gain(g, n) for n in ('sliding.k', 'sliding.delta', 'sliding.phi'))
         inertia = (model.M[0, 0], model.M[2, 2], model.M[3, 3])
         rates = reaching_rates(tuple((k + delta / phi) / m for m in inertia), lags,
-                               float(g.get('sliding.lag_ratio', CONTROLLER[
-                                   'sliding.lag_ratio'].default)),
-                               float(g.get('sliding.rate_max', CONTROLLER[
-                                   'sliding.rate_max'].default)) / self.dt)
+                               gain(g, 'sliding.lag_ratio'),
+                               gain(g, 'sliding.rate_max') / self.dt)
         gp = GuidanceParams(**{k: float(v) for k, v in schema.section(gains, 'guidance').items()})
         line = None
         if gp.puck_tau > 0.0 and \
@@ -294,7 +292,6 @@ class ControlLaw:
             sway_mass=sway_mass(model.M_inv), line=line)
         self.model_packed = pack_vehicle(model)
         values = {'kind': self.kind, 'dt': self.dt, 'py': self.guidance.pivot[1],
-                  'm_eff_x': model.M[0, 0], 'm_eff_z': model.M[2, 2], 'm_eff_n': model.M[3, 3],
                   'lim_x': self.limits[0], 'lim_z': self.limits[2], 'lim_n': self.limits[3]}
         for name, key in (('phi', 'sliding.phi'), ('k1', 'sliding.k1'), ('k2', 'sliding.k2'),
                           ('lam', 'sliding.lambda'), ('c_v', 'sliding.c_v'),

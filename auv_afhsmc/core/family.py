@@ -99,6 +99,14 @@ def random_vehicle(rng: np.random.Generator) -> Dict[str, Any]:
     }
 
 
+def random_setpoint(rng: np.random.Generator) -> List[float]:
+    """A set-point of vehicles.md's tests: within 1-30 m of the origin, any heading, a depth
+    of 1-10 m (z up) [m, m, m, rad]."""
+    r, th = rng.uniform(1.0, 30.0), rng.uniform(-math.pi, math.pi)
+    return [float(r * math.cos(th)), float(r * math.sin(th)), float(-rng.uniform(1.0, 10.0)),
+            float(rng.uniform(-math.pi, math.pi))]
+
+
 def family(n: int, seed: int) -> List[Dict[str, Any]]:
     """``n`` vehicles of the envelope, the same for the same seed."""
     rng = np.random.default_rng(seed)

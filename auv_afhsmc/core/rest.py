@@ -108,6 +108,12 @@ def coast_kernel(v: float, m: float, d: float, dq: float, horizon: float) -> flo
 
 
 @njit
+def moving_kernel(eta_d_dot: np.ndarray) -> bool:
+    """Whether the set-point moves (any rate of eta_d)."""
+    return abs(eta_d_dot[0]) + abs(eta_d_dot[1]) + abs(eta_d_dot[2]) + abs(eta_d_dot[3]) > 0.0
+
+
+@njit
 def resting_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray,
                    eta_d_dot: np.ndarray) -> bool:
     """Whether a rest goes on this period, checked before the law runs: the law is then not
@@ -116,7 +122,7 @@ def resting_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray,
     ``rest.exit`` bands, ends the rest."""
     if st[0] == 0.0:
         return False
-    moving = abs(eta_d_dot[0]) + abs(eta_d_dot[1]) + abs(eta_d_dot[2]) + abs(eta_d_dot[3]) > 0.0
+    moving = moving_kernel(eta_d_dot)
     far = max(abs(eta[0] - eta_d[0]), abs(eta[1] - eta_d[1]), abs(eta[2] - eta_d[2])) > \
         rp.exit * rp.band or abs(wrap_kernel(eta[3] - eta_d[3])) > rp.exit * rp.band_psi
     changed = eta_d[0] != st[4] or eta_d[1] != st[5] or eta_d[2] != st[6] or eta_d[3] != st[7]
@@ -139,8 +145,7 @@ def rest_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d:
     st[1] += (wrench[0] - st[1]) * k
     st[2] += (wrench[2] - st[2]) * k
     st[3] += (wrench[3] - st[3]) * k
-    moving = abs(eta_d_dot[0]) + abs(eta_d_dot[1]) + abs(eta_d_dot[2]) + abs(eta_d_dot[3]) > 0.0
-    if rp.band <= 0.0 or moving:
+    if rp.band <= 0.0 or moving_kernel(eta_d_dot):
         return False
     ex, ey, ez = eta[0] - eta_d[0], eta[1] - eta_d[1], eta[2] - eta_d[2]
     e_psi = abs(wrap_kernel(eta[3] - eta_d[3]))

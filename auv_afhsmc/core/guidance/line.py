@@ -63,6 +63,7 @@ import numpy as np
 
 from ..dynamics import wrap_kernel
 from ..jit import njit
+from .model import _pivot_at
 
 #: the guidance state's fields, in order (a float vector): the plan's key set-point (set flag,
 #: x, y, psi), the phase, the waypoint, the surge reference (and whether it is set), the
@@ -157,8 +158,7 @@ def _plan(lc: LineConstants, gs: np.ndarray, x: float, y: float, eta_d: np.ndarr
     """A new plan to the fixed set-point: the final leg at once from behind the target on L
     within the lookahead, else an approach to W, D behind it; (x, y) is the pivot's place."""
     tx, ty = math.cos(eta_d[3]), math.sin(eta_d[3])
-    gx = eta_d[0] + tx * lc.px - ty * lc.py
-    gy = eta_d[1] + ty * lc.px + tx * lc.py
+    gx, gy = _pivot_at(lc.px, lc.py, eta_d[0], eta_d[1], eta_d[3])
     ex, ey = x - gx, y - gy
     s, c = ex * tx + ey * ty, -ex * ty + ey * tx
     gs[WP_X], gs[WP_Y] = gx - lc.D * tx, gy - lc.D * ty
@@ -206,9 +206,7 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
     ``x_cmd`` is the surge force the law commanded last period [N]."""
     # the pivot, which a yaw moment does not accelerate: its place and body velocity
     psi = eta[3]
-    cp, sp = math.cos(psi), math.sin(psi)
-    x = eta[0] + cp * lc.px - sp * lc.py
-    y = eta[1] + sp * lc.px + cp * lc.py
+    x, y = _pivot_at(lc.px, lc.py, eta[0], eta[1], psi)
     u, v = nu[0] - nu[3] * lc.py, nu[1] + nu[3] * lc.px
     static = abs(eta_d_dot[0]) + abs(eta_d_dot[1]) < 1e-12
     if not static:
@@ -220,10 +218,11 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         gs[N_RE] = 0.0
         _plan(lc, gs, x, y, eta_d)
     psid = eta_d[3]
+    near = math.hypot(x - eta_d[0], y - eta_d[1]) < 2.0 * lc.look
     if gs[PHASE] == FINAL:
         # the drag balance holds at any steady speed: near the target, on the final leg or
         # backing off, not turning (and, in _current, not accelerating)
-        steady = math.hypot(x - eta_d[0], y - eta_d[1]) < 2.0 * lc.look and \
+        steady = near and \
             abs(nu[3]) < 0.1 * lc.r_max
         _current(lc, gs, psi, u, v, x_cmd, steady)
     weathervane = gs[CUR_ON] != 0.0 and gs[PHASE] == FINAL
@@ -232,15 +231,14 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         # upstream through the target, and the flow past the bow is the LOS's speed
         psid = math.atan2(-gs[CUR_Y], -gs[CUR_X])
         gs[GOAL_S] = 0.0
-        if math.hypot(x - eta_d[0], y - eta_d[1]) > 2.0 * lc.look:
+        if not near:
             # pushed away: approach again, into the current along the upstream line
             up = eta_d.copy()
             up[3] = psid
             _plan(lc, gs, x, y, up)
             weathervane = gs[PHASE] == FINAL
     tx, ty = math.cos(psid), math.sin(psid)
-    gx = eta_d[0] + tx * lc.px - ty * lc.py              # the pivot's place at the set-point
-    gy = eta_d[1] + ty * lc.px + tx * lc.py
+    gx, gy = _pivot_at(lc.px, lc.py, eta_d[0], eta_d[1], psid)   # its place at the set-point
     ex, ey = x - gx, y - gy
     s, c = ex * tx + ey * ty, -ex * ty + ey * tx
     dist = math.hypot(ex, ey)
@@ -312,8 +310,3 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
     r_ref = max(-lc.r_max, min(lc.r_max, lc.k_psi * e_psi))
     go[0], go[1], go[2], go[3], go[4] = u_ref, u_dot, r_ref, psi_ref, nu[1]
     go[5], go[6], go[7], go[8] = dist, c, 1.0 if reverse else 0.0, 0.0
-
-
-def constants_tuple(lc: LineConstants) -> Tuple[float, ...]:
-    """The constants as a plain tuple of floats."""
-    return tuple(float(v) for v in lc)
