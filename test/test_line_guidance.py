@@ -70,9 +70,9 @@ def test_within_the_tolerance_it_counts_as_arrived_and_holds():
 def test_braking_tilts_the_bow_by_the_lateral_momentum_over_the_speed():
     gs = np.zeros(lg.N_STATE)
     _step(gs, [9.0, 0.0, -2.0, 0.0], [0.3, 0.0, 0.0, 0.0])
-    gs[lg.UREF] = 0.3                                   # cruising at 0.3 m/s, 1 m to go
+    gs[lg.UREF] = 0.3                                   # at 0.3 m/s, 0.2 m to go: k_s e_s 0.12
     v = 0.004
-    go = _step(gs, [9.5, 0.0, -2.0, 0.0], [0.3, v, 0.0, 0.0])
+    go = _step(gs, [9.8, 0.0, -2.0, 0.0], [0.3, v, 0.0, 0.0])
     assert go[1] < 0.0                                  # braking
     zeta_over_mu = LC.mass_ratio * v + 0.3 * 0.0        # theta = 0
     assert go[3] == pytest.approx(zeta_over_mu / 0.3)
@@ -99,3 +99,34 @@ def test_the_current_is_estimated_from_the_drag_while_holding_still():
         lg._current(LC, gs, eta[3], 0.0, 0.0, x_hold, True)
     assert (gs[lg.CUR_X], gs[lg.CUR_Y]) == pytest.approx((u_c, 0.0), abs=2e-3)
     assert gs[lg.CUR_ON] == 1.0
+
+
+def test_a_speed_cut_by_the_bow_is_no_braking():
+    """At cruise with the bow 0.1 rad off the line the speed waits for the bow (line_align);
+    that slowing is no braking, and the bow is steered by the LOS, not tilted (the tilt fed
+    on the cut it caused, and held a BlueROV2's bow 0.05 rad off for 100 s)."""
+    gs = np.zeros(lg.N_STATE)
+    _step(gs, [0.0, 0.0, -2.0, 0.0], [0.5, 0.0, 0.0, 0.0])
+    gs[lg.UREF] = 0.5
+    go = _step(gs, [0.5, 0.0, -2.0, 0.1], [0.5, 0.0, 0.0, 0.0])
+    assert go[1] < 0.0                                  # slowing
+    assert go[3] == pytest.approx(0.0, abs=1e-9)        # on the line: the LOS asks for psi_d
+
+
+def test_a_final_heading_opposite_the_bearing_turns_at_the_target():
+    """The target 10 m ahead with its heading astern: the final leg runs along the bearing
+    (not past the target to the far end of L and back), and the bow turns at the target once
+    there within c_tol; the heading ends on psi_d."""
+    back = np.array([10.0, 0.0, -2.0, math.pi])
+    gs = np.zeros(lg.N_STATE)
+    go = _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO, target=back)
+    assert gs[lg.PHASE] == lg.FINAL and gs[lg.LINE_PSI] == pytest.approx(0.0)
+    assert go[3] == pytest.approx(0.0, abs=1e-9)        # the bow on the bearing, not on psi_d
+    _step(gs, [10.0, 0.004, -2.0, 0.0], ZERO, target=back)     # there, stopped, 4 mm off
+    assert gs[lg.LINE_PSI] == math.pi
+    go = _step(gs, [10.0, 0.004, -2.0, 0.0], ZERO, target=back)
+    assert abs(abs(go[3]) - math.pi) < 0.01 and abs(go[0]) < 1e-3      # turning on the spot
+    # a final heading within 90 degrees of the bearing keeps L through the target
+    gs = np.zeros(lg.N_STATE)
+    _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO, target=np.array([10.0, 0.0, -2.0, 1.2]))
+    assert gs[lg.LINE_PSI] == 1.2 and gs[lg.PHASE] == lg.APPROACH

@@ -5,12 +5,14 @@ import pytest
 
 from auv_afhsmc.core import schema
 from auv_afhsmc.core.config import plant_vehicle, run_config, vehicles
-from auv_afhsmc.core.control import CONTROLLER, FIELD_INDEX, make_law, reaching_rates
-from auv_afhsmc.core.family import ENVELOPE, family
+from auv_afhsmc.core.control import channel_lags, CONTROLLER, depth_rate, FIELD_INDEX, \
+    make_law, reaching_rates
+from auv_afhsmc.core.dynamics import pack_vehicle
+from auv_afhsmc.core.family import as_overrides, ENVELOPE, family
 from auv_afhsmc.core.integrators import rk4_step
 from auv_afhsmc.core.metrics import criteria
-from auv_afhsmc.core.rest import coast_kernel, N_REST_STATE, rest_kernel, RestParams, \
-    resting_kernel
+from auv_afhsmc.core.rest import coast_kernel, drift_kernel, N_REST_STATE, rest_kernel, \
+    rest_params, RestParams, resting_kernel
 from auv_afhsmc.core.simulation import simulate
 from auv_afhsmc.core.vehicle import VehicleParams
 
@@ -114,8 +116,13 @@ def test_coast_distance_against_the_integrated_drag():
         assert x * 0.99 <= c <= x * 1.15, (v, m, d, dq, c, x)
 
 
+#: the paper's vehicle as the rest's nominal model
+PAPER = plant_vehicle(run_config('case1'))
+REST = RestParams(**rest_params(PAPER, PAPER.B @ PAPER.limits, channel_lags(PAPER), {}, 0.01))
+
+
 def _rest(eta, nu, eta_d_dot=(0.0, 0.0, 0.0, 0.0), st=None, wrench=(0.1, 0.0, 0.0, 0.01)):
-    rp = RestParams(m_u=20.0, m_v=20.0, m_w=20.0, m_r=8.0, lim_x=40.0, lim_z=40.0, lim_n=10.0)
+    rp = REST
     st = np.zeros(N_REST_STATE) if st is None else st
     w = np.array(wrench, dtype=float)
     eta, dot = np.array(eta, float), np.array(eta_d_dot, float)
@@ -123,7 +130,8 @@ def _rest(eta, nu, eta_d_dot=(0.0, 0.0, 0.0, 0.0), st=None, wrench=(0.1, 0.0, 0.
     if resting_kernel(rp, st, eta, np.zeros(4), dot):
         w[:] = 0.0
         return True, w, st
-    return rest_kernel(rp, st, eta, np.array(nu, float), np.zeros(4), dot, w), w, st
+    return rest_kernel(rp, st, pack_vehicle(PAPER), eta, np.array(nu, float), np.zeros(4), dot,
+                       w), w, st
 
 
 def test_rest_zeroes_the_command_inside_the_band_and_leaves_it_past_the_exit():
@@ -147,6 +155,38 @@ def test_rest_is_not_entered(eta, nu, dot, wrench):
     st[1:4] = np.array(wrench)[[0, 2, 3]]         # the low-pass has settled on the command
     resting, w, _ = _rest(eta, nu, dot, st=st, wrench=wrench)
     assert not resting and w[0] == wrench[0]
+
+
+def test_the_drift_prediction_has_the_moment_still_in_flight_and_the_couplings():
+    """Left alone at the set-point at rest it stays; a yaw moment still coming out of the
+    lagged thruster, or a yaw rate whose decay leaves a sway through the paper's CG offset,
+    carries it out of the band, although each DOF's own coast distance is inside it."""
+    vp, eta_d = pack_vehicle(PAPER), np.array([1.0, 2.0, -3.0, 0.5])
+    assert drift_kernel(REST, vp, eta_d.copy(), np.zeros(4), eta_d, np.zeros(3))
+    # 1 N m through the 0.1 s lag: 0.1 N m s, 0.012 rad/s on 8.3 kg m^2, past 0.005 rad
+    assert not drift_kernel(REST, vp, eta_d.copy(), np.zeros(4), eta_d, np.array([0, 0, 1.0]))
+    nu = np.array([0.0, 0.0, 0.0, -4.6e-4])
+    assert coast_kernel(nu[3], REST.m_r, REST.d_r, REST.q_r, REST.horizon) < 0.5 * REST.band_psi
+    far = drift_kernel(REST, vp, eta_d.copy(), nu, eta_d, np.zeros(3))
+    e = eta_d.copy()
+    e[:2] += 0.006                      # the paper's case: 6 mm off, the sway not yet there
+    assert far and not drift_kernel(REST, vp, e, nu, eta_d, np.zeros(3))
+
+
+def test_the_depth_rate_keeps_the_heave_loop_stable_against_its_lag():
+    """T s^3 + s^2 + omega s + omega k2 (docs/controller.md): with Table 3's k2 = 5 /s a
+    0.27 s heave lag gave an unstable loop and a full-authority limit cycle at rest; bounded
+    by 0.5 / T every vehicle of the envelope keeps a damping ratio of 0.14 or more."""
+    assert depth_rate(5.0, 0.1, 10.8) == 5.0           # the paper's vehicle keeps Table 3's
+    assert depth_rate(5.0, 0.272, 9.2) == pytest.approx(0.5 / 0.272)
+    assert depth_rate(5.0, 0.1, 0.5) == 0.5
+    worst = 1.0
+    for v in family(40, 3):
+        law = make_law(run_config('case1', overrides=as_overrides(v))['controller'])
+        T, om, k2 = channel_lags(law.model)[1], law.params.om_z, law.params.k2
+        roots = np.roots([T, 1.0, om, om * k2])
+        worst = min(worst, min(-r.real / abs(r) for r in roots))
+    assert worst >= 0.14, worst
 
 
 def _criteria(vehicle, setpoint=None, duration=180.0, controller=None):
@@ -177,13 +217,12 @@ def test_the_bluerov2_yaw_command_no_longer_chatters_against_its_lag():
     assert c['ok'], c
 
 
-@pytest.mark.parametrize('vehicle', (
-    pytest.param('bluerov2_heavy', marks=pytest.mark.xfail(
-        strict=True, reason='heading overshoot 0.168 rad against the 0.15 allowed (issue 14)')),
-    'remus100'))
+@pytest.mark.parametrize('vehicle', ('bluerov2_heavy', 'remus100'))
 def test_the_line_guidance_brings_the_published_vehicles_to_rest_in_case_1(vehicle):
     """Both have damped sway, so the line-of-sight guidance steers them. Before it REMUS 100
-    never settled its heading (0.12-0.35 rad off) and neither came to rest."""
+    never settled its heading (0.12-0.35 rad off) and neither came to rest; the BlueROV2's
+    heading overshot by 0.168 rad (28 %) until the speed waited for the bow (line_align) and
+    the course's slip term was bounded to 0.05 rad."""
     c, res = _criteria(vehicle)
     assert res.config['controller']['guidance.puck_tau'] > 0.0
     assert c['ok'], c
@@ -220,11 +259,12 @@ def test_every_shipped_vehicle_holds_position_in_a_0_1_m_s_current_from_8_direct
 
 def test_a_seeded_family_of_50_envelope_vehicles_keeps_its_share():
     """50 vehicles of the envelope, each with a set-point within 30 m (sweep --family, seed 21,
-    calm water, 180 s): 29 meet every criterion of vehicles.md (none did at the start of
-    issue 14). A floor two under that measurement catches a regression across the family,
+    calm water, 180 s): 31 meet every criterion of vehicles.md (none did at the start of
+    issue 14, 29 before the line guidance turned at the target and the rest predicted its
+    drift). A floor two under that measurement catches a regression across the family,
     not one vehicle's luck; raise it as the guidance improves."""
     from auv_afhsmc.sweep import run_sweep
     rows = run_sweep(50, ['afhsmc'], seed=21, duration=180.0, workers=2, current_max=0.0,
                      progress=False, family=True)
     ok = sum(r['criteria_ok'] for r in rows)
-    assert ok >= 27, ok
+    assert ok >= 29, ok

@@ -201,7 +201,7 @@ def finish_kernel(lp: LawParams, ls: np.ndarray, gs: np.ndarray, geo: Tuple, vp:
     (:func:`rest.rest_kernel`, where the guidance's hold may rest), the guidance told the
     final wrench, and the guidance's diagnostics."""
     st = ls[L_REST:L_REST + N_REST_STATE]
-    resting = may_rest_kernel(gs) and rest_kernel(lp, st, eta, nu, eta_d, eta_d_dot, wrench)
+    resting = rest_kernel(lp, st, vp, eta, nu, eta_d, eta_d_dot, wrench, may_rest_kernel(gs))
     note_wrench_kernel(gs, geo, vp, nu, wrench)
     guidance_diagnostics_kernel(go, diag)
     diag[D_RESTING] = 1.0 if resting else 0.0
@@ -232,6 +232,26 @@ def reaching_rates(rates: Tuple[float, ...], lags: Tuple[float, ...], lag_ratio:
     """
     return tuple(min(w, lag_ratio / t, rate_max) if t > 0.0 else min(w, rate_max)
                  for w, t in zip(rates, lags))
+
+
+#: the depth surface's position rate k2 at most this over the heave actuator's lag [-]
+DEPTH_LAG_SHARE = 0.5
+
+
+def depth_rate(k2: float, lag: float, omega: float) -> float:
+    """The depth surface's position rate [1/s]: k2 (Table 3's 5 /s), at most
+    :data:`DEPTH_LAG_SHARE` / T_z and at most the surface's reaching rate omega [1/s].
+
+    Why: with s_z = e_dot + k2 e, the reaching S_dot = -omega S and a first-order lag T the
+    depth loop is T s^3 + s^2 + omega s + omega k2, stable only while k2 T < 1 (Routh). The
+    paper's vehicle has k2 T = 0.5 (least damping ratio 0.2); with 0.27 s lags Table 3's
+    k2 = 5 gave k2 T = 1.36 and a full-authority heave limit cycle of +-2 mm at rest. Without
+    the lag the loop is s^2 + omega s + omega k2, of damping ratio sqrt(omega / k2) / 2: the
+    position loop must not outrun the surface's (a heavy vehicle's omega is 0.5 /s). Bounded
+    both ways the least damping ratio stays at 0.14 or more across the envelope.
+    """
+    bound = min(k2, omega)
+    return min(bound, DEPTH_LAG_SHARE / lag) if lag > 0.0 else bound
 
 
 def pid_gains(model: VehicleParams, lags: Tuple[float, ...], g: Mapping[str, Any],
@@ -302,9 +322,10 @@ class ControlLaw:
             if key in g:
                 values[name] = g[key]
         values.update(om_x=rates[0], om_z=rates[1], om_n=rates[2],
-                      share=delta / (k * phi + delta))
+                      share=delta / (k * phi + delta),
+                      k2=depth_rate(gain(g, 'sliding.k2'), lags[1], rates[1]))
         values.update(pid_gains(model, lags, g, self.dt))
-        values.update(rest_params(model, self.limits, g, self.dt))
+        values.update(rest_params(model, self.limits, lags, g, self.dt))
         values.update(extra or {})
         self.params = LawParams(**{k: float(v) for k, v in values.items()})
         self._wrench = np.zeros(4)

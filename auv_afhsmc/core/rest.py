@@ -4,11 +4,12 @@ A neutrally buoyant vehicle at its set-point in still water needs no force; a co
 keeps moving there (a dither, a limit cycle against the actuator lag) wears the thrusters.
 So every law's command passes :func:`rest_kernel`:
 
-- it *enters* rest when the set-point is fixed, the recent command is small (its low-pass,
-  time constant ``rest.tau``, within ``rest.force`` of each actuator's limit: nothing, such as a
-  current or a net buoyancy, is being held), and each DOF's error plus the distance it would
-  still coast with no force stays inside the band (``rest.position`` [m], ``rest.heading``
-  [rad]);
+- it *enters* rest when the set-point is fixed, the recent command is small (the low-pass of
+  its magnitude, time constant ``rest.tau``, within ``rest.force`` of each actuator's limit:
+  nothing, such as a current or a net buoyancy, is being held, and no oscillation is going
+  on), each DOF's error plus the distance it would still coast with no force stays inside
+  the band (``rest.position`` [m], ``rest.heading`` [rad]), and so does the nominal model
+  left alone for ``rest.horizon`` (:func:`drift_kernel`);
 - while it rests the command is zero and the law is not stepped (its state waits);
 - it *leaves* rest when an error passes ``rest.exit`` times the band, or the set-point moves
   or changes; the law then corrects as before.
@@ -16,17 +17,24 @@ So every law's command passes :func:`rest_kernel`:
 The coast distance comes from the nominal model, per DOF with inertia m, linear and quadratic
 damping d, d_q and speed v: with d > 0 the vehicle stops after (m / d_q) ln(1 + d_q |v| / d)
 (m |v| / d when d_q = 0); with d_q only it never stops, and in the horizon T it goes
-(m / d_q) ln(1 + d_q |v| T / m); at most |v| T in any case.
+(m / d_q) ln(1 + d_q |v| T / m); at most |v| T in any case. It is the cheap first test.
+
+The prediction then runs the coupled model: what the actuators still deliver once the command
+is zero (the past commands through the nominal first-order lags T: a force F dies out as
+F e^(-t/T)), and the couplings of a CG offset or added-mass cross terms, through which a
+decaying yaw rate leaves a sway. Without it a vehicle with quadratic-only yaw damping entered
+rest as its yaw rate crossed zero and coasted out of the band on the moment still in flight,
+and the paper's vehicle drifted out of the band on the sway its last yaw rate left.
 """
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, NamedTuple
+from typing import Any, Dict, NamedTuple, Tuple
 
 import numpy as np
 
 from . import schema
-from .dynamics import wrap_kernel
+from .dynamics import nominal_accel_kernel, wrap_kernel
 from .jit import njit
 from .vehicle import VehicleParams
 
@@ -71,18 +79,26 @@ class RestParams(NamedTuple):
     lim_x: float = 1.0           # per-DOF force limits [N, N m]
     lim_z: float = 1.0
     lim_n: float = 1.0
+    k_x: float = 1.0             # actuator lag steps dt / T of the X, Z, N channels [-]
+    k_z: float = 1.0
+    k_n: float = 1.0
+    lag_x: float = 0.0           # ... and the lags T [s]
+    lag_z: float = 0.0
+    lag_n: float = 0.0
 
 
-#: Layout of the rest state (in the law's state vector): resting (0/1), the low-passed X, Z, N
-#: command, the set-point the rest began at
-N_REST_STATE = 8
+#: Layout of the rest state (in the law's state vector): resting (0/1), the low-passed |X|,
+#: |Z|, |N| command, the set-point the rest began at, the X, Z, N the actuators still apply
+#: (the command through their nominal lags)
+N_REST_STATE = 11
 
 
-def rest_params(model: VehicleParams, limits: np.ndarray, g: Dict[str, Any],
-                dt: float) -> Dict[str, float]:
+def rest_params(model: VehicleParams, limits: np.ndarray, lags: Tuple[float, float, float],
+                g: Dict[str, Any], dt: float) -> Dict[str, float]:
     """The fields of :class:`RestParams` from the controller parameters ``g``, the nominal
-    model and the per-DOF force limits [N, N m] of the layout. A law's own constants tuple
-    carries these fields too, and :func:`rest_kernel` reads them from it."""
+    model, the per-DOF force limits [N, N m] of the layout and the X, Z, N channels' actuator
+    lags [s]. A law's own constants tuple carries these fields too, and :func:`rest_kernel`
+    reads them from it."""
     def get(name: str) -> float:
         return float(g.get(name, PARAMETERS[name].default))
     M, d, q = model.M, model.d_lin, model.d_quad
@@ -91,7 +107,11 @@ def rest_params(model: VehicleParams, limits: np.ndarray, g: Dict[str, Any],
         force=get('rest.force'), k_lp=min(1.0, dt / get('rest.tau')),
         horizon=get('rest.horizon'), m_u=M[0, 0], m_v=M[1, 1], m_w=M[2, 2], m_r=M[3, 3],
         d_u=d[0], d_v=d[1], d_w=d[2], d_r=d[3], q_u=q[0], q_v=q[1], q_w=q[2], q_r=q[3],
-        lim_x=limits[0], lim_z=limits[2], lim_n=limits[3])
+        lim_x=limits[0], lim_z=limits[2], lim_n=limits[3],
+        k_x=min(1.0, dt / lags[0]) if lags[0] > 0 else 1.0,
+        k_z=min(1.0, dt / lags[1]) if lags[1] > 0 else 1.0,
+        k_n=min(1.0, dt / lags[2]) if lags[2] > 0 else 1.0,
+        lag_x=lags[0], lag_z=lags[1], lag_n=lags[2])
 
 
 @njit
@@ -105,6 +125,66 @@ def coast_kernel(v: float, m: float, d: float, dq: float, horizon: float) -> flo
     if dq > 0.0:
         out = min(out, m / dq * math.log1p(dq * a * horizon / m))
     return out
+
+
+#: step of the coast's prediction [s]
+COAST_STEP = 0.05
+
+
+@njit
+def drift_kernel(rp: Any, vp: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
+                 applied: np.ndarray) -> bool:
+    """Whether the vehicle, left alone now, stays inside the band for the horizon: the nominal
+    still-water model (``vp``, :func:`dynamics.pack_vehicle`) run forward from (eta, nu) with a
+    zero command, the X, Z, N the actuators still apply (``applied``) dying out through their
+    lags. Unlike the per-DOF coast distance this has the couplings: a yaw rate that decays
+    through a CG offset or an added-mass cross term leaves a sway."""
+    h = COAST_STEP
+    e = eta.copy()
+    v = nu.copy()
+    tau = np.zeros(4)
+    acc = np.empty(4)
+    lags = (rp.lag_x, rp.lag_z, rp.lag_n)
+    slots = (0, 2, 3)
+    k1, k2, k3, k4 = np.empty(4), np.empty(4), np.empty(4), np.empty(4)
+    w = np.empty(4)
+    t = 0.0
+    while t < rp.horizon:
+        # RK4 on nu with the dying wrench evaluated at the stage times, Euler-exact kinematics
+        for stage in range(4):
+            ts = t + (0.0, 0.5, 0.5, 1.0)[stage] * h
+            for i in range(3):
+                lag = lags[i]
+                tau[slots[i]] = applied[i] * math.exp(-ts / lag) if lag > 0.0 else 0.0
+            if stage == 0:
+                w[:] = v
+            elif stage == 3:
+                w[:] = v + h * k3
+            else:
+                w[:] = v + 0.5 * h * (k1 if stage == 1 else k2)
+            nominal_accel_kernel(vp, w, tau, acc)
+            if stage == 0:
+                k1[:] = acc
+            elif stage == 1:
+                k2[:] = acc
+            elif stage == 2:
+                k3[:] = acc
+            else:
+                k4[:] = acc
+        v_new = v + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        um, vm = 0.5 * (v[0] + v_new[0]), 0.5 * (v[1] + v_new[1])
+        psi_m = e[3] + 0.25 * h * (v[3] + v_new[3])
+        cs, sn = math.cos(psi_m), math.sin(psi_m)
+        e[0] += h * (cs * um - sn * vm)
+        e[1] += h * (sn * um + cs * vm)
+        e[2] += h * 0.5 * (v[2] + v_new[2])
+        e[3] += h * 0.5 * (v[3] + v_new[3])
+        v[:] = v_new
+        t += h
+        if max(abs(e[0] - eta_d[0]), abs(e[1] - eta_d[1]), abs(e[2] - eta_d[2])) > rp.band or \
+                abs(wrap_kernel(e[3] - eta_d[3])) > rp.band_psi:
+            return False
+    return True
 
 
 @njit
@@ -129,23 +209,35 @@ def resting_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray,
     if moving or far or changed:
         st[0] = 0.0
         return False
+    _applied_kernel(rp, st, 0.0, 0.0, 0.0)
     return True
 
 
 @njit
-def rest_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
-                eta_d_dot: np.ndarray, wrench: np.ndarray) -> bool:
-    """Whether the vehicle comes to rest now, checked after the law ran; if so ``wrench`` is
-    set to zero.
+def _applied_kernel(rp: Any, st: np.ndarray, x: float, z: float, n: float) -> None:
+    """The X, Z, N [N, N m] the actuators apply, as the command (x, z, n) through their
+    nominal first-order lags."""
+    st[8] += (x - st[8]) * rp.k_x
+    st[9] += (z - st[9]) * rp.k_z
+    st[10] += (n - st[10]) * rp.k_n
+
+
+@njit
+def rest_kernel(rp: Any, st: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np.ndarray,
+                eta_d: np.ndarray, eta_d_dot: np.ndarray, wrench: np.ndarray,
+                allowed: bool = True) -> bool:
+    """Whether the vehicle comes to rest now (and ``allowed``: the guidance may rest), checked
+    after the law ran; if so ``wrench`` is set to zero.
 
     ``rp`` is a :class:`RestParams` or any named tuple with its fields (a law's constants),
     ``st`` the rest state (:data:`N_REST_STATE`), ``wrench`` the law's command [N, N m].
     """
     k = rp.k_lp
-    st[1] += (wrench[0] - st[1]) * k
-    st[2] += (wrench[2] - st[2]) * k
-    st[3] += (wrench[3] - st[3]) * k
-    if rp.band <= 0.0 or moving_kernel(eta_d_dot):
+    st[1] += (abs(wrench[0]) - st[1]) * k
+    st[2] += (abs(wrench[2]) - st[2]) * k
+    st[3] += (abs(wrench[3]) - st[3]) * k
+    if rp.band <= 0.0 or not allowed or moving_kernel(eta_d_dot):
+        _applied_kernel(rp, st, wrench[0], wrench[2], wrench[3])
         return False
     ex, ey, ez = eta[0] - eta_d[0], eta[1] - eta_d[1], eta[2] - eta_d[2]
     e_psi = abs(wrap_kernel(eta[3] - eta_d[3]))
@@ -157,8 +249,10 @@ def rest_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d:
         e_psi + coast_kernel(nu[3], rp.m_r, rp.d_r, rp.q_r, h) <= rp.band_psi
     quiet = abs(st[1]) <= rp.force * rp.lim_x and abs(st[2]) <= rp.force * rp.lim_z and \
         abs(st[3]) <= rp.force * rp.lim_n
-    if not (near and quiet):
+    if not (near and quiet and drift_kernel(rp, vp, eta, nu, eta_d, st[8:11])):
+        _applied_kernel(rp, st, wrench[0], wrench[2], wrench[3])
         return False
+    _applied_kernel(rp, st, 0.0, 0.0, 0.0)
     st[0] = 1.0
     st[4], st[5], st[6], st[7] = eta_d[0], eta_d[1], eta_d[2], eta_d[3]
     wrench[:] = 0.0

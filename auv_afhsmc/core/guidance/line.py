@@ -7,6 +7,12 @@ final heading comes with the arrival (docs/model.md item 5). Like the thrust-dir
 guidance it steers the pivot point, which a yaw moment does not accelerate (through a CG
 offset a yaw moment pushes the body origin sideways).
 
+0. *The plan*: a target farther than the lookahead whose heading lies more than 90 degrees
+   off the bearing to it (``TURN_AT``) is reached along the bearing (L through the target
+   along the bearing, the final leg from here), and the bow turns at the target, where a
+   turn moves the pivot no more. Running past the target to the far end of L and back, as
+   before, cost a REMUS 100 two half-turns at 0.12 rad/s and 2 D of travel. Otherwise L runs
+   through the target along its heading psi_d, and the phases below follow.
 1. *Approach* (phase ``APPROACH``): to the waypoint W = p_d - D t on L, D behind the target
    (t = [cos psi_d, sin psi_d]), with the bow on the bearing to W.
 2. *Final leg* (phase ``FINAL``), once within the lookahead of W, or from a start already on
@@ -16,11 +22,12 @@ offset a yaw moment pushes the body origin sideways).
        u_ref   = sat(-k_s s, U), |u_ref| <= sqrt(2 a |s|)           (brakes to the goal)
        sigma   = tanh(-s / s_0)                                    (+1 ahead, -1 astern)
        psi_ref = psi_d - sigma atan(c / Delta') - slip,  Delta' = max(Delta, |s| / 2)
-       slip    = min(1, (u / U)^2) atan(v u / (u^2 + u_0^2)),  |slip| <= 0.1 rad
+       slip    = min(1, (u / U)^2) atan(v u / (u^2 + u_0^2)),  |slip| <= 0.05 rad
 
    This is LOS in either direction on the course: the sideslip held at cruise is taken out
    (u_0 = U / 10). Not while braking, where the turns it asks for would leave a sway the
-   vehicle then drifts on; and at most 0.1 rad, since more fed a turn's sway back into it.
+   vehicle then drifts on; and at most 0.05 rad, since more fed a turn's or a start's sway
+   back into it (0.1 rad took a BlueROV2's case 1 heading 0.15 rad past psi_d).
    c decays at |u| / Delta' per metre run, and the correction fades with sigma as the vehicle
    stops, so the heading ends on psi_d. The lookahead grows with the distance to go, so a
    start off L does not turn steeply far out (the heading's overshoot).
@@ -45,9 +52,14 @@ turn changes it, only the damping and a surge acceleration on a tilted bow. What
 at the stop is sway, which quadratic sway damping hardly removes (0.2 mm/s carries a BlueROV2
 2 cm in 100 s). So while the final leg brakes the bow is tilted by zeta / (m_u u), at most
 ``tilt_max``: zeta then falls with u, and the vehicle stops without sway. The tilt is taken
-back at rest, where a turn changes no sway. In every
-phase the speed waits for the bow (``align``), and it is cut in a spin (|r| past 1.5 r_max:
-at speed the Munk moment can beat the yaw authority).
+back at rest, where a turn changes no sway. Braking is the speed asked falling below the
+reference, decided before the cut for the bow below: a cut it decided on fed the tilt that
+caused it, and held a BlueROV2's bow 0.05 rad off L for 100 s.
+
+In every phase the speed waits for the bow (``align``, ``guidance.line_align`` 0.1 rad: the
+line guidance has no turn on the spot, so this is what keeps a start from accelerating
+through its first turn and drifting off L), and it is cut in a spin (|r| past 1.5 r_max: at
+speed the Munk moment can beat the yaw authority).
 
 The output has the thrust-direction guidance's layout (``guidance.N_OUT``), so the laws take
 it as they are; the sway is left to the plant (v_ref = v). Every constant
@@ -70,15 +82,20 @@ from .model import _pivot_at
 #: re-approaches made, the final leg's goal on L (along-track; 0 the target, < 0 backing off),
 #: whether it stopped at the target within c_tol; the low-passed surge command [N], the
 #: current's world estimate [m/s], whether the hold weathervanes (0/1), how long the
-#: estimate has run [s], the last surge [m/s] and its low-passed rate [m/s^2]
+#: estimate has run [s], the last surge [m/s] and its low-passed rate [m/s^2], the direction
+#: of the final leg's line L [rad] (the bearing to the target, or its heading)
 FIELDS = ('key_set', 'key_x', 'key_y', 'key_psi', 'phase', 'wp_x', 'wp_y', 'u_ref',
           'u_ref_set', 'n_re', 'goal_s', 'arrived', 'x_lp', 'cur_x', 'cur_y', 'cur_on',
-          'cur_t', 'u_prev', 'udot_lp')
+          'cur_t', 'u_prev', 'udot_lp', 'line_psi')
 (KEY_SET, KEY_X, KEY_Y, KEY_PSI, PHASE, WP_X, WP_Y, UREF, UREF_SET, N_RE,
- GOAL_S, ARRIVED, X_LP, CUR_X, CUR_Y, CUR_ON, CUR_T, U_PREV, UDOT_LP) = range(len(FIELDS))
+ GOAL_S, ARRIVED, X_LP, CUR_X, CUR_Y, CUR_ON, CUR_T, U_PREV, UDOT_LP,
+ LINE_PSI) = range(len(FIELDS))
 N_STATE = len(FIELDS)
 #: phases
 APPROACH, FINAL, PURSUIT = 0.0, 1.0, 2.0
+#: a plan whose final heading is more than this off the bearing to the target turns at the
+#: target instead of running past it to the far end of L and back [rad]
+TURN_AT = 0.5 * math.pi
 
 
 class LineConstants(NamedTuple):
@@ -96,7 +113,7 @@ class LineConstants(NamedTuple):
     s_0: float = 0.2            # distance over which the LOS direction fades [m]
     c_tol: float = 0.01         # lateral error that calls for a re-approach [m]
     n_re: float = 3.0           # re-approaches at most [-]
-    align: float = 0.3          # heading error that cuts the speed to 1/e [rad]
+    align: float = 0.1          # heading error that cuts the speed to 1/e [rad]
     u_band: float = 0.3         # anti-windup band of the surge reference [m/s]
     px: float = 0.0             # the pivot point in the body (guidance.pivot_point) [m]
     py: float = 0.0
@@ -148,21 +165,31 @@ def line_constants(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
         k_psi=min(p.k_psi, 0.25 * yaw_rate), k_s=p.line_k_s,
         look=p.line_look * L,
         D=p.line_leg * L, D_re=0.5 * p.line_leg * L, s_0=p.line_fade * L, c_tol=p.line_c_tol,
-        n_re=p.line_n_re, align=p.align_width, u_band=p.u_band, px=pivot[0], py=pivot[1],
+        n_re=p.line_n_re, align=p.line_align, u_band=p.u_band, px=pivot[0], py=pivot[1],
         mass_ratio=m_v / m_u, tilt_max=p.line_tilt, d_u=d_lin[0], q_u=d_quad[0], m_u=m_u,
         cur_v0=p.line_cur_v0, k_cur=min(1.0, dt / p.line_cur_tau))
 
 
 @njit
-def _plan(lc: LineConstants, gs: np.ndarray, x: float, y: float, eta_d: np.ndarray) -> None:
-    """A new plan to the fixed set-point: the final leg at once from behind the target on L
-    within the lookahead, else an approach to W, D behind it; (x, y) is the pivot's place."""
+def _plan(lc: LineConstants, gs: np.ndarray, x: float, y: float, eta_d: np.ndarray,
+          bearing: bool) -> None:
+    """A new plan to the fixed set-point from the pivot's place (x, y). Farther than the
+    lookahead (and ``bearing``), the final leg runs from here along the bearing to the target,
+    and the heading turns at the target, where a turn moves the pivot no more. Else L runs
+    through the target along its heading: the final leg at once from behind the target on L
+    within the lookahead, else an approach to W, D behind it."""
     tx, ty = math.cos(eta_d[3]), math.sin(eta_d[3])
     gx, gy = _pivot_at(lc.px, lc.py, eta_d[0], eta_d[1], eta_d[3])
     ex, ey = x - gx, y - gy
+    gs[GOAL_S] = gs[ARRIVED] = 0.0
+    gs[LINE_PSI] = eta_d[3]
+    chi = math.atan2(-ey, -ex)
+    if bearing and math.hypot(ex, ey) > lc.look and abs(wrap_kernel(chi - eta_d[3])) > TURN_AT:
+        gs[LINE_PSI] = chi
+        gs[PHASE] = FINAL
+        return
     s, c = ex * tx + ey * ty, -ex * ty + ey * tx
     gs[WP_X], gs[WP_Y] = gx - lc.D * tx, gy - lc.D * ty
-    gs[GOAL_S] = gs[ARRIVED] = 0.0
     on_line = s <= 0.0 and abs(c) < lc.look and -s >= 2.0 * abs(c)
     gs[PHASE] = FINAL if on_line else APPROACH
 
@@ -216,7 +243,7 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
             eta_d[3] != gs[KEY_PSI]:
         gs[KEY_SET], gs[KEY_X], gs[KEY_Y], gs[KEY_PSI] = 1.0, eta_d[0], eta_d[1], eta_d[3]
         gs[N_RE] = 0.0
-        _plan(lc, gs, x, y, eta_d)
+        _plan(lc, gs, x, y, eta_d, True)
     psid = eta_d[3]
     near = math.hypot(x - eta_d[0], y - eta_d[1]) < 2.0 * lc.look
     if gs[PHASE] == FINAL:
@@ -235,9 +262,11 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
             # pushed away: approach again, into the current along the upstream line
             up = eta_d.copy()
             up[3] = psid
-            _plan(lc, gs, x, y, up)
+            _plan(lc, gs, x, y, up, False)
             weathervane = gs[PHASE] == FINAL
-    tx, ty = math.cos(psid), math.sin(psid)
+    # the line L: along the final heading, or the bearing the plan took
+    chi = psid if weathervane else gs[LINE_PSI]
+    tx, ty = math.cos(chi), math.sin(chi)
     gx, gy = _pivot_at(lc.px, lc.py, eta_d[0], eta_d[1], psid)   # its place at the set-point
     ex, ey = x - gx, y - gy
     s, c = ex * tx + ey * ty, -ex * ty + ey * tx
@@ -264,7 +293,7 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         # the course, not the heading: the sideslip v / u the vehicle holds (a yaw moment
         # through a CG offset, a turn) is taken out, fading at low speed
         q = min(1.0, (u / lc.U) ** 2)
-        slip = max(-0.1, min(0.1, q * math.atan(v * u / (u * u + (0.1 * lc.U) ** 2))))
+        slip = max(-0.05, min(0.05, q * math.atan(v * u / (u * u + (0.1 * lc.U) ** 2))))
         # the lookahead grows with the distance to go: no steep correction far from the goal;
         # in the upstream hold the flow's speed U_c moves the vehicle across, so there it is
         # U_c times 15 s (the lateral error's time constant), within 0.2 .. 1 lookaheads
@@ -272,7 +301,7 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         if weathervane:
             u_c = math.hypot(gs[CUR_X], gs[CUR_Y])
             look = max(0.2 * lc.look, min(lc.look, 15.0 * u_c))
-        psi_ref = wrap_kernel(psid - sigma * math.atan(c / look) - slip)
+        psi_ref = wrap_kernel(chi - sigma * math.atan(c / look) - slip)
         u_t = max(-lc.U, min(lc.U, -lc.k_s * e_s))
         brake = math.sqrt(2.0 * lc.a * abs(e_s))
         u_t = max(-brake, min(brake, u_t))
@@ -282,31 +311,34 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         # LOS taking the error out both ways
         if gs[GOAL_S] == 0.0 and abs(s) < lc.c_tol and abs(u) < 0.01 and not weathervane:
             tol = 2.0 * lc.c_tol if gs[ARRIVED] != 0.0 else lc.c_tol
-            if abs(c) <= tol:
+            if abs(c) <= tol and chi != psid:
+                gs[LINE_PSI] = psid             # at the target along the bearing: turn there
+            elif abs(c) <= tol:
                 gs[ARRIVED] = 1.0
             elif gs[N_RE] < lc.n_re:
                 gs[N_RE] += 1.0
                 gs[GOAL_S] = -lc.D_re
                 gs[ARRIVED] = 0.0
+    if gs[UREF_SET] == 0.0:
+        gs[UREF], gs[UREF_SET] = u, 1.0
+    if gs[PHASE] == FINAL and (u_t - gs[UREF]) * u < 0.0 and abs(u) > 0.02 * lc.U and \
+            not weathervane:
+        # braking: the lateral momentum zeta = m_v v + m_u u theta (theta = psi - psi_d)
+        # changes by no turn, only by m_u u_dot theta, and what is left of it at the stop is
+        # sway. The tilt zeta / (m_u u) brings it to zero with the speed (docs/controller.md).
+        # Decided on the speed asked before the bow's cut below, which it would else feed
+        theta = wrap_kernel(psi - chi)
+        zeta = lc.mass_ratio * v + u * theta            # zeta / m_u [m/s]
+        psi_ref = wrap_kernel(chi + max(-lc.tilt_max, min(lc.tilt_max, zeta / u)))
     e_psi = wrap_kernel(psi_ref - psi)
     # the speed waits for the bow, and stops in a spin (a Munk moment past the yaw authority)
     u_t *= math.exp(-(e_psi / lc.align) ** 2)
     if abs(nu[3]) > 1.5 * lc.r_max:
         u_t = 0.0
-    if gs[UREF_SET] == 0.0:
-        gs[UREF], gs[UREF_SET] = u, 1.0
     step = max(-lc.a * lc.dt, min(lc.a * lc.dt, u_t - gs[UREF]))
     u_ref = min(max(gs[UREF] + step, u - lc.u_band), u + lc.u_band)
     u_dot = (u_ref - gs[UREF]) / lc.dt
     gs[UREF] = u_ref
-    if gs[PHASE] == FINAL and u_dot * u < 0.0 and abs(u) > 0.02 * lc.U and not weathervane:
-        # braking: the lateral momentum zeta = m_v v + m_u u theta (theta = psi - psi_d)
-        # changes by no turn, only by m_u u_dot theta, and what is left of it at the stop is
-        # sway. The tilt zeta / (m_u u) brings it to zero with the speed (docs/controller.md)
-        theta = wrap_kernel(psi - psid)
-        zeta = lc.mass_ratio * v + u * theta            # zeta / m_u [m/s]
-        psi_ref = wrap_kernel(psid + max(-lc.tilt_max, min(lc.tilt_max, zeta / u)))
-        e_psi = wrap_kernel(psi_ref - psi)
     r_ref = max(-lc.r_max, min(lc.r_max, lc.k_psi * e_psi))
     go[0], go[1], go[2], go[3], go[4] = u_ref, u_dot, r_ref, psi_ref, nu[1]
     go[5], go[6], go[7], go[8] = dist, c, 1.0 if reverse else 0.0, 0.0

@@ -133,6 +133,9 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
     ('line_a_share', 0.25, '... acceleration limit as a share of the surge authority [-]',
      schema.positive),
     ('line_k_s', 0.6, '... along-track gain of the final leg [1/s]', schema.positive),
+    ('line_align', 0.1, '... heading error that cuts the surge reference to 1/e: the speed '
+     'waits for the bow, which the line guidance has no turn on the spot for [rad]',
+     schema.positive),
     ('line_look', 3.0, '... LOS lookahead [vehicle lengths (m / 20 kg)^(1/3) m]',
      schema.positive),
     ('line_leg', 5.0, '... final leg length [vehicle lengths]', schema.positive),
