@@ -1,5 +1,6 @@
 """The controller node over real DDS: bad or stale state gives a safe wrench with the reason,
-bad set-points and parameters are refused, and good data brings control back."""
+bad set-points and parameters are refused, and good data brings control back; the state from
+nav_msgs/Odometry or from pose and twist; /diagnostics; the ~/enable service."""
 import os
 import subprocess
 import sys
@@ -8,30 +9,38 @@ import time
 import numpy as np
 import pytest
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.srv import SetParameters
 from rclpy.parameter import Parameter
+from std_srvs.srv import SetBool
 
-from auv_afhsmc.core.control import FIELD_INDEX, STATUS_BAD_STATE, STATUS_OK, STATUS_STALE
+from auv_afhsmc.core.control import FIELD_INDEX, STATUS_BAD_STATE, STATUS_DISABLED, \
+    STATUS_OK, STATUS_STALE
 from auv_afhsmc.ros import convert
 from auv_afhsmc.ros.graph import TOPICS
 
 
-@pytest.fixture
-def graph():
+@pytest.fixture(params=['odom'])
+def graph(request):
+    """The controller node in a process, and a tester node that feeds it: the state on
+    ``odom`` (the default), or with ``pose_twist`` on pose and twist (state_topic '')."""
     domain = 40 + os.getpid() % 50
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
     old = os.environ.get('ROS_DOMAIN_ID')
     os.environ['ROS_DOMAIN_ID'] = str(domain)
-    proc = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.ros.controller_node'],
+    args = [] if request.param == 'odom' else ['--ros-args', '-p', "state_topic:=''"]
+    proc = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.ros.controller_node'] + args,
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     rclpy.init()
     node = rclpy.create_node('controller_tester')
-    got = {'cmd': [], 'state': []}
+    got = {'cmd': [], 'state': [], 'diag': []}
     for rel, key in (('cmd_wrench', 'cmd'), ('controller/state', 'state')):
         cls, qos = TOPICS[rel]
         node.create_subscription(cls, f'/auv/{rel}', lambda m, k=key: got[k].append(m), qos)
+    node.create_subscription(DiagnosticArray, '/diagnostics', got['diag'].append, 10)
+    names = ('odom', 'setpoint') if request.param == 'odom' else ('pose', 'twist', 'setpoint')
     pubs = {rel: node.create_publisher(TOPICS[rel][0], f'/auv/{rel}', TOPICS[rel][1])
-            for rel in ('pose', 'twist', 'setpoint')}
+            for rel in names}
     yield node, pubs, got, proc
     proc.terminate()
     proc.wait(10)
@@ -46,8 +55,11 @@ def _feed(node, pubs, seconds, eta=(0.0, 0.0, 0.0, 0.0), state=True):
     while time.monotonic() < end:
         if state:
             t = node.get_clock().now().nanoseconds * 1e-9
-            pubs['pose'].publish(convert.pose_msg(t, eta))
-            pubs['twist'].publish(convert.twist_msg(t, np.zeros(4)))
+            if 'odom' in pubs:
+                pubs['odom'].publish(convert.odom_msg(t, eta, np.zeros(4)))
+            else:
+                pubs['pose'].publish(convert.pose_msg(t, eta))
+                pubs['twist'].publish(convert.twist_msg(t, np.zeros(4)))
         rclpy.spin_once(node, timeout_sec=0.02)
 
 
@@ -57,6 +69,7 @@ def _last(got):
     return w, status
 
 
+@pytest.mark.parametrize('graph', ['odom', 'pose_twist'], indirect=True)
 def test_nan_and_stale_state_give_a_zero_wrench_and_control_comes_back(graph):
     node, pubs, got, proc = graph
     pubs['setpoint'].publish(convert.pose_msg(0.0, [11.0, 8.0, -5.0, 0.6]))
@@ -104,3 +117,56 @@ def test_unknown_law_at_start_exits_with_one_line():
                          timeout=30)
     assert res.returncode == 2
     assert 'law' in res.stderr and 'Traceback' not in res.stderr + res.stdout
+
+
+def _controller_status(got):
+    for arr in reversed(got['diag']):
+        for st in arr.status:
+            if st.name.startswith('auv/controller'):
+                return st
+    return None
+
+
+def test_diagnostics_say_error_within_1_5_s_of_a_lost_state_and_ok_once_it_is_back(graph):
+    """diagnostic_updater's conventions: name "node: task", hardware_id the vehicle, a level,
+    the reason, key-values (rate, missed periods, input ages, saturation)."""
+    node, pubs, got, proc = graph
+    pubs['setpoint'].publish(convert.pose_msg(0.0, [11.0, 8.0, -5.0, 0.6]))
+    _feed(node, pubs, 2.5)
+    st = _controller_status(got)
+    assert st is not None, 'no /diagnostics from the controller'
+    assert st.level == DiagnosticStatus.OK and st.hardware_id == 'auv', st
+    keys = {kv.key for kv in st.values}
+    assert {'commands sent', 'periods missed', 'state age [s]', 'sat_X'} <= keys, keys
+    got['diag'].clear()
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 3.0:
+        rclpy.spin_once(node, timeout_sec=0.02)
+        st = _controller_status(got)
+        if st is not None and st.level == DiagnosticStatus.ERROR:
+            break
+    assert st.level == DiagnosticStatus.ERROR and 'stale' in st.message, st
+    assert time.monotonic() - t0 <= 1.5
+    got['diag'].clear()
+    _feed(node, pubs, 1.5)
+    assert _controller_status(got).level == DiagnosticStatus.OK
+
+
+def test_disabled_by_the_enable_service_it_commands_zero_and_says_so(graph):
+    node, pubs, got, proc = graph
+    client = node.create_client(SetBool, '/auv/controller/enable')
+    assert client.wait_for_service(timeout_sec=20)
+    pubs['setpoint'].publish(convert.pose_msg(0.0, [11.0, 8.0, -5.0, 0.6]))
+    _feed(node, pubs, 2.0)
+    assert abs(_last(got)[0][2]) > 1.0
+    for on in (False, True):
+        fut = client.call_async(SetBool.Request(data=on))
+        rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
+        assert fut.result().success
+        _feed(node, pubs, 1.0)
+        w, status = _last(got)
+        if on:
+            assert status == STATUS_OK and abs(w[2]) > 1.0
+        else:
+            assert status == STATUS_DISABLED and np.allclose(w, 0.0)
+            assert _controller_status(got).level == DiagnosticStatus.WARN

@@ -37,11 +37,12 @@ STATE_FIELDS = (
     'u_ref', 'r_ref',                    # guidance references [m/s, rad/s]
     'psi_ref', 'dist', 'cross_track',    # guidance: heading reference, distance to the set-point,
     'reverse',                           # cross-track error [rad, m, m]; 1 when thrusting astern
-    'status',                            # 0 ok, 1 no set-point, 2 bad state, 3 stale state
+    'status',                            # 0 ok, 1 no set-point, 2 bad state, 3 stale state,
+                                         # 4 disabled (the controller node's ~/enable)
     'resting',                           # 1 in the dead band at a fixed set-point (rest.py)
 )
 FIELD_INDEX = {n: i for i, n in enumerate(STATE_FIELDS)}
-STATUS_OK, STATUS_NO_SETPOINT, STATUS_BAD_STATE, STATUS_STALE = 0, 1, 2, 3
+STATUS_OK, STATUS_NO_SETPOINT, STATUS_BAD_STATE, STATUS_STALE, STATUS_DISABLED = 0, 1, 2, 3, 4
 
 
 #: STATE_FIELDS positions, for the kernels
@@ -378,6 +379,10 @@ CONTROLLER: Dict[str, schema.Param] = {
     'min_subscribers': schema.Param(0, 'send no command until cmd_wrench has this many '
                                     'subscribers (bringup: plant and recorder) [-]',
                                     schema.integer),
+    'state_topic': schema.Param('odom', 'nav_msgs/Odometry topic of the state (the node): pose '
+                                'in its frame (odom), twist in its child frame (base_link), '
+                                "as REP-105 has it; '' takes the pose and twist topics",
+                                schema.text),
 }
 for _key, _default, _desc, _check in GUIDANCE_PARAMETERS:
     CONTROLLER[f'guidance.{_key}'] = schema.Param(_default, 'guidance: ' + _desc, _check)

@@ -1,8 +1,15 @@
 """``controller``: the AFHSMC (or a baseline) as a ROS node, a thin shell around core.control.
 
-Subscribes ``pose``, ``twist``, ``setpoint``, ``setpoint_twist``; publishes ``cmd_wrench`` and
+Subscribes the state, ``setpoint`` and ``setpoint_twist``; publishes ``cmd_wrench`` and
 ``controller/state`` (std_msgs/Float64MultiArray, layout ``core.control.STATE_FIELDS``, named in
-the message's dimension label).
+the message's dimension label) and ``/diagnostics``. The state comes from one
+``nav_msgs/Odometry`` topic (``state_topic``, by default the plant's ``odom``; pose in the
+odometry frame, twist in the child frame, REP-105), so the controller runs behind
+robot_localization or any estimator; with ``state_topic: ''`` from ``pose`` and ``twist``.
+
+Service ``~/enable`` (std_srvs/SetBool): disabled, the controller commands a zero wrench with
+status 4 (disabled) in its state and diagnostics; enabled again, the law starts afresh (its
+integrators and adaptation reset) on the next state.
 
 Timing: the law runs once per control period, stamped with the state's time: when the state
 of a new period arrives (the lockstep plant publishes it and waits for this command), and on
@@ -22,11 +29,13 @@ import sys
 from typing import Any, Dict, Optional, Tuple
 
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+from nav_msgs.msg import Odometry
 import numpy as np
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import SetBool
 
-from . import convert
+from . import convert, diagnostics
 from .graph import DEFAULT_NAMESPACE, TOPICS
 from .node_util import declare_schema, run_node
 from ..core import control
@@ -35,10 +44,17 @@ from ..core.trajectory import extrapolate
 #: a set-point farther than this from the origin is refused as absurd [m]
 SETPOINT_LIMIT = 1.0e4
 #: parameters that need a restart
-RESTART = ('rate', 'min_subscribers')
+RESTART = ('rate', 'min_subscribers', 'state_topic')
 STATUS_TEXT = {control.STATUS_NO_SETPOINT: 'no set-point yet',
                control.STATUS_BAD_STATE: 'state has NaN/Inf',
-               control.STATUS_STALE: 'state is stale'}
+               control.STATUS_STALE: 'state is stale',
+               control.STATUS_DISABLED: 'disabled (~/enable)'}
+#: the diagnostics level of each status
+STATUS_LEVEL = {control.STATUS_OK: diagnostics.OK,
+                control.STATUS_NO_SETPOINT: diagnostics.WARN,
+                control.STATUS_BAD_STATE: diagnostics.ERROR,
+                control.STATUS_STALE: diagnostics.ERROR,
+                control.STATUS_DISABLED: diagnostics.WARN}
 
 
 def check_setpoint(frame: str, values: np.ndarray) -> Optional[str]:
@@ -70,17 +86,31 @@ class ControllerNode(Node):
         self.ref_dot = np.zeros(4)
         self.last_stamp: Optional[float] = None   # stamp of the last command [s]
         self.status = control.STATUS_OK
+        self.enabled = True
+        self.sent = 0                             # commands sent
+        self.ticks = 0                            # timer periods with a state ...
+        self.missed = 0                           # ... in which no command went out
+        self.sent_at_tick = 0
+        self.last_diag = np.zeros(len(control.STATE_FIELDS))
         self.pub_cmd = self.create_publisher(*self._topic('cmd_wrench'))
         self.pub_state = self.create_publisher(*self._topic('controller/state'))
         self.msg_cmd: Optional[WrenchStamped] = None        # reused (convert.stamped)
         self.msg_state: Optional[Float64MultiArray] = None
-        for name, cb in (('pose', self._on_pose), ('twist', self._on_twist),
-                         ('setpoint', self._on_setpoint),
-                         ('setpoint_twist', self._on_setpoint_twist)):
+        inputs = [('setpoint', self._on_setpoint), ('setpoint_twist', self._on_setpoint_twist)]
+        if self.values['state_topic']:
+            cls, qos = TOPICS['odom']
+            self.create_subscription(cls, self.values['state_topic'], self._on_odom, qos)
+        else:
+            inputs += [('pose', self._on_pose), ('twist', self._on_twist)]
+        for name, cb in inputs:
             cls, qos = TOPICS[name]
             self.create_subscription(cls, name, cb, qos)
         self.create_timer(self.period, self._tick)
-        self.get_logger().info(f"controller: law {self.values['law']}, {self.values['rate']} Hz")
+        self.create_service(SetBool, '~/enable', self._on_enable)
+        self.diagnostics = diagnostics.Diagnostics(self, 'control loop', self._check)
+        source = self.values['state_topic'] or 'pose + twist'
+        self.get_logger().info(f"controller: law {self.values['law']}, {self.values['rate']} Hz, "
+                               f"state from {source}")
 
     @staticmethod
     def _topic(name: str) -> Tuple[type, str, Any]:
@@ -100,6 +130,11 @@ class ControllerNode(Node):
         return None
 
     # -- inputs ----------------------------------------------------------------------------
+    def _on_odom(self, msg: Odometry) -> None:
+        t = convert.from_time(msg.header.stamp)
+        eta, nu = convert.odom_from_msg(msg)
+        self._offer(t, eta, nu)
+
     def _on_pose(self, msg: PoseStamped) -> None:
         self.pose = (convert.from_time(msg.header.stamp), convert.pose_from_msg(msg))
         self._pair()
@@ -114,10 +149,13 @@ class ControllerNode(Node):
             return
         if abs(self.pose[0] - self.twist[0]) > 1e-6:
             return
-        t = self.pose[0]
+        self._offer(self.pose[0], self.pose[1], self.twist[1])
+
+    def _offer(self, t: float, eta: np.ndarray, nu: np.ndarray) -> None:
+        """A state of time t: control now if it is a new period's."""
         if self.state is not None and t < self.state[0] - 1e-9:
             return                 # older than what we have
-        self.state = (t, self.pose[1], self.twist[1])
+        self.state = (t, eta, nu)
         # a new period's state (the lockstep plant waits for its command), or the same state
         # offered again while no command has been sent for it (no set-point yet)
         if self.last_stamp is None or t >= self.last_stamp + 0.5 * self.period:
@@ -142,10 +180,49 @@ class ControllerNode(Node):
         if nu is not None:
             self.ref_dot = nu
 
+    def _on_enable(self, req: SetBool.Request, res: SetBool.Response) -> SetBool.Response:
+        if bool(req.data) != self.enabled:
+            self.enabled = bool(req.data)
+            if self.enabled:
+                self.law.reset()   # a fresh start: no integral or adaptation from before
+            self.get_logger().info(f"controller: {'enabled' if self.enabled else 'disabled'}")
+        res.success, res.message = True, 'enabled' if self.enabled else 'disabled: zero wrench'
+        if not self.enabled and self.state is not None:
+            self._safe(control.STATUS_DISABLED, self.state[0])
+        self.diagnostics.publish()
+        return res
+
+    def _check(self) -> diagnostics.Report:
+        """The controller's diagnostics: status, rate, missed periods, input ages, saturation."""
+        now = self.get_clock().now().nanoseconds * 1e-9
+        values: Dict[str, Any] = {
+            'law': self.values['law'], 'enabled': self.enabled,
+            'state source': self.values['state_topic'] or 'pose + twist',
+            'commands sent': self.sent, 'periods missed': self.missed,
+            'rate target [Hz]': self.values['rate']}
+        if self.state is None:
+            return diagnostics.STALE, 'no state received yet', values
+        values['state age [s]'] = now - self.state[0]
+        values['set-point age [s]'] = now - self.ref_t if self.ref is not None else 'none'
+        d = self.last_diag
+        for name in ('sat_X', 'sat_Z', 'sat_N', 'resting'):
+            values[name] = bool(d[control.FIELD_INDEX[name]])
+        status = self.status
+        if status == control.STATUS_OK:
+            return diagnostics.OK, 'controlling', values
+        return STATUS_LEVEL[status], STATUS_TEXT[status], values
+
     # -- the loop --------------------------------------------------------------------------
     def _tick(self) -> None:
         now = self.get_clock().now().nanoseconds * 1e-9
         if self.state is None:
+            return
+        self.ticks += 1
+        if self.sent == self.sent_at_tick and self.enabled and self.ref is not None:
+            self.missed += 1       # a whole period with a state and no command
+        self.sent_at_tick = self.sent
+        if not self.enabled:
+            self._safe(control.STATUS_DISABLED, max(now, self.state[0]))
             return
         if now - self.state[0] > self.values['state_timeout']:
             self._safe(control.STATUS_STALE, now)
@@ -159,6 +236,9 @@ class ControllerNode(Node):
         if self.pub_cmd.get_subscription_count() < self.values['min_subscribers'] or \
                 self.pub_state.get_subscription_count() < min(1, self.values['min_subscribers']):
             return                 # a recorder is still connecting: start when it listens
+        if not self.enabled:
+            self._safe(control.STATUS_DISABLED, t)
+            return
         if not convert.finite(eta, nu):
             self._safe(control.STATUS_BAD_STATE, t)
             return
@@ -176,8 +256,8 @@ class ControllerNode(Node):
 
     def _safe(self, status: int, t: float) -> None:
         self._report(status)
-        if status == control.STATUS_BAD_STATE:
-            self.last_stamp = t
+        if status in (control.STATUS_BAD_STATE, control.STATUS_DISABLED):
+            self.last_stamp = t    # this state has had its (zero) command
         self._send(t, control.safe_output(status))
 
     def _report(self, status: int) -> None:
@@ -187,14 +267,17 @@ class ControllerNode(Node):
             else:
                 self.get_logger().warning(f'controller: {STATUS_TEXT[status]}: zero wrench')
             self.status = status
+            self.diagnostics.publish()     # a change of health is told at once
 
     def _send(self, t: float, out: control.ControlOutput) -> None:
         if self.status == control.STATUS_OK:
             self.last_stamp = t
         self.msg_cmd = convert.wrench_msg(t, out.wrench, out=self.msg_cmd)
         self.msg_state = convert.state_msg(out.diagnostics, out=self.msg_state)
+        self.last_diag = out.diagnostics
         self.pub_cmd.publish(self.msg_cmd)
         self.pub_state.publish(self.msg_state)
+        self.sent += 1
 
 
 def main(args: Optional[list] = None) -> int:

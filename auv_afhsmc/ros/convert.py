@@ -125,6 +125,15 @@ def odom_msg(t: float, eta: Sequence[float], nu: Sequence[float],
     return m
 
 
+def odom_from_msg(m: Odometry) -> Tuple[np.ndarray, np.ndarray]:
+    """nav_msgs/Odometry -> (eta, nu): the pose in the message's frame, the twist in its child
+    frame (REP-105), as :func:`odom_msg` writes them."""
+    p, q = m.pose.pose.position, m.pose.pose.orientation
+    tw = m.twist.twist
+    return (np.array([p.x, p.y, p.z, quaternion_to_yaw(q.x, q.y, q.z, q.w)]),
+            np.array([tw.linear.x, tw.linear.y, tw.linear.z, tw.angular.z]))
+
+
 def clock_msg(t: float) -> Clock:
     """rosgraph_msgs/Clock."""
     return Clock(clock=to_time(t))
