@@ -178,3 +178,73 @@ def test_a_bare_node_name_section_applies_in_the_namespace_and_p_still_wins(doma
                         (('-p', 'initial_pose:=[1.0, 1.0, 0.0, 0.0]'), [1.0, 1.0, 0.0, 0.0])):
         pose = _first_pose('--params-file', str(f), *extra, domain=domain)
         assert pose is not None and np.allclose(pose, want), extra
+
+
+def _call(node, srv, name, req):
+    client = node.create_client(srv, name)
+    assert client.wait_for_service(timeout_sec=20), name
+    fut = client.call_async(req)
+    rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
+    return fut.result()
+
+
+def test_reset_and_pause_services_and_the_plant_diagnostics(domain):
+    """~/pause stops sim time (/clock and the state's stamps stand still although commands
+    come), ~/reset puts the vehicle back on its initial pose at rest with time going on, and
+    /diagnostics reports the simulation with the vehicle as hardware_id."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+    from rosgraph_msgs.msg import Clock
+    from std_srvs.srv import SetBool, Trigger
+    start = [1.0, 2.0, -0.5, 0.3]
+    proc = _start('-p', 'mode:=lockstep', '-p', f'initial_pose:={start}', domain=domain)
+    node = rclpy.create_node('tester')
+    got = {'pose': [], 'clock': [], 'diag': []}
+    cls, qos = TOPICS['cmd_wrench']
+    pub = node.create_publisher(cls, '/auv/cmd_wrench', qos)
+
+    def on_pose(msg):
+        t = convert.from_time(msg.header.stamp)
+        got['pose'].append((t, convert.pose_from_msg(msg)))
+        pub.publish(convert.wrench_msg(t, [20.0, 0.0, -10.0, 2.0]))
+    node.create_subscription(TOPICS['pose'][0], '/auv/pose', on_pose, TOPICS['pose'][1])
+    node.create_subscription(Clock, '/clock', lambda m: got['clock'].append(
+        convert.from_time(m.clock)), TOPICS['/clock'][1])
+    node.create_subscription(DiagnosticArray, '/diagnostics', got['diag'].append, 10)
+
+    def spin(seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.02)
+    try:
+        spin(3.0)
+        assert got['pose'] and got['pose'][-1][0] > 0.5, proc.stdout.read() \
+            if proc.poll() is not None else got['pose'][-1:]
+        assert _call(node, SetBool, '/auv/plant/pause', SetBool.Request(data=True)).success
+        spin(0.5)
+        t_paused = got['clock'][-1]
+        spin(1.5)
+        assert got['clock'][-1] == t_paused and got['pose'][-1][0] <= t_paused + 1e-9
+        assert _call(node, SetBool, '/auv/plant/pause', SetBool.Request(data=False)).success
+        spin(1.0)
+        assert got['clock'][-1] > t_paused + 0.1
+        moved = got['pose'][-1][1]
+        assert np.linalg.norm(moved[:3] - start[:3]) > 0.1
+        n = len(got['pose'])
+        res = _call(node, Trigger, '/auv/plant/reset', Trigger.Request())
+        assert res.success, res.message
+        spin(0.3)
+        # the first state after the reset is the initial pose, and time has gone on
+        after = [p for p in got['pose'][n:] if np.linalg.norm(p[1][:3] - moved[:3]) > 0.05]
+        t_reset, eta = after[0]
+        assert np.allclose(eta, start, atol=1e-9) and t_reset >= got['pose'][n - 1][0]
+        spin(1.2)
+        status = [s for a in got['diag'] for s in a.status if s.name.startswith('auv/plant')]
+        assert status, 'no /diagnostics from the plant'
+        last = status[-1]
+        keys = {kv.key: kv.value for kv in last.values}
+        assert last.hardware_id == 'auv' and last.level == DiagnosticStatus.OK, last
+        assert keys['resets'] == '1' and 'watchdog trips' in keys, keys
+    finally:
+        proc.terminate()
+        proc.wait(10)
+        node.destroy_node()

@@ -75,16 +75,23 @@ class Plant:
         self.params = p
         self.vehicle = VehicleParams.from_dict(schema.section(p, 'vehicle'))
         self.packed = pack_vehicle(self.vehicle)
-        self.env = Environment(EnvironmentParams.from_plant(p))
         self.dt = float(p['physics_dt'])
         self.t = 0.0
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the initial pose and twist, the actuators idle, and the disturbance drawn
+        again from its seed (the run's random processes replay). Time goes on: ``t`` is kept,
+        so a clock driven by it never runs backwards."""
+        p = self.params
+        self.env = Environment(EnvironmentParams.from_plant(p))
         self.x = state_vector(p['initial_pose'], p['initial_twist'], n_act=self.vehicle.n_act)
         self.x[3] = wrap_angle(self.x[3])
         n = self.vehicle.n_act
         # the held input: [actuator commands (n), current (3), waves (4)]
         self._u = np.zeros(n + 7)
-        self.env.advance(0.0)
-        env_input_kernel(self.env.packed, self.env.state, 0.0, self._u, n)
+        self.env.advance(self.t)
+        env_input_kernel(self.env.packed, self.env.state, self.t, self._u, n)
 
     @property
     def a_cmd(self) -> np.ndarray:

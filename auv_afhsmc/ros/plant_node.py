@@ -1,7 +1,11 @@
 """``plant``: the simulated vehicle as a ROS node (a thin shell around core.plant.Plant).
 
 Subscribes ``cmd_wrench``; publishes ``pose``, ``twist``, ``odom``, ``applied_wrench``,
-``disturbance`` and ``/clock`` (docs/interfaces.md).
+``disturbance``, ``/clock`` and ``/diagnostics`` (docs/interfaces.md).
+
+Services (std_srvs): ``~/reset`` (Trigger): back to the initial pose at rest, the disturbance
+drawn again from its seed; sim time goes on. ``~/pause`` (SetBool): true stops sim time (no
+integration, no /clock) in both modes, false resumes it.
 
 Timing modes:
 - ``lockstep``: publishes the state at t_k and /clock = t_k, then waits for the command stamped
@@ -21,8 +25,9 @@ from typing import Any, Dict, Optional
 from geometry_msgs.msg import WrenchStamped
 import numpy as np
 from rclpy.node import Node
+from std_srvs.srv import SetBool, Trigger
 
-from . import convert
+from . import convert, diagnostics
 from .graph import DEFAULT_NAMESPACE, TOPICS
 from .node_util import declare_schema, run_node
 from ..core import schema
@@ -57,14 +62,59 @@ class PlantNode(Node):
         self.started: Optional[float] = None      # wall time of the first period [s]
         self.last_clock_tick: Optional[float] = None
         self.msgs: Dict[str, Any] = {}            # the messages of _publish, reused
+        self.paused = False
+        self.trips = 0                            # watchdog trips (actuators zeroed)
+        self.resets = 0
         if self.lockstep:
             self.create_timer(0.05, self._lockstep_tick)   # re-publish if nothing came
         else:
             self.create_timer(self.period / self.values['rate_factor'], self._advance)
+        self.create_service(Trigger, '~/reset', self._on_reset)
+        self.create_service(SetBool, '~/pause', self._on_pause)
+        self.diagnostics = diagnostics.Diagnostics(self, 'simulation', self._check)
         self.get_logger().info(
             f"plant: {self.values['mode']} mode, period {self.period} s, physics dt "
             f"{self.plant.dt} s")
         self._publish()
+
+    # -- services and diagnostics ----------------------------------------------------------
+    def _on_reset(self, req: Trigger.Request, res: Trigger.Response) -> Trigger.Response:
+        self.plant.reset()
+        self.cmd, self.cmd_time = np.zeros(4), None
+        self.resets += 1
+        self.get_logger().info(f'plant: reset at t = {self.plant.t:.2f} s')
+        self._publish()
+        res.success, res.message = True, f'reset to the initial pose at t = {self.plant.t:.3f} s'
+        return res
+
+    def _on_pause(self, req: SetBool.Request, res: SetBool.Response) -> SetBool.Response:
+        was, self.paused = self.paused, bool(req.data)
+        if was != self.paused:
+            self.get_logger().info(f"plant: {'paused' if self.paused else 'resumed'} at "
+                                   f't = {self.plant.t:.2f} s')
+            if not self.paused:
+                self._publish()    # offer the state again: a lockstep controller answers it
+        res.success, res.message = True, 'paused' if self.paused else 'running'
+        return res
+
+    def _check(self) -> diagnostics.Report:
+        """The plant's diagnostics: time, periods, periods without their own command, watchdog
+        trips, the achieved real-time factor."""
+        values: Dict[str, Any] = {
+            'mode': self.values['mode'], 'sim time [s]': self.plant.t, 'paused': self.paused,
+            'periods': self.periods, 'periods without their command': self.stale,
+            'watchdog trips': self.trips, 'resets': self.resets}
+        if self.started is not None and self.periods:
+            wall = max(time.monotonic() - self.started, 1e-9)
+            values['real-time factor'] = self.periods * self.period / wall
+        if self.cmd_time is None:
+            return diagnostics.STALE, 'no command received yet', values
+        values['command age [s]'] = self.plant.t - self.cmd_time
+        if self.paused:
+            return diagnostics.OK, 'paused', values
+        if self.warned:
+            return diagnostics.WARN, 'no command: actuators zeroed (watchdog)', values
+        return diagnostics.OK, 'simulating', values
 
     def _on_change(self, new: Dict[str, Any]) -> Optional[str]:
         for k, v in new.items():
@@ -111,7 +161,7 @@ class PlantNode(Node):
             return
         stamp = convert.from_time(msg.header.stamp)
         self.cmd, self.cmd_time = w, stamp
-        if self.lockstep and abs(stamp - self.plant.t) < 0.5 * self.period:
+        if self.lockstep and not self.paused and abs(stamp - self.plant.t) < 0.5 * self.period:
             self._advance()
 
     def _watchdog(self) -> np.ndarray:
@@ -122,11 +172,14 @@ class PlantNode(Node):
                 self.get_logger().warning(
                     f'no command for {age:.2f} s (sim time): actuators zeroed')
                 self.warned = True
+                self.trips += 1
             return np.zeros(4)
         self.warned = False
         return self.cmd
 
     def _advance(self) -> None:
+        if self.paused:
+            return
         if self.cmd_time is None and self.values['wait_for_command']:
             if time.monotonic() - self.last_pub_wall > 0.2:
                 self._publish()    # offer t = 0 until the controller is up
@@ -144,7 +197,7 @@ class PlantNode(Node):
     def _lockstep_tick(self) -> None:
         # until the first command, offer the initial state often (a controller may start late)
         wait = 0.2 if self.cmd_time is None else self.values['lockstep_timeout']
-        if time.monotonic() - self.last_pub_wall > wait:
+        if not self.paused and time.monotonic() - self.last_pub_wall > wait:
             if self.cmd_time is not None:
                 self.get_logger().warning(
                     f'lockstep: no command for t = {self.plant.t:.2f} s; state re-published')
