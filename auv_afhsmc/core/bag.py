@@ -188,6 +188,12 @@ class BagWriter:
     def __exit__(self, *exc: Any) -> None:
         self.close()
 
+    @property
+    def size(self) -> int:
+        """Bytes written to the file so far [bytes]: its header and the completed chunks (the
+        open chunk stays in memory until it completes); the whole file once closed."""
+        return os.path.getsize(self.path) if self._closed else self._file.tell()
+
     def has_topic(self, topic: str) -> bool:
         """Whether a channel for ``topic`` exists."""
         return topic in self._channels

@@ -11,17 +11,27 @@ types that start with a Header (or a Time), else the receive time. ``config_file
 given, is stored in the file (metadata ``auv_afhsmc`` and a ``params.yaml`` attachment). The
 file is finalized on SIGINT/SIGTERM; chunks are flushed as they complete, so a crash loses at
 most the last chunk.
+
+Services (std_srvs): ``~/pause`` (SetBool): true stops writing (what arrives meanwhile is
+counted as skipped, not written), false resumes. ``~/split`` (Trigger): finalize this file and
+go on in the next, as rosbag2's split does: ``run.mcap``, then ``run_1.mcap``, ``run_2.mcap``
+..., each a complete recording with every channel and the run's configuration; no message is
+lost or written twice (the split happens between two messages). ``/diagnostics`` reports the
+messages written, skipped and dropped (a failed write), the file and its size.
 """
 from __future__ import annotations
 
+import os
 import sys
 import time
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Tuple
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_srvs.srv import SetBool, Trigger
 
+from . import diagnostics
 from .graph import full_name, TOPICS, type_name
 from .messages import message_class
 from .qos import offered
@@ -76,10 +86,13 @@ class RecorderNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('recorder', **kwargs)
         self.values = declare_schema(self, RECORDER, self._on_change)
-        self.writer = BagWriter(self.values['output'], chunk_size=self.values['chunk_size'])
-        if self.values['config_file']:
-            store_config(self.writer, load_params_file(self.values['config_file']),
-                         {'command': 'recorder', 'config_file': self.values['config_file']})
+        self.paused = False
+        self.split_index = 0                  # files finished by ~/split
+        self.written_before = 0               # messages in the files finished
+        self.skipped_paused = 0
+        self.dropped = 0
+        self.channels: Dict[str, Tuple[str, List[Any]]] = {}   # topic -> type, offered QoS
+        self.writer = self._open(self.values['output'])
         self.subs: Dict[str, Any] = {}
         self.stamped: Dict[str, bool] = {}   # topic -> its messages start with a stamp
         self.skipped: set = set()
@@ -106,7 +119,68 @@ class RecorderNode(Node):
         if self.side is not None:
             self.create_timer(self.values['batch_period'], self._drain,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_service(SetBool, '~/pause', self._on_pause)
+        self.create_service(Trigger, '~/split', self._on_split)
+        self.diagnostics = diagnostics.Diagnostics(self, 'recording', self._check)
         self.get_logger().info(f"recorder: ready, writing {self.values['output']}")
+
+    def _open(self, path: str) -> BagWriter:
+        """A new file with every channel known so far and the run's configuration."""
+        writer = BagWriter(path, chunk_size=self.values['chunk_size'])
+        if self.values['config_file']:
+            store_config(writer, load_params_file(self.values['config_file']),
+                         {'command': 'recorder', 'config_file': self.values['config_file']})
+        for topic, (name, offered_qos) in self.channels.items():
+            writer.add_topic(topic, name, offered_qos)
+        return writer
+
+    def split_path(self, index: int) -> str:
+        """The file of split ``index`` (0: ``output`` itself, then ``<stem>_<index>.mcap``)."""
+        if index == 0:
+            return self.values['output']
+        stem, ext = os.path.splitext(self.values['output'])
+        return f'{stem}_{index}{ext or ".mcap"}'
+
+    # -- services and diagnostics ----------------------------------------------------------
+    def _on_pause(self, req: SetBool.Request, res: SetBool.Response) -> SetBool.Response:
+        if bool(req.data) != self.paused:
+            self.paused = bool(req.data)
+            self.get_logger().info(f"recorder: {'paused' if self.paused else 'recording'}")
+        res.success, res.message = True, 'paused' if self.paused else 'recording'
+        return res
+
+    def _on_split(self, req: Trigger.Request, res: Trigger.Response) -> Trigger.Response:
+        if self.side is not None:
+            self._drain()          # what the batch subscriptions hold belongs to this file
+        done = self.writer.path
+        self.written_before += sum(self.writer.counts.values())
+        self.writer.close()
+        self.split_index += 1
+        self.writer = self._open(self.split_path(self.split_index))
+        self.get_logger().info(f'recorder: {done} closed, writing {self.writer.path}')
+        res.success, res.message = True, self.writer.path
+        return res
+
+    def _check(self) -> diagnostics.Report:
+        """The recorder's diagnostics: messages written, skipped while paused, dropped; the
+        file and its size."""
+        written = self.written_before + sum(self.writer.counts.values())
+        try:
+            size = self.writer.size
+        except (OSError, ValueError):
+            size = -1
+        values: Dict[str, Any] = {
+            'file': self.writer.path, 'file size [bytes]': size, 'files': self.split_index + 1,
+            'topics': len(self.subs), 'messages written': written,
+            'messages skipped (paused)': self.skipped_paused, 'messages dropped': self.dropped,
+            'paused': self.paused}
+        if self.dropped:
+            return diagnostics.ERROR, f'{self.dropped} messages could not be written', values
+        if self.paused:
+            return diagnostics.OK, 'paused', values
+        if not self.subs:
+            return diagnostics.STALE, 'no topic to record yet', values
+        return diagnostics.OK, 'recording', values
 
     def _on_change(self, new: Dict[str, Any]) -> Optional[str]:
         for k, v in new.items():
@@ -159,6 +233,7 @@ class RecorderNode(Node):
 
     def _subscribe(self, topic: str, type_name: str, cls: type, offered_qos: List[Any],
                    qos: QoSProfile) -> None:
+        self.channels[topic] = (type_name, offered_qos)
         self.writer.add_topic(topic, type_name, offered_qos)
         self.stamped[topic] = stamp_offset(type_name)
         owner = self.side if self.side is not None else self
@@ -167,9 +242,17 @@ class RecorderNode(Node):
         self.get_logger().info(f'recording {topic} ({type_name})')
 
     def _write(self, topic: str, data: bytes, log_time: int) -> None:
+        if self.paused:
+            self.skipped_paused += 1
+            return
         # publish time = the header stamp (read from the bytes), else the log time
         stamp = cdr_stamp(data) if self.stamped[topic] else None
-        self.writer.write(topic, data, log_time, log_time if stamp is None else stamp)
+        try:
+            self.writer.write(topic, data, log_time, log_time if stamp is None else stamp)
+        except OSError as exc:
+            if not self.dropped:
+                self.get_logger().error(f'recorder: cannot write {self.writer.path}: {exc}')
+            self.dropped += 1
 
     def _on_message(self, topic: str, data: bytes) -> None:
         self._write(topic, data, self.get_clock().now().nanoseconds)   # log time: receipt
@@ -203,9 +286,11 @@ class RecorderNode(Node):
             self._drain()
             self.side.destroy_node()
         self.writer.close()
-        total = sum(self.writer.counts.values())
+        total = self.written_before + sum(self.writer.counts.values())
+        where = self.values['output'] if not self.split_index else \
+            f"{self.split_index + 1} files from {self.values['output']}"
         sys.stderr.write(f'recorder: {total} messages on {len(self.writer.counts)} topics '
-                         f"written to {self.values['output']}\n")
+                         f'written to {where}\n')
 
 
 def main(args: Optional[list] = None) -> int:
