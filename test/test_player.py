@@ -44,7 +44,21 @@ def _replay_and_record(src, out, offset, *extra, rec_params=()):
     finally:
         rec.send_signal(signal.SIGTERM)       # SIGTERM must finalize the file too
         rec.wait(20)
-    return read_bag(str(out))
+    return _without_own_diagnostics(read_bag(str(out)))
+
+
+def _without_own_diagnostics(bag):
+    """The recording less the player's and the recorder's own /diagnostics (their health, not
+    part of the replay; a /diagnostics of the recording played back is kept)."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.serialization import deserialize_message
+
+    def players(m):
+        if m.topic != '/diagnostics':
+            return False
+        return all(st.name.startswith(('player', 'recorder')) for st in
+                   deserialize_message(m.data, DiagnosticArray).status)
+    return bag._replace(messages=[m for m in bag.messages if not players(m)])
 
 
 def test_rosbag2_talker_replayed_and_recorded_gives_the_same_messages(tmp_path, peer_bags):
@@ -127,3 +141,54 @@ def test_player_topics_offset_and_clock(short_run, tmp_path):
     clocks = [deserialize_message(m.data, Clock) for m in got.messages if m.topic == '/clock']
     first = clocks[0].clock.sec + clocks[0].clock.nanosec * 1e-9
     assert abs(first - t0 * 1e-9) < 1e-6          # /clock follows the recording's log time
+
+
+def test_pause_holds_the_replay_and_its_clock(short_run):
+    """~/pause (SetBool) over DDS: /clock stands still while paused and goes on from there."""
+    import rclpy
+    from rosgraph_msgs.msg import Clock
+    from std_srvs.srv import SetBool
+    env = _env(7)
+    old = os.environ.get('ROS_DOMAIN_ID')
+    os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
+    proc = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.cli', 'play', str(short_run),
+                             '--clock', '--wait', '5'], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    rclpy.init()
+    node = rclpy.create_node('pause_tester')
+    clocks = []
+    node.create_subscription(Clock, '/clock', lambda m: clocks.append(
+        m.clock.sec + m.clock.nanosec * 1e-9), 10)
+
+    def spin(seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.02)
+
+    def pause(on):
+        client = node.create_client(SetBool, '/player/pause')
+        assert client.wait_for_service(timeout_sec=20)
+        fut = client.call_async(SetBool.Request(data=on))
+        rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
+        assert fut.result().success
+    try:
+        deadline = time.monotonic() + 20
+        while not clocks and time.monotonic() < deadline:
+            spin(0.1)
+        assert clocks, proc.stdout.read() if proc.poll() is not None else 'no /clock'
+        pause(True)
+        spin(0.3)
+        held = clocks[-1]
+        spin(1.0)
+        assert clocks[-1] == held
+        pause(False)
+        spin(1.0)
+        assert clocks[-1] > held + 0.5
+        assert proc.wait(30) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        node.destroy_node()
+        rclpy.try_shutdown()
+        if old is not None:
+            os.environ['ROS_DOMAIN_ID'] = old

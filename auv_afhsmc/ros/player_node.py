@@ -10,6 +10,10 @@ file is one clear line and exit status 2; a truncated file plays its valid prefi
 
 ``ros2 run auv_afhsmc player --ros-args -p bag:=run.mcap -p rate:=2.0`` or
 ``auv-afhsmc play run.mcap --rate 2``.
+
+Service ``~/pause`` (std_srvs/SetBool): true holds the replay (and its /clock) where it is,
+false goes on from there with the original spacing. ``/diagnostics`` reports the messages
+played, the position in the recording and whether it is paused.
 """
 from __future__ import annotations
 
@@ -19,12 +23,13 @@ import time
 from typing import Any, Dict, List, Optional, Sequence
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_srvs.srv import SetBool
 import yaml
 
-from . import convert
+from . import convert, diagnostics
 from .graph import TOPICS
 from .messages import message_class
 from .node_util import declare_schema
@@ -102,6 +107,41 @@ class PlayerNode(Node):
             cls, profile = TOPICS['/clock']
             self.clock_pub = self.create_publisher(cls, '/clock', profile)
         self.sent: Dict[str, int] = {t: 0 for t in self.pubs}
+        self.paused = False
+        self.position = 0.0                   # seconds into the recording played [s]
+        self.replay_executor = SingleThreadedExecutor()
+        self.replay_executor.add_node(self)
+        self.create_service(SetBool, '~/pause', self._on_pause)
+        self.diagnostics = diagnostics.Diagnostics(self, 'replay', self._check)
+
+    def _on_pause(self, req: SetBool.Request, res: SetBool.Response) -> SetBool.Response:
+        if bool(req.data) != self.paused:
+            self.paused = bool(req.data)
+            self.get_logger().info(f"player: {'paused' if self.paused else 'playing'} at "
+                                   f'{self.position:.2f} s')
+        res.success, res.message = True, 'paused' if self.paused else 'playing'
+        return res
+
+    def _check(self) -> diagnostics.Report:
+        values: Dict[str, Any] = {'bag': self.values['bag'], 'paused': self.paused,
+                                  'position [s]': self.position,
+                                  'messages played': sum(self.sent.values()),
+                                  'messages in the recording': len(self.messages)}
+        return diagnostics.OK, 'paused' if self.paused else 'playing', values
+
+    def _wait(self, until: float) -> float:
+        """Serve services and timers until monotonic time ``until``; returns how long the
+        replay was paused meanwhile [s], by which its schedule moves on."""
+        held = 0.0
+        while True:
+            now = time.monotonic()
+            if self.paused:
+                self.replay_executor.spin_once(timeout_sec=0.05)
+                held += time.monotonic() - now
+                continue
+            if now + held >= until:
+                return held
+            self.replay_executor.spin_once(timeout_sec=min(0.05, until + held - now))
 
     def play(self, wait_for_subscribers: float = 0.0) -> int:
         """Replay (once, or forever with ``loop``); returns the number of messages sent.
@@ -116,7 +156,7 @@ class PlayerNode(Node):
         outputs = list(self.pubs.values()) + ([self.clock_pub] if self.clock_pub else [])
         while time.monotonic() < deadline and not all(
                 p.get_subscription_count() for p in outputs):
-            time.sleep(0.05)
+            self.replay_executor.spin_once(timeout_sec=0.05)
         t0 = self.messages[0].log_time + int(self.values['start_offset'] * 1e9)
         todo = [m for m in self.messages if m.log_time >= t0]
         rate = self.values['rate']
@@ -124,10 +164,8 @@ class PlayerNode(Node):
         while True:
             start = time.monotonic()
             for m in todo:
-                due = start + (m.log_time - t0) * 1e-9 / rate
-                delay = due - time.monotonic()
-                if delay > 0:
-                    time.sleep(delay)
+                start += self._wait(start + (m.log_time - t0) * 1e-9 / rate)
+                self.position = (m.log_time - self.messages[0].log_time) * 1e-9
                 if self.clock_pub is not None:
                     self.clock_pub.publish(convert.clock_msg(m.log_time * 1e-9))
                 self.pubs[m.topic].publish(m.data)
@@ -144,7 +182,7 @@ def _run(ros_args: Optional[Sequence[str]], wait: float) -> int:
     try:
         node = PlayerNode()
         n = node.play(wait)
-        time.sleep(0.5)            # let reliable subscribers take the last messages
+        node._wait(time.monotonic() + 0.5)   # let reliable subscribers take the last ones
         sys.stderr.write(f'player: {n} messages on {len(node.pubs)} topics played\n')
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -153,6 +191,7 @@ def _run(ros_args: Optional[Sequence[str]], wait: float) -> int:
         code = 2
     finally:
         if node is not None:
+            node.replay_executor.shutdown()
             node.destroy_node()
         rclpy.try_shutdown()
     return code
