@@ -190,3 +190,89 @@ def test_a_bad_container_spec_is_one_line_and_status_2(tmp_path, spec, why):
                          capture_output=True, text=True, timeout=60)
     assert res.returncode == 2
     assert res.stderr.count('\n') == 1 and why in res.stderr, res.stderr
+
+
+def test_a_route_published_at_run_time_is_followed_replaced_and_a_bad_one_refused(tmp_path):
+    """A mission planner's nav_msgs/Path over DDS into the running lockstep graph: the vehicle
+    passes within 0.3 m of each waypoint, a NaN path is refused and the route goes on, a second
+    path replaces the first mid-run, and the vehicle ends at the last waypoint; route_progress
+    tells the index steered to."""
+    import threading
+    import rclpy
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Path as PathMsg
+    from auv_afhsmc.ros import convert
+    from auv_afhsmc.ros.graph import ROUTE_TOPICS
+    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + (os.getpid() + 61) % 80))
+    old = os.environ.get('ROS_DOMAIN_ID')
+    os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
+    config = run_config('case1', overrides={'plant': {'mode': 'lockstep'}, 'trajectory': {
+        'case': 'setpoint', 'setpoint': [0.0, 0.0, -1.0, 0.0]}})
+    out = str(tmp_path / 'route.mcap')
+    route_a = [[3.0, 0.0, -1.0, 0.0], [3.0, 3.0, -1.5, 1.57], [0.0, 3.0, -1.0, 3.14]]
+    route_b = [[1.0, 5.0, -2.0, 2.0], [-1.0, 5.0, -2.0, 3.0]]
+    progress, sent, stop = [], {'nan': False, 'b': False}, threading.Event()
+
+    def path(points):
+        msg = PathMsg()
+        msg.header.frame_id = 'odom'
+        msg.poses = [PoseStamped(header=msg.header, pose=convert.pose_msg(0.0, p).pose)
+                     for p in points]
+        return msg
+
+    def planner():
+        """The mission planner, beside the graph (the bring-up needs the main thread)."""
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+        ctx = Context()                  # its own: the bring-up has the default one
+        rclpy.init(context=ctx)
+        node = rclpy.create_node('planner', context=ctx)
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(node)
+        node.create_subscription(ROUTE_TOPICS['route_progress'][0], '/auv/route_progress',
+                                 lambda m: progress.append(m.data),
+                                 ROUTE_TOPICS['route_progress'][1])
+        pub = node.create_publisher(PathMsg, '/auv/path', ROUTE_TOPICS['path'][1])
+        try:
+            # the trajectory node's subscription (the recorder subscribes too, on discovery)
+            while not stop.is_set() and not any(
+                    i.node_name == 'trajectory'
+                    for i in node.get_subscriptions_info_by_topic('/auv/path')):
+                ex.spin_once(timeout_sec=0.1)
+            end = time.monotonic() + 1.0
+            while time.monotonic() < end:
+                ex.spin_once(timeout_sec=0.1)     # matched, not only discovered
+            pub.publish(path(route_a))
+            while not stop.is_set():
+                ex.spin_once(timeout_sec=0.05)
+                if progress and progress[-1] == 1 and not sent['nan']:
+                    pub.publish(path([[np.nan, 0.0, 0.0, 0.0]]))          # refused
+                    sent['nan'] = True
+                if progress and progress[-1] == 2 and not sent['b']:
+                    pub.publish(path(route_b))                            # replaces A
+                    sent['b'] = True
+        finally:
+            ex.shutdown()
+            node.destroy_node()
+            rclpy.try_shutdown(context=ctx)
+    thread = threading.Thread(target=planner)
+    thread.start()
+    try:
+        codes = bringup.run(config, 160.0, out, env=env)
+    finally:
+        stop.set()
+        thread.join(30)
+        if old is not None:
+            os.environ['ROS_DOMAIN_ID'] = old
+    assert all(c in (0, -2) for c in codes.values()), codes
+    assert sent['nan'] and sent['b'], progress[-10:]
+    run = load_run(out)
+    t, eta = run['pose']
+    for wp in route_a[:2] + route_b:
+        d = np.linalg.norm(eta[:, :3] - np.array(wp[:3]), axis=1)
+        assert d.min() <= 0.3, (wp, d.min())
+    # A's last waypoint was replaced before it was reached; B's last is where it ends
+    assert np.linalg.norm(eta[:, :3] - np.array(route_a[2][:3]), axis=1).min() > 0.3
+    last = t >= t[-1] - 5.0
+    assert np.all(np.linalg.norm(eta[last, :3] - np.array(route_b[-1][:3]), axis=1) <= 0.05)
+    assert progress[-1] == 1                                          # B's last, held

@@ -24,6 +24,9 @@ TRAJECTORY: Dict[str, schema.Param] = {
                               'waypoint) for case waypoints [m, rad]', schema.vector()),
     'waypoint_radius': schema.Param(0.5, 'distance at which the next waypoint is taken [m]',
                                     schema.positive),
+    'route_radius': schema.Param(0.25, 'a route (nav_msgs/Path on the trajectory node): '
+                                 'distance at which its next waypoint is taken [m]',
+                                 schema.positive),
     'rate': schema.Param(20.0, 'publication rate [Hz]', schema.positive),
 }
 
@@ -88,6 +91,28 @@ def extrapolate(eta_d: np.ndarray, eta_d_dot: np.ndarray, age: float) -> np.ndar
     extrapolate_kernel(np.asarray(eta_d, dtype=float), np.asarray(eta_d_dot, dtype=float),
                        float(age), out)
     return out
+
+
+#: a route waypoint farther than this from the origin or from the one before is absurd [m]
+ROUTE_LIMIT = 1.0e4
+
+
+def check_route(waypoints: np.ndarray) -> Optional[str]:
+    """Why a route (n x 4 waypoints x, y, z [m], psi [rad]) must be refused, or None."""
+    wp = np.asarray(waypoints, dtype=float)
+    if wp.ndim != 2 or wp.shape[1] != 4:
+        return f'waypoints must be n x 4, got shape {wp.shape}'
+    if not np.all(np.isfinite(wp)):
+        bad = int(np.argmax(~np.all(np.isfinite(wp), axis=1)))
+        return f'waypoint {bad} has NaN/Inf'
+    far = np.abs(wp[:, :3]) > ROUTE_LIMIT
+    if np.any(far):
+        return f'waypoint {int(np.argmax(np.any(far, axis=1)))} lies beyond {ROUTE_LIMIT:g} m'
+    if len(wp) > 1:
+        legs = np.linalg.norm(np.diff(wp[:, :3], axis=0), axis=1)
+        if np.any(legs > ROUTE_LIMIT):
+            return f'leg {int(np.argmax(legs))} is longer than {ROUTE_LIMIT:g} m'
+    return None
 
 
 class Trajectory:

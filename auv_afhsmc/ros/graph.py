@@ -4,12 +4,12 @@ from __future__ import annotations
 from typing import Dict, Tuple
 
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import Odometry, Path
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Float64MultiArray, Int32
 
-from .qos import CLOCK_QOS, SETPOINT_QOS, STATE_QOS
+from .qos import CLOCK_QOS, ROUTE_QOS, SETPOINT_QOS, STATE_QOS
 
 #: the namespace of one vehicle when none is given (`-r __ns:=/auv2` overrides it)
 DEFAULT_NAMESPACE = '/auv'
@@ -26,6 +26,11 @@ TOPICS: Dict[str, Tuple[type, QoSProfile]] = {
     'cmd_wrench': (WrenchStamped, STATE_QOS),
     'controller/state': (Float64MultiArray, STATE_QOS),
     '/clock': (Clock, CLOCK_QOS),
+}
+#: a route's topics (trajectory node), outside the closed loop the headless run records
+ROUTE_TOPICS: Dict[str, Tuple[type, QoSProfile]] = {
+    'path': (Path, ROUTE_QOS),
+    'route_progress': (Int32, SETPOINT_QOS),
 }
 
 
