@@ -34,6 +34,8 @@ def _lockstep_case1(tmp_path, name, duration, domain_offset, vehicles=1, per_pro
 
 
 def test_lockstep_bringup_matches_the_headless_sim(tmp_path, mcap_validate):
+    """The controller takes its state from odom alone (state_topic's default; pose and twist
+    are recorded, not subscribed): case 1's IAE within 0.1 % of the headless run."""
     config, out = _lockstep_case1(tmp_path, 'case1', 8.0, 0)
     run = load_run(out)
     ref = simulate(config, 8.0)
@@ -58,6 +60,18 @@ def test_lockstep_bringup_matches_the_headless_sim(tmp_path, mcap_validate):
     bag = read_bag(out)
     counts = Counter(m.topic for m in bag.messages)
     assert counts['/auv/controller/state'] >= counts['/auv/cmd_wrench']
+    # every node's health and the plant's markers are in the recording (and decoded above)
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.serialization import deserialize_message
+    from visualization_msgs.msg import MarkerArray
+    names = {st.name for m in bag.messages if m.topic == '/diagnostics'
+             for st in deserialize_message(m.data, DiagnosticArray).status}
+    assert {'auv/plant: simulation', 'auv/controller: control loop',
+            'auv/trajectory: reference', 'recorder: recording'} <= names, names
+    marks = [deserialize_message(m.data, MarkerArray) for m in bag.messages
+             if m.topic == '/auv/markers']
+    assert marks and {mk.header.frame_id for mk in marks[-1].markers} == {'odom'}
+    assert len(marks[-1].markers) == 3 and marks[-1].markers[2].points
     # publish time = the header stamp (read by the recorder from the serialized bytes)
     poses = [m for m in bag.messages if m.topic == '/auv/pose']
     assert [m.publish_time * 1e-9 for m in poses] == pytest.approx(list(t_pose), abs=1e-9)

@@ -133,6 +133,10 @@ PLANT: Dict[str, Param] = {
     'clock_rate': Param(50.0, 'realtime mode: /clock is published at most this often, in sim '
                         'time (0: every period; lockstep: always every period) [Hz]',
                         non_negative),
+    'marker_rate': Param(2.0, 'the node: visualization markers (vehicle, set-point, path) this '
+                         'often, steady clock (0: none) [Hz]', non_negative),
+    'trail_length': Param(600, "the node: positions in the markers' path, one per marker "
+                          'message [-]', lambda v: integer(v) or positive(v)),
     'watchdog_timeout': Param(0.5, 'a command older than this (sim time) is replaced by zero '
                               'force [s]', positive),
     'wait_for_command': Param(True, 'realtime: hold t = 0 until the first command (a run '

@@ -1,7 +1,9 @@
 """``plant``: the simulated vehicle as a ROS node (a thin shell around core.plant.Plant).
 
-Subscribes ``cmd_wrench``; publishes ``pose``, ``twist``, ``odom``, ``applied_wrench``,
-``disturbance``, ``/clock`` and ``/diagnostics`` (docs/interfaces.md).
+Subscribes ``cmd_wrench`` (and ``setpoint``, for the markers); publishes ``pose``, ``twist``,
+``odom``, ``applied_wrench``, ``disturbance``, ``/clock``, ``/diagnostics`` and, at
+``marker_rate`` on the steady clock, ``markers`` (visualization_msgs/MarkerArray: the vehicle,
+its set-point and its path over the last ``trail_length`` positions) (docs/interfaces.md).
 
 Services (std_srvs): ``~/reset`` (Trigger): back to the initial pose at rest, the disturbance
 drawn again from its seed; sim time goes on. ``~/pause`` (SetBool): true stops sim time (no
@@ -24,10 +26,14 @@ from typing import Any, Dict, Optional
 
 from geometry_msgs.msg import WrenchStamped
 import numpy as np
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_srvs.srv import SetBool, Trigger
 
+from visualization_msgs.msg import MarkerArray
+
 from . import convert, diagnostics
+from .markers import markers_msg
 from .graph import DEFAULT_NAMESPACE, TOPICS
 from .node_util import declare_schema, run_node
 from ..core import schema
@@ -35,7 +41,7 @@ from ..core.plant import Plant
 
 #: parameters that can change while running (the rest need a restart)
 RUNTIME = ('watchdog_timeout', 'lockstep_timeout', 'clock_rate', 'current.speed',
-           'current.direction')
+           'current.direction', 'trail_length')
 
 
 class PlantNode(Node):
@@ -69,6 +75,14 @@ class PlantNode(Node):
             self.create_timer(0.05, self._lockstep_tick)   # re-publish if nothing came
         else:
             self.create_timer(self.period / self.values['rate_factor'], self._advance)
+        self.setpoint: Optional[np.ndarray] = None
+        self.trail: list = []
+        if self.values['marker_rate'] > 0.0:
+            cls, qos = TOPICS['setpoint']
+            self.create_subscription(cls, 'setpoint', self._on_setpoint, qos)
+            self.pub_markers = self.create_publisher(MarkerArray, 'markers', 10)
+            self.create_timer(1.0 / self.values['marker_rate'], self._markers,
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.create_service(Trigger, '~/reset', self._on_reset)
         self.create_service(SetBool, '~/pause', self._on_pause)
         self.diagnostics = diagnostics.Diagnostics(self, 'simulation', self._check)
@@ -76,6 +90,19 @@ class PlantNode(Node):
             f"plant: {self.values['mode']} mode, period {self.period} s, physics dt "
             f"{self.plant.dt} s")
         self._publish()
+
+    # -- markers ---------------------------------------------------------------------------
+    def _on_setpoint(self, msg: Any) -> None:
+        eta_d = convert.pose_from_msg(msg)
+        if convert.finite(eta_d):
+            self.setpoint = eta_d
+
+    def _markers(self) -> None:
+        out = self.plant.output()
+        self.trail.append(out.eta[:3].copy())
+        del self.trail[:-int(self.values['trail_length'])]
+        ns = self.get_namespace().strip('/') or 'auv'
+        self.pub_markers.publish(markers_msg(out.t, ns, out.eta, self.setpoint, self.trail))
 
     # -- services and diagnostics ----------------------------------------------------------
     def _on_reset(self, req: Trigger.Request, res: Trigger.Response) -> Trigger.Response:
