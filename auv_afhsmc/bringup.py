@@ -25,6 +25,8 @@ import sys
 import time
 from typing import Any, Callable, Dict, List, Optional
 
+from . import argtypes
+
 DEFAULT_NAMESPACE = '/auv'      # ros.graph.DEFAULT_NAMESPACE, without importing rclpy here
 #: what the plant and the trajectory publish (the recorder must hear them before t = 0 moves)
 PLANT_TOPICS = ('pose', 'twist', 'odom', 'applied_wrench', 'disturbance', 'setpoint',
@@ -369,10 +371,10 @@ def add_parser(sub: Any, run_args: Callable, defaults: Callable, overrides_of: C
     p = sub.add_parser('bringup', help='plant, controller, trajectory and recorder as separate '
                        'ROS 2 processes (default --lockstep)')
     run_args(p)
-    p.add_argument('--vehicles', type=int, default=1,
+    p.add_argument('--vehicles', type=argtypes.count(1), default=1,
                    help='vehicles in /auv1 .. /auvN, each with its own set-point (default 1, '
                    'in /auv)')
-    p.add_argument('--per-process', type=int, default=None, metavar='K',
+    p.add_argument('--per-process', type=argtypes.count(0), default=None, metavar='K',
                    help='a fleet: K vehicles share one process (their plant, trajectory and '
                    'controller on one executor); 0: every node its own process (default: the '
                    'vehicles spread over one process per core)')

@@ -7,6 +7,8 @@ import sys
 import time
 from typing import Any, Dict, List, Optional
 
+from . import argtypes
+
 
 def _progress(duration: float):
     start = time.monotonic()
@@ -30,7 +32,7 @@ def _run_args(p: argparse.ArgumentParser) -> None:
                    'or a vehicle file; the plant and the nominal model alike (default paper)')
     p.add_argument('--params-file', action='append', default=[],
                    help='ROS 2 parameters file overriding any node parameter (repeatable)')
-    p.add_argument('--duration', type=float, default=None,
+    p.add_argument('--duration', type=argtypes.positive, default=None,
                    help='simulated seconds (default: 120 for case1, 700 for case2)')
     p.add_argument('--output', default=None, help='recording path (default runs/<case>.mcap)')
     p.add_argument('--law', default=None, help='controller law (afhsmc, hsmc, smc, pid)')
@@ -95,7 +97,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument('recording')
     r.add_argument('--out', default=None, help='folder for the PNG plots')
     r.add_argument('--json', action='store_true', help='print the metrics as JSON')
-    r.add_argument('--window', nargs=2, type=float, metavar=('T0', 'T1'),
+    r.add_argument('--window', nargs=2, type=argtypes.finite, metavar=('T0', 'T1'),
                    help='RMS window [s from the start]')
     r.add_argument('--namespace', default='/auv')
     r.set_defaults(func=cmd_report)

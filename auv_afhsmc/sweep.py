@@ -23,6 +23,8 @@ from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 
+from . import argtypes
+
 from .core.config import plant_vehicle, run_config
 from .core.family import as_overrides, random_setpoint, random_vehicle
 from .core.metrics import criteria, DOFS, run_metrics
@@ -180,14 +182,17 @@ def add_parser(sub: Any) -> None:
     """The ``sweep`` sub-command of ``auv-afhsmc``."""
     p = sub.add_parser('sweep', help='Monte-Carlo study of case 1 (perturbed vehicle, current, '
                        'set-point) with a CSV table and histograms')
-    p.add_argument('--runs', type=int, default=20, help='draws (each run by every law)')
+    p.add_argument('--runs', type=argtypes.count(1), default=20,
+                   help='draws (each run by every law)')
     p.add_argument('--laws', default='afhsmc,hsmc', help='comma-separated laws')
     p.add_argument('--seed', type=int, default=0)
-    p.add_argument('--duration', type=float, default=120.0, help='simulated seconds per run')
-    p.add_argument('--workers', type=int, default=os.cpu_count() or 1)
-    p.add_argument('--spread', type=float, default=0.2,
+    p.add_argument('--duration', type=argtypes.positive, default=120.0,
+                   help='simulated seconds per run')
+    p.add_argument('--workers', type=argtypes.count(1), default=os.cpu_count() or 1)
+    p.add_argument('--spread', type=argtypes.non_negative, default=0.2,
                    help='relative spread of the vehicle parameters')
-    p.add_argument('--current-max', type=float, default=0.2, help='largest current [m/s]')
+    p.add_argument('--current-max', type=argtypes.non_negative, default=0.2,
+                   help='largest current [m/s]')
     p.add_argument('--family', action='store_true',
                    help='each run a vehicle of the envelope (core/family.py) and a set-point '
                    'within 30 m, instead of the Table 3 vehicle perturbed around case 1 (use '

@@ -1,6 +1,8 @@
 """The Monte-Carlo sweep: same draws for every law, a CSV table and histogram plots."""
 import csv
 
+import pytest
+
 from auv_afhsmc.cli import main
 from auv_afhsmc.sweep import draw
 
@@ -36,3 +38,21 @@ def test_a_family_sweep_draws_envelope_vehicles_and_counts_the_criteria(tmp_path
     rows = list(csv.DictReader(open(out / 'sweep.csv')))
     assert len(rows) == 2 and all(r['criteria_ok'] in ('0', '1') for r in rows)
     assert len({r['mass'] for r in rows}) == 2
+
+
+@pytest.mark.parametrize('argv, why', [
+    (['sim', '--duration', '-5'], 'must be > 0'),
+    (['sim', '--duration', '0'], 'must be > 0'),
+    (['sim', '--duration', 'nan'], 'not a finite number'),
+    (['bringup', '--duration', '-3'], 'must be > 0'),
+    (['sweep', '--runs', '0'], 'integer >= 1'),
+    (['play', 'x.mcap', '--rate', '-1'], 'must be > 0'),
+])
+def test_absurd_command_line_numbers_are_refused_with_the_reason(argv, why, capsys):
+    """Before, `sim --duration -5` ran, printed '-16x real time' and exited 0, and
+    `--duration nan` ended on Python's 'cannot convert float NaN to integer'."""
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert why in err and 'Traceback' not in err, err

@@ -30,6 +30,7 @@ from std_srvs.srv import SetBool
 import yaml
 
 from . import convert, diagnostics
+from .. import argtypes
 from .graph import TOPICS
 from .messages import message_class
 from .node_util import declare_schema
@@ -216,13 +217,13 @@ def add_cli(sub: Any) -> None:
     """The ``play`` sub-command of ``auv-afhsmc``."""
     p = sub.add_parser('play', help='replay an MCAP recording onto the ROS graph')
     p.add_argument('recording')
-    p.add_argument('--rate', type=float, default=1.0, help='playback speed factor')
+    p.add_argument('--rate', type=argtypes.positive, default=1.0, help='playback speed factor')
     p.add_argument('--loop', action='store_true', help='start again at the end')
     p.add_argument('--topics', nargs='+', default=[], help='only these topics')
-    p.add_argument('--start-offset', type=float, default=0.0,
+    p.add_argument('--start-offset', type=argtypes.non_negative, default=0.0,
                    help='seconds of the recording to skip')
     p.add_argument('--clock', action='store_true', help='publish /clock from the log time')
-    p.add_argument('--wait', type=float, default=2.0,
+    p.add_argument('--wait', type=argtypes.non_negative, default=2.0,
                    help='wait up to this long for a subscriber before playing [s]')
     p.set_defaults(func=cmd_play)
 
