@@ -8,10 +8,11 @@ STAMP := $(VENV)/.installed
 
 venv: $(STAMP)
 
-$(STAMP): requirements.txt setup.py
+$(STAMP): requirements.txt setup.py scripts/build_interfaces.sh
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -r requirements.txt
+	bash scripts/build_interfaces.sh $(VENV)
 	$(BIN)/python -m pip install --quiet --no-deps -e .
 	$(BIN)/python -m auv_afhsmc.core.jit
 	touch $(STAMP)

@@ -65,7 +65,8 @@ def fleet_args(config: Dict[str, Dict[str, Any]], vehicles: int
     for k, ns in enumerate(fleet_namespaces(vehicles)):
         dy = FLEET_SPACING * k
         args = {'plant': ['-p', 'initial_pose:=' + _num_list(
-            [pose0[0], pose0[1] + dy, pose0[2], pose0[3]])]}
+            [pose0[0], pose0[1] + dy, pose0[2], pose0[3]]),
+            '-p', f"frame_prefix:={ns.strip('/')}/"]}
         if case in ('case1', 'setpoint'):
             args['trajectory'] = ['-p', 'case:=setpoint', '-p', 'setpoint:=' + _num_list(
                 [target[0], target[1] + dy, target[2], target[3]])]

@@ -62,12 +62,27 @@ def test_lockstep_bringup_matches_the_headless_sim(tmp_path, mcap_validate):
     assert counts['/auv/controller/state'] >= counts['/auv/cmd_wrench']
     # every node's health and the plant's markers are in the recording (and decoded above)
     from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import PoseStamped
     from rclpy.serialization import deserialize_message
     from visualization_msgs.msg import MarkerArray
     names = {st.name for m in bag.messages if m.topic == '/diagnostics'
              for st in deserialize_message(m.data, DiagnosticArray).status}
     assert {'auv/plant: simulation', 'auv/controller: control loop',
             'auv/trajectory: reference', 'recorder: recording'} <= names, names
+    # /tf: odom -> base_link every period, equal to the pose (tf2_msgs, built in the venv)
+    from tf2_msgs.msg import TFMessage
+    poses = [m for m in bag.messages if m.topic == '/auv/pose']
+    tfs = [deserialize_message(m.data, TFMessage).transforms[0] for m in bag.messages
+           if m.topic == '/tf']
+    frames = {(tr.header.frame_id, tr.child_frame_id) for tr in tfs}
+    assert len(tfs) == len(poses) and frames == {('odom', 'base_link')}, frames
+    pose_of = {round(p.publish_time * 1e-9, 6): deserialize_message(p.data, PoseStamped).pose
+               for p in poses}
+    for tr in tfs[::50]:
+        pose = pose_of[round(tr.header.stamp.sec + tr.header.stamp.nanosec * 1e-9, 6)]
+        v, q = tr.transform.translation, tr.transform.rotation
+        assert (v.x, v.y, v.z) == (pose.position.x, pose.position.y, pose.position.z)
+        assert (q.z, q.w) == (pose.orientation.z, pose.orientation.w)
     marks = [deserialize_message(m.data, MarkerArray) for m in bag.messages
              if m.topic == '/auv/markers']
     assert marks and {mk.header.frame_id for mk in marks[-1].markers} == {'odom'}
@@ -180,8 +195,15 @@ def test_a_fleet_of_two_runs_each_vehicle_to_its_own_set_point_in_one_file(
         assert abs(eta[0, 1] - bringup.FLEET_SPACING * k) < 1e-9     # its own start
         assert t[-1] >= 6.0 - 1e-9 and eta[-1, 2] < -1.0               # ran 6 s and dived
     assert abs(targets[1][1] - targets[0][1] - bringup.FLEET_SPACING) < 1e-9
-    topics = {m.topic for m in read_bag(out).messages}
+    bag = read_bag(out)
+    topics = {m.topic for m in bag.messages}
     assert {'/auv1/clock', '/auv2/clock', '/auv1/cmd_wrench', '/auv2/cmd_wrench'} <= topics
+    # each vehicle's frames are its own on the shared /tf
+    from rclpy.serialization import deserialize_message
+    from tf2_msgs.msg import TFMessage
+    children = {tr.child_frame_id for m in bag.messages if m.topic == '/tf'
+                for tr in deserialize_message(m.data, TFMessage).transforms}
+    assert children == {'auv1/base_link', 'auv2/base_link'}, children
 
 
 def test_vehicles_share_processes_one_per_core_unless_told():

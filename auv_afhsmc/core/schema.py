@@ -133,6 +133,10 @@ PLANT: Dict[str, Param] = {
     'clock_rate': Param(50.0, 'realtime mode: /clock is published at most this often, in sim '
                         'time (0: every period; lockstep: always every period) [Hz]',
                         non_negative),
+    'publish_tf': Param(True, 'the node: broadcast odom -> base_link on /tf '
+                        '(tf2_msgs/TFMessage) every period', boolean),
+    'frame_prefix': Param('', 'the node: prefix of the body frame on /tf, in odom and of the '
+                          "markers (a fleet's vehicles: 'auv1/') [-]", text),
     'marker_rate': Param(2.0, 'the node: visualization markers (vehicle, set-point, path) this '
                          'often, steady clock (0: none) [Hz]', non_negative),
     'trail_length': Param(600, "the node: positions in the markers' path, one per marker "

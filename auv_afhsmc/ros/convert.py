@@ -116,10 +116,11 @@ def wrench_from_msg(m: WrenchStamped) -> np.ndarray:
 
 
 def odom_msg(t: float, eta: Sequence[float], nu: Sequence[float],
-             out: Optional[Odometry] = None) -> Odometry:
-    """The state in one nav_msgs/Odometry (frame odom, child base_link, twist in the body)."""
+             out: Optional[Odometry] = None, child: str = BODY_FRAME) -> Odometry:
+    """The state in one nav_msgs/Odometry (frame odom, child ``child`` (base_link), twist in
+    the body)."""
     m = stamped(Odometry, t, WORLD_FRAME, out)
-    m.child_frame_id = BODY_FRAME
+    m.child_frame_id = child
     _pose(m.pose.pose, eta)
     _twist(m.twist.twist, nu)
     return m
@@ -132,6 +133,24 @@ def odom_from_msg(m: Odometry) -> Tuple[np.ndarray, np.ndarray]:
     tw = m.twist.twist
     return (np.array([p.x, p.y, p.z, quaternion_to_yaw(q.x, q.y, q.z, q.w)]),
             np.array([tw.linear.x, tw.linear.y, tw.linear.z, tw.angular.z]))
+
+
+def transform_msg(t: float, eta: Sequence[float], child: str = BODY_FRAME,
+                  out: Any = None) -> Any:
+    """eta as the odom -> ``child`` transform of a tf2_msgs/TFMessage (into ``out``, a
+    TFMessage with one transform, if given). tf2_msgs is imported here: the PyPI wheels lack
+    it, and the venv builds it (scripts/build_interfaces.sh)."""
+    from geometry_msgs.msg import TransformStamped
+    from tf2_msgs.msg import TFMessage
+    if out is None:
+        out = TFMessage(transforms=[TransformStamped()])
+    tr = out.transforms[0]
+    stamped(TransformStamped, t, WORLD_FRAME, tr)
+    tr.child_frame_id = child
+    _xyz(tr.transform.translation, eta)
+    q = tr.transform.rotation
+    q.x, q.y, q.z, q.w = yaw_to_quaternion(float(eta[3]))
+    return out
 
 
 def clock_msg(t: float) -> Clock:

@@ -34,6 +34,7 @@ from visualization_msgs.msg import MarkerArray
 
 from . import convert, diagnostics
 from .markers import markers_msg
+from .qos import TF_QOS
 from .graph import DEFAULT_NAMESPACE, TOPICS
 from .node_util import declare_schema, run_node
 from ..core import schema
@@ -75,6 +76,12 @@ class PlantNode(Node):
             self.create_timer(0.05, self._lockstep_tick)   # re-publish if nothing came
         else:
             self.create_timer(self.period / self.values['rate_factor'], self._advance)
+        #: the body frame on /tf and in odom: base_link, prefixed in a fleet (auv1/base_link)
+        self.body = self.values['frame_prefix'] + convert.BODY_FRAME
+        self.pub_tf = None
+        if self.values['publish_tf']:
+            from tf2_msgs.msg import TFMessage
+            self.pub_tf = self.create_publisher(TFMessage, '/tf', TF_QOS)
         self.setpoint: Optional[np.ndarray] = None
         self.trail: list = []
         if self.values['marker_rate'] > 0.0:
@@ -101,7 +108,7 @@ class PlantNode(Node):
         out = self.plant.output()
         self.trail.append(out.eta[:3].copy())
         del self.trail[:-int(self.values['trail_length'])]
-        ns = self.get_namespace().strip('/') or 'auv'
+        ns = self.values['frame_prefix'].strip('/') or self.get_namespace().strip('/') or 'auv'
         self.pub_markers.publish(markers_msg(out.t, ns, out.eta, self.setpoint, self.trail))
 
     # -- services and diagnostics ----------------------------------------------------------
@@ -159,11 +166,14 @@ class PlantNode(Node):
         m = self.msgs                 # refilled every period (convert.stamped)
         m['pose'] = convert.pose_msg(t, out.eta, out=m.get('pose'))
         m['twist'] = convert.twist_msg(t, out.nu, out=m.get('twist'))
-        m['odom'] = convert.odom_msg(t, out.eta, out.nu, out=m.get('odom'))
+        m['odom'] = convert.odom_msg(t, out.eta, out.nu, out=m.get('odom'), child=self.body)
         m['applied_wrench'] = convert.wrench_msg(t, out.applied, out=m.get('applied_wrench'))
         m['disturbance'] = convert.wrench_msg(t, out.disturbance, out=m.get('disturbance'))
         for name in ('pose', 'twist', 'odom', 'applied_wrench', 'disturbance'):
             self.pubs[name].publish(m[name])
+        if self.pub_tf is not None:
+            m['tf'] = convert.transform_msg(t, out.eta, self.body, out=m.get('tf'))
+            self.pub_tf.publish(m['tf'])
         # every subscriber of /clock wakes for each message: in real time it is thinned out to
         # clock_rate (the controller runs on the state messages, its timer only watches for
         # stale state); lockstep moves the clock every period

@@ -8,7 +8,7 @@ from rclpy.serialization import serialize_message
 
 from . import convert
 from .graph import full_name, TOPICS, type_name
-from .qos import offered
+from .qos import offered, TF_QOS
 from .. import __version__
 from ..core.bag import BagWriter
 from ..core.config import to_params_yaml
@@ -34,6 +34,9 @@ class SimRecorder:
             name = full_name(namespace, rel)
             self.names[rel] = name
             writer.add_topic(name, type_name(cls), [offered(qos)])
+        # the plant node's /tf broadcast (odom -> base_link), as the graph records it
+        self.names['/tf'] = '/tf'
+        writer.add_topic('/tf', 'tf2_msgs/msg/TFMessage', [offered(TF_QOS)])
 
         self.msgs: Dict[str, Any] = {}     # one message per topic, refilled (convert.stamped)
 
@@ -47,6 +50,7 @@ class SimRecorder:
         self._put('pose', convert.pose_msg(t, out.eta, out=m.get('pose')), ns)
         self._put('twist', convert.twist_msg(t, out.nu, out=m.get('twist')), ns)
         self._put('odom', convert.odom_msg(t, out.eta, out.nu, out=m.get('odom')), ns)
+        self._put('/tf', convert.transform_msg(t, out.eta, out=m.get('/tf')), ns)
         self._put('applied_wrench', convert.wrench_msg(t, out.applied,
                                                        out=m.get('applied_wrench')), ns)
         self._put('disturbance', convert.wrench_msg(t, out.disturbance,
