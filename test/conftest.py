@@ -47,3 +47,17 @@ def mcap_validate(tmp_path_factory):
         pytest.skip('the Go MCAP library could not be downloaded: ' + res.stderr.strip()[-200:])
     assert res.returncode == 0, res.stderr
     return exe
+
+
+@pytest.fixture
+def call_service():
+    """Call a ROS service from a tester node and return its response (over real DDS)."""
+    import rclpy
+
+    def call(node, srv, name, req):
+        client = node.create_client(srv, name)
+        assert client.wait_for_service(timeout_sec=20), name
+        fut = client.call_async(req)
+        rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
+        return fut.result()
+    return call

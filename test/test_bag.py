@@ -14,7 +14,7 @@ from auv_afhsmc.ros.messages import message_class
 
 TOPICS = {'/auv/pose', '/auv/twist', '/auv/odom', '/auv/setpoint', '/auv/setpoint_twist',
           '/auv/cmd_wrench', '/auv/applied_wrench', '/auv/disturbance',
-          '/auv/controller/state', '/clock'}
+          '/auv/controller/state', '/clock', '/tf'}
 
 
 def _flat(obj, prefix=''):
@@ -119,11 +119,20 @@ def test_corrupt_or_missing_files_give_one_clear_error(short_run, tmp_path):
     with pytest.raises(BagError, match='not an MCAP'):
         read_bag(str(junk))
     data = bytearray(Path(short_run).read_bytes())
-    data[len(data) // 3] ^= 0xFF
+    # a flipped byte inside the compressed records of a chunk (what a CRC guards; a byte of
+    # a message index, which the reader does not need, would pass unnoticed)
+    from mcap.reader import make_reader
+    with open(short_run, 'rb') as f:
+        chunks = make_reader(f).get_summary().chunk_indexes
+    c = chunks[len(chunks) // 3]
+    data[c.chunk_start_offset + c.chunk_length // 2] ^= 0xFF
     flipped = tmp_path / 'flipped.mcap'
     flipped.write_bytes(bytes(data))
     got = read_bag(str(flipped))
-    assert got.truncated and 'crc' in got.truncated.lower()
+    # told as corrupt (by the chunk's CRC or by the decompressor), the messages before kept
+    assert got.truncated and ('crc' in got.truncated.lower() or
+                              'corrupt' in got.truncated.lower()), got.truncated
+    assert got.messages, 'the chunks before the flipped one are lost'
 
 
 def test_reads_peer_bags_written_by_rosbag2(tmp_path, peer_bags):

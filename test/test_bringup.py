@@ -229,10 +229,10 @@ def test_a_bad_container_spec_is_one_line_and_status_2(tmp_path, spec, why):
 
 
 def test_a_route_published_at_run_time_is_followed_replaced_and_a_bad_one_refused(tmp_path):
-    """A mission planner's nav_msgs/Path over DDS into the running lockstep graph: the vehicle
-    passes within 0.3 m of each waypoint, a NaN path is refused and the route goes on, a second
-    path replaces the first mid-run, and the vehicle ends at the last waypoint; route_progress
-    tells the index steered to."""
+    """A mission planner's nav_msgs/Path over DDS into the running lockstep graph: a NaN path
+    is refused and the route goes on; a second path of 3 waypoints replaces the first mid-run;
+    the vehicle passes within 0.3 m of each waypoint it was sent to and ends inside the
+    tolerance at the last; route_progress tells the index steered to."""
     import threading
     import rclpy
     from geometry_msgs.msg import PoseStamped
@@ -246,7 +246,7 @@ def test_a_route_published_at_run_time_is_followed_replaced_and_a_bad_one_refuse
         'case': 'setpoint', 'setpoint': [0.0, 0.0, -1.0, 0.0]}})
     out = str(tmp_path / 'route.mcap')
     route_a = [[3.0, 0.0, -1.0, 0.0], [3.0, 3.0, -1.5, 1.57], [0.0, 3.0, -1.0, 3.14]]
-    route_b = [[1.0, 5.0, -2.0, 2.0], [-1.0, 5.0, -2.0, 3.0]]
+    route_b = [[1.0, 5.0, -2.0, 2.0], [-1.0, 5.0, -2.0, 3.0], [-1.0, 7.0, -1.5, 1.5]]
     progress, sent, stop = [], {'nan': False, 'b': False}, threading.Event()
 
     def path(points):
@@ -294,7 +294,7 @@ def test_a_route_published_at_run_time_is_followed_replaced_and_a_bad_one_refuse
     thread = threading.Thread(target=planner)
     thread.start()
     try:
-        codes = bringup.run(config, 160.0, out, env=env)
+        codes = bringup.run(config, 240.0, out, env=env)
     finally:
         stop.set()
         thread.join(30)
@@ -311,4 +311,4 @@ def test_a_route_published_at_run_time_is_followed_replaced_and_a_bad_one_refuse
     assert np.linalg.norm(eta[:, :3] - np.array(route_a[2][:3]), axis=1).min() > 0.3
     last = t >= t[-1] - 5.0
     assert np.all(np.linalg.norm(eta[last, :3] - np.array(route_b[-1][:3]), axis=1) <= 0.05)
-    assert progress[-1] == 1                                          # B's last, held
+    assert progress[-1] == 2                                          # B's last, held

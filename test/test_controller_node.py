@@ -152,17 +152,14 @@ def test_diagnostics_say_error_within_1_5_s_of_a_lost_state_and_ok_once_it_is_ba
     assert _controller_status(got).level == DiagnosticStatus.OK
 
 
-def test_disabled_by_the_enable_service_it_commands_zero_and_says_so(graph):
+def test_disabled_by_the_enable_service_it_commands_zero_and_says_so(graph, call_service):
     node, pubs, got, proc = graph
-    client = node.create_client(SetBool, '/auv/controller/enable')
-    assert client.wait_for_service(timeout_sec=20)
     pubs['setpoint'].publish(convert.pose_msg(0.0, [11.0, 8.0, -5.0, 0.6]))
     _feed(node, pubs, 2.0)
     assert abs(_last(got)[0][2]) > 1.0
     for on in (False, True):
-        fut = client.call_async(SetBool.Request(data=on))
-        rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
-        assert fut.result().success
+        assert call_service(node, SetBool, '/auv/controller/enable', SetBool.Request(data=on)
+                            ).success
         _feed(node, pubs, 1.0)
         w, status = _last(got)
         if on:

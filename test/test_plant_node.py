@@ -180,15 +180,7 @@ def test_a_bare_node_name_section_applies_in_the_namespace_and_p_still_wins(doma
         assert pose is not None and np.allclose(pose, want), extra
 
 
-def _call(node, srv, name, req):
-    client = node.create_client(srv, name)
-    assert client.wait_for_service(timeout_sec=20), name
-    fut = client.call_async(req)
-    rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
-    return fut.result()
-
-
-def test_reset_and_pause_services_and_the_plant_diagnostics(domain):
+def test_reset_and_pause_services_and_the_plant_diagnostics(domain, call_service):
     """~/pause stops sim time (/clock and the state's stamps stand still although commands
     come), ~/reset puts the vehicle back on its initial pose at rest with time going on, and
     /diagnostics reports the simulation with the vehicle as hardware_id."""
@@ -219,18 +211,18 @@ def test_reset_and_pause_services_and_the_plant_diagnostics(domain):
         spin(3.0)
         assert got['pose'] and got['pose'][-1][0] > 0.5, proc.stdout.read() \
             if proc.poll() is not None else got['pose'][-1:]
-        assert _call(node, SetBool, '/auv/plant/pause', SetBool.Request(data=True)).success
+        assert call_service(node, SetBool, '/auv/plant/pause', SetBool.Request(data=True)).success
         spin(0.5)
         t_paused = got['clock'][-1]
         spin(1.5)
         assert got['clock'][-1] == t_paused and got['pose'][-1][0] <= t_paused + 1e-9
-        assert _call(node, SetBool, '/auv/plant/pause', SetBool.Request(data=False)).success
+        assert call_service(node, SetBool, '/auv/plant/pause', SetBool.Request(data=False)).success
         spin(1.0)
         assert got['clock'][-1] > t_paused + 0.1
         moved = got['pose'][-1][1]
         assert np.linalg.norm(moved[:3] - start[:3]) > 0.1
         n = len(got['pose'])
-        res = _call(node, Trigger, '/auv/plant/reset', Trigger.Request())
+        res = call_service(node, Trigger, '/auv/plant/reset', Trigger.Request())
         assert res.success, res.message
         spin(0.3)
         # the first state after the reset is the initial pose, and time has gone on

@@ -143,7 +143,7 @@ def test_player_topics_offset_and_clock(short_run, tmp_path):
     assert abs(first - t0 * 1e-9) < 1e-6          # /clock follows the recording's log time
 
 
-def test_pause_holds_the_replay_and_its_clock(short_run):
+def test_pause_holds_the_replay_and_its_clock(short_run, call_service):
     """~/pause (SetBool) over DDS: /clock stands still while paused and goes on from there."""
     import rclpy
     from rosgraph_msgs.msg import Clock
@@ -166,11 +166,7 @@ def test_pause_holds_the_replay_and_its_clock(short_run):
             rclpy.spin_once(node, timeout_sec=0.02)
 
     def pause(on):
-        client = node.create_client(SetBool, '/player/pause')
-        assert client.wait_for_service(timeout_sec=20)
-        fut = client.call_async(SetBool.Request(data=on))
-        rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
-        assert fut.result().success
+        assert call_service(node, SetBool, '/player/pause', SetBool.Request(data=on)).success
     try:
         deadline = time.monotonic() + 20
         while not clocks and time.monotonic() < deadline:

@@ -39,14 +39,6 @@ def recorder(tmp_path):
         os.environ['ROS_DOMAIN_ID'] = old
 
 
-def _call(node, srv, name, req):
-    client = node.create_client(srv, name)
-    assert client.wait_for_service(timeout_sec=20), name
-    fut = client.call_async(req)
-    rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
-    return fut.result()
-
-
 def _stamps(path):
     with AnyReader([path]) as reader:
         return [round(reader.deserialize(raw, conn.msgtype).header.stamp.sec
@@ -54,7 +46,7 @@ def _stamps(path):
                 for conn, _, raw in reader.messages()]
 
 
-def test_split_and_pause_lose_and_double_nothing(recorder):
+def test_split_and_pause_lose_and_double_nothing(recorder, call_service):
     node, proc, out = recorder
     from diagnostic_msgs.msg import DiagnosticArray
     diag = []
@@ -74,12 +66,12 @@ def test_split_and_pause_lose_and_double_nothing(recorder):
             k += 1
             rclpy.spin_once(node, timeout_sec=0.002)
     publish(100)
-    res = _call(node, Trigger, '/recorder/split', Trigger.Request())
+    res = call_service(node, Trigger, '/recorder/split', Trigger.Request())
     assert res.success and res.message.endswith('rec_1.mcap'), res.message
     publish(100)
-    assert _call(node, SetBool, '/recorder/pause', SetBool.Request(data=True)).success
+    assert call_service(node, SetBool, '/recorder/pause', SetBool.Request(data=True)).success
     publish(50)
-    assert _call(node, SetBool, '/recorder/pause', SetBool.Request(data=False)).success
+    assert call_service(node, SetBool, '/recorder/pause', SetBool.Request(data=False)).success
     publish(50)
     end = time.monotonic() + 1.5
     while time.monotonic() < end:

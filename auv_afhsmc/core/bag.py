@@ -356,13 +356,24 @@ def read_bag(path: str, topics: Optional[Sequence[str]] = None) -> BagContents:
                     metadata[rec.name] = dict(rec.metadata)
                 elif type(rec).__name__ == 'Attachment':
                     attachments[rec.name] = rec.data
-        except (McapError, EOFError, ValueError, KeyError, struct_error()) as exc:
+        except (McapError, EOFError, ValueError, KeyError, struct_error(),
+                *decompression_errors()) as exc:
             truncated = f'{type(exc).__name__}: {exc}'
             if not out and not channels:
                 raise BagError(f'{path}: unreadable MCAP ({truncated})') from None
     types = {c.topic: (schemas[c.schema_id].name if c.schema_id in schemas else '')
              for c in channels.values()}
     return BagContents(out, types, metadata, attachments, truncated)
+
+
+def decompression_errors() -> Tuple[type, ...]:
+    """What a corrupt compressed chunk raises (zstandard's error, when installed): a flipped
+    byte there is often caught by the decompressor before the chunk's CRC."""
+    try:
+        import zstandard
+    except ImportError:
+        return ()
+    return (zstandard.ZstdError,)
 
 
 def struct_error() -> type:

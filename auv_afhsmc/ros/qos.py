@@ -16,13 +16,9 @@ SETPOINT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                           reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
 #: routes in: reliable and volatile, so a planner's publisher of either durability matches
-ROUTE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                       reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.VOLATILE)
-#: /tf, as tf2_ros's TransformBroadcaster offers it
-TF_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                    reliability=ReliabilityPolicy.RELIABLE,
-                    durability=DurabilityPolicy.VOLATILE)
+ROUTE_QOS = STATE_QOS
+#: /tf, as tf2_ros's TransformBroadcaster offers it (depth 100, reliable, volatile)
+TF_QOS = STATE_QOS
 #: /clock, as rclpy's time source subscribes to it
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                        reliability=ReliabilityPolicy.RELIABLE,
