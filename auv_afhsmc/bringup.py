@@ -198,10 +198,22 @@ class Graph:
         for ns in self.namespaces:
             needles += [f'matched {ns}/{t}' for t in PLANT_TOPICS]
             needles.append(f'matched {clock_topic(ns, self.fleet)}')
+        if self._publishes_tf():
+            needles.append('matched /tf')
         self._wait_log('recorder', needles, ready_timeout * max(1, len(self.namespaces)))
         if not self.per_process:
             for ns in self.namespaces:
                 self._vehicle('controller', ns, NODE_ARGS[2][1])
+
+    def _publishes_tf(self) -> bool:
+        """Whether the plants broadcast /tf (their ``publish_tf``, true unless the parameters
+        file says otherwise)."""
+        from .core.config import load_params_file
+        try:
+            plant = load_params_file(self.params_file).get('plant', {})
+        except (OSError, ValueError):
+            return True
+        return bool(plant.get('publish_tf', True))
 
     def _wait_log(self, name: str, needles: List[str], timeout: float) -> None:
         deadline = time.monotonic() + timeout

@@ -34,7 +34,7 @@ from std_srvs.srv import SetBool, Trigger
 from . import diagnostics
 from .graph import full_name, TOPICS, type_name
 from .messages import message_class
-from .qos import offered
+from .qos import offered, TF_QOS
 from .node_util import declare_schema, run_node
 from ..core import schema
 from ..core.bag import BagWriter, cdr_stamp, qos_dict, stamp_offset
@@ -112,6 +112,12 @@ class RecorderNode(Node):
                 if topic not in self.subs and (not self.wanted or topic in self.wanted):
                     self._subscribe(topic, type_name(cls), cls, [offered(qos)],
                                     recording_qos(qos.reliability, qos.durability))
+        tf = message_class('tf2_msgs/msg/TFMessage')
+        if spaces and tf is not None and '/tf' not in self.subs and \
+                (not self.wanted or '/tf' in self.wanted):
+            # the plants' /tf, shared by a fleet's vehicles, from their first state on
+            self._subscribe('/tf', 'tf2_msgs/msg/TFMessage', tf, [offered(TF_QOS)],
+                            recording_qos(TF_QOS.reliability, TF_QOS.durability))
         self._discover()
         # discovery runs on the steady clock: sim time may not move before the graph is up
         self.create_timer(self.values['discovery_period'], self._discover,
