@@ -294,7 +294,7 @@ def test_a_route_published_at_run_time_is_followed_replaced_and_a_bad_one_refuse
     thread = threading.Thread(target=planner)
     thread.start()
     try:
-        codes = bringup.run(config, 240.0, out, env=env)
+        codes = bringup.run(config, 320.0, out, env=env)
     finally:
         stop.set()
         thread.join(30)

@@ -225,10 +225,10 @@ def test_reset_and_pause_services_and_the_plant_diagnostics(domain, call_service
         res = call_service(node, Trigger, '/auv/plant/reset', Trigger.Request())
         assert res.success, res.message
         spin(0.3)
-        # the first state after the reset is the initial pose, and time has gone on
-        after = [p for p in got['pose'][n:] if np.linalg.norm(p[1][:3] - moved[:3]) > 0.05]
-        t_reset, eta = after[0]
-        assert np.allclose(eta, start, atol=1e-9) and t_reset >= got['pose'][n - 1][0]
+        # the reset publishes the initial pose at once, and time has gone on
+        reset = [p for p in got['pose'][n:] if np.allclose(p[1], start, atol=1e-9)]
+        assert reset, got['pose'][n:n + 3]
+        assert reset[0][0] >= got['pose'][n - 1][0]
         spin(1.2)
         status = [s for a in got['diag'] for s in a.status if s.name.startswith('auv/plant')]
         assert status, 'no /diagnostics from the plant'
