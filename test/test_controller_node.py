@@ -17,6 +17,7 @@ from std_srvs.srv import SetBool
 from auv_afhsmc.core.control import FIELD_INDEX, STATUS_BAD_STATE, STATUS_DISABLED, \
     STATUS_OK, STATUS_STALE
 from auv_afhsmc.ros import convert
+from procs import stop
 from auv_afhsmc.ros.graph import TOPICS
 
 
@@ -42,8 +43,7 @@ def graph(request):
     pubs = {rel: node.create_publisher(TOPICS[rel][0], f'/auv/{rel}', TOPICS[rel][1])
             for rel in names}
     yield node, pubs, got, proc
-    proc.terminate()
-    proc.wait(10)
+    stop(proc)
     node.destroy_node()
     rclpy.try_shutdown()
     if old is not None:

@@ -12,6 +12,7 @@ from rcl_interfaces.srv import SetParameters
 
 from auv_afhsmc.core.plant import Plant
 from auv_afhsmc.ros import convert
+from procs import stop
 from auv_afhsmc.ros.graph import TOPICS
 
 
@@ -61,8 +62,7 @@ def test_lockstep_plant_matches_the_core_exactly(domain):
         assert len(poses) == 201, f'only {len(poses)} lockstep periods; plant said: ' + \
             (proc.stdout.read() if proc.poll() is not None else '')
     finally:
-        proc.terminate()
-        proc.wait(10)
+        stop(proc)
         node.destroy_node()
     ref = Plant({'initial_pose': [0.0, 0.0, 0.0, 0.2]})
     for k in range(200):
@@ -128,8 +128,7 @@ def test_realtime_watchdog_zeroes_and_parameters_are_validated(domain):
         good = set_param(Parameter('watchdog_timeout', Parameter.Type.DOUBLE, 0.3))
         assert good.successful
     finally:
-        proc.terminate()
-        proc.wait(10)
+        stop(proc)
         node.destroy_node()
 
 
@@ -152,8 +151,7 @@ def _first_pose(*ros_args, domain):
         while not got and time.monotonic() < deadline:
             rclpy.spin_once(node, timeout_sec=0.1)
     finally:
-        proc.terminate()
-        proc.wait(10)
+        stop(proc)
         node.destroy_node()
     return convert.pose_from_msg(got[0]) if got else None
 
@@ -237,6 +235,5 @@ def test_reset_and_pause_services_and_the_plant_diagnostics(domain, call_service
         assert last.hardware_id == 'auv' and last.level == DiagnosticStatus.OK, last
         assert keys['resets'] == '1' and 'watchdog trips' in keys, keys
     finally:
-        proc.terminate()
-        proc.wait(10)
+        stop(proc)
         node.destroy_node()
