@@ -61,3 +61,14 @@ def call_service():
         rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
         return fut.result()
     return call
+
+
+def pytest_terminal_summary(terminalreporter):
+    """`make fuzz` (and the fuzz slice of `make test`): inputs tried and failures per class."""
+    import sys
+    fuzz = sys.modules.get('test_fuzz')
+    tally = getattr(fuzz, 'TALLY', None)
+    if tally:
+        terminalreporter.write_line('fuzz: inputs tried, failures per input class')
+        for name, (tried, failed) in sorted(tally.items()):
+            terminalreporter.write_line(f'  {name:16} {tried} inputs tried, {failed} failures')

@@ -1,0 +1,179 @@
+"""Fuzzing (hypothesis, seeded) with one oracle per input class: the input is taken and the run
+goes on correctly, or it is refused with one clear error; never a traceback, never a message
+lost from what was already written.
+
+`make test` runs a bounded slice (the ``ci`` profile, derandomized); `make fuzz` runs the
+``fuzz`` profile (HYPOTHESIS_PROFILE=fuzz, many more inputs) and prints, per class, how many
+inputs were tried and how many failed (conftest's terminal summary).
+"""
+import math
+import os
+from pathlib import Path
+
+from hypothesis import given, HealthCheck, settings, strategies as st
+import pytest
+
+from auv_afhsmc.core.bag import BagError, read_bag
+from auv_afhsmc.core.config import run_config
+from auv_afhsmc.core.control import make_law
+from auv_afhsmc.core.plant import Plant
+
+settings.register_profile('ci', max_examples=40, derandomize=True, deadline=None,
+                          suppress_health_check=[HealthCheck.function_scoped_fixture])
+settings.register_profile('fuzz', max_examples=2000, derandomize=False, deadline=None,
+                          suppress_health_check=[HealthCheck.function_scoped_fixture])
+settings.load_profile(os.environ.get('HYPOTHESIS_PROFILE', 'ci'))
+
+#: per input class: [inputs tried, failures] (printed by conftest at the end of the session)
+TALLY = {}
+
+
+def _tally(name, ok):
+    t = TALLY.setdefault(name, [0, 0])
+    t[0] += 1
+    t[1] += 0 if ok else 1
+
+
+def _oracle(name, fn):
+    """Run ``fn``: a ValueError or BagError with a message is a clear refusal; anything else
+    raised is a failure of the class (counted, then raised for hypothesis to shrink)."""
+    try:
+        fn()
+    except (ValueError, BagError) as exc:
+        ok = bool(str(exc).strip())
+        _tally(name, ok)
+        assert ok, f'{type(exc).__name__} without a message'
+        return
+    except Exception:
+        _tally(name, False)
+        raise
+    _tally(name, True)
+
+
+# -- parameters files: wrong types, out-of-range and odd values, unknown keys, nesting --------
+NODES = ('plant', 'controller', 'trajectory')
+KEYS = {'plant': ['vehicle.m', 'vehicle.X_u', 'vehicle.Y_vv', 'initial_pose', 'seed',
+                  'current.speed', 'physics_dt', 'control_period', 'actuator_limits',
+                  'trail_length', 'frame_prefix', 'publish_tf', 'vehicle.actuator_lag'],
+        'controller': ['law', 'rate', 'sliding.k', 'sliding.phi', 'sliding.lag_ratio',
+                       'guidance.line_align', 'rest.position', 'model.m', 'state_topic',
+                       'pid.i_u', 'model.N_rr'],
+        'trajectory': ['case', 'setpoint', 'waypoints', 'route_radius', 'rate']}
+VALUES = st.one_of(
+    st.none(), st.booleans(), st.integers(-10**12, 10**12),
+    st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=12),
+    st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=6),
+    st.lists(st.text(max_size=4), max_size=3), st.dictionaries(st.text(max_size=4),
+                                                               st.integers(), max_size=2))
+
+
+@st.composite
+def _overrides(draw):
+    node = draw(st.sampled_from(NODES))
+    key = draw(st.one_of(st.sampled_from(KEYS[node]), st.text(min_size=1, max_size=10)))
+    return {node: {key: draw(VALUES)}}
+
+
+@given(_overrides())
+def test_fuzz_parameters_are_taken_or_refused_with_a_reason(over):
+    def run():
+        cfg = run_config('case1', overrides=over)
+        # what passed validation must build: the law and the plant, and one step of each
+        law = make_law(cfg['controller'])
+        plant = Plant(cfg['plant'])
+        out = law.step(0.0, plant.output().eta, plant.output().nu, [11.0, 8.0, -5.0, 0.6],
+                       [0.0] * 4)
+        assert all(math.isfinite(v) for v in out.wrench)
+        plant.set_command(out.wrench)
+        plant.advance(0.01)
+    _oracle('parameters', run)
+
+
+@given(text=st.text(max_size=200))
+def test_fuzz_parameters_file_text_is_read_or_refused(tmp_path_factory, text):
+    path = tmp_path_factory.mktemp('params') / 'p.yaml'
+    path.write_text(text)
+    _oracle('parameters file', lambda: run_config('case1', params_files=[str(path)]))
+
+
+# -- recordings: byte flips, truncation, zero length, not MCAP ---------------------------------
+@pytest.fixture(scope='module')
+def recording(tmp_path_factory):
+    from auv_afhsmc.cli import main
+    path = tmp_path_factory.mktemp('fuzzrec') / 'r.mcap'
+    assert main(['sim', '--duration', '3', '--law', 'pid', '--output', str(path)]) == 0
+    data = path.read_bytes()
+    return data, read_bag(str(path)).messages
+
+
+def _check_prefix(got, want):
+    """What is read of a damaged file is what was written, in order: a prefix of every topic's
+    messages (nothing invented, nothing out of order, nothing of the good part lost past the
+    first damage)."""
+    by_topic = {}
+    for m in want:
+        by_topic.setdefault(m.topic, []).append(m.data)
+    seen = {}
+    for m in got:
+        seen.setdefault(m.topic, []).append(m.data)
+    for topic, datas in seen.items():
+        assert datas == by_topic.get(topic, [])[:len(datas)], topic
+
+
+@given(data=st.data())
+def test_fuzz_damaged_recordings_read_a_prefix_or_fail_clearly(
+        recording, tmp_path_factory, data):
+    raw, want = recording
+    kind = data.draw(st.sampled_from(['truncate', 'flip', 'flips', 'empty', 'junk']))
+    b = bytearray(raw)
+    if kind == 'truncate':
+        b = b[:data.draw(st.integers(0, len(raw) - 1))]
+    elif kind in ('flip', 'flips'):
+        for _ in range(1 if kind == 'flip' else data.draw(st.integers(2, 20))):
+            i = data.draw(st.integers(0, len(raw) - 1))
+            b[i] ^= data.draw(st.integers(1, 255))
+    elif kind == 'empty':
+        b = bytearray()
+    else:
+        b = bytearray(data.draw(st.binary(max_size=64)))
+    path = Path(tmp_path_factory.mktemp('dmg')) / 'd.mcap'
+    path.write_bytes(bytes(b))
+
+    def run():
+        got = read_bag(str(path))
+        if kind == 'truncate':
+            _check_prefix(got.messages, want)
+        elif kind in ('flip', 'flips'):
+            # a flip the CRCs catch ends the reading there; one in a part no check reads
+            # (an index, padding) may pass: what is read is still what was written
+            _check_prefix(got.messages, want)
+    _oracle('recording', run)
+
+
+# -- command-line numbers ---------------------------------------------------------------------
+NUMBERS = st.one_of(st.floats(allow_nan=True, allow_infinity=True).map(repr),
+                    st.integers(-10**6, 10**6).map(str), st.text(max_size=6))
+
+
+@given(st.sampled_from([('sim', '--duration'), ('sim', '--seed'), ('sweep', '--runs'),
+                        ('sweep', '--duration'), ('sweep', '--spread'),
+                        ('bringup', '--vehicles'), ('play', '--rate')]), NUMBERS)
+def test_fuzz_command_line_numbers_parse_or_are_refused(option, value):
+    from auv_afhsmc.cli import build_parser
+    command, flag = option
+    argv = [command] + (['x.mcap'] if command == 'play' else []) + [flag, value]
+
+    def run():
+        try:
+            a = build_parser().parse_args(argv)
+        except SystemExit as exc:
+            assert exc.code == 2
+            return
+        v = getattr(a, flag.lstrip('-').replace('-', '_'))
+        # what is taken is a finite number, in range for the option
+        assert math.isfinite(v)
+        if flag in ('--duration', '--rate', '--runs', '--vehicles'):
+            assert v > 0
+        if flag == '--spread':
+            assert v >= 0
+    _oracle('command line', run)
