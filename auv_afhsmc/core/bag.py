@@ -359,8 +359,11 @@ def read_bag(path: str, topics: Optional[Sequence[str]] = None) -> BagContents:
         except (McapError, EOFError, ValueError, KeyError, struct_error(),
                 *decompression_errors()) as exc:
             truncated = f'{type(exc).__name__}: {exc}'
-            if not out and not channels:
-                raise BagError(f'{path}: unreadable MCAP ({truncated})') from None
+        except MemoryError:
+            # a corrupt record length: the reader asked for that many bytes at once
+            truncated = 'corrupt record length (a buffer past any file size was asked for)'
+        if truncated and not out and not channels:
+            raise BagError(f'{path}: unreadable MCAP ({truncated})') from None
     types = {c.topic: (schemas[c.schema_id].name if c.schema_id in schemas else '')
              for c in channels.values()}
     return BagContents(out, types, metadata, attachments, truncated)

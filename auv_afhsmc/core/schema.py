@@ -70,6 +70,15 @@ def one_of(*choices: str) -> Check:
     return _check
 
 
+def between(lo: float, hi: float) -> Check:
+    """Check: a finite number in [lo, hi]."""
+    def _check(v: Any) -> Optional[str]:
+        if not _finite(v) or not lo <= float(v) <= hi:
+            return f'must be a number in [{lo:g}, {hi:g}], got {v!r}'
+        return None
+    return _check
+
+
 def text(v: Any) -> Optional[str]:
     """Check: a string."""
     return None if isinstance(v, str) else f'must be a string, got {v!r}'
@@ -124,9 +133,9 @@ PLANT: Dict[str, Param] = {
                           vector(4)),
     'initial_twist': Param([0.0, 0.0, 0.0, 0.0], 'initial nu: u, v, w [m/s], r [rad/s]',
                            vector(4)),
-    'physics_dt': Param(0.01, 'RK4 integration step [s]', positive),
-    'control_period': Param(0.01, 'period of the control loop and of state publication [s]',
-                            positive),
+    'physics_dt': Param(0.01, 'RK4 integration step, 10 us .. 1 s [s]', between(1e-5, 1.0)),
+    'control_period': Param(0.01, 'period of the control loop and of state publication, '
+                            '0.1 ms .. 10 s [s]', between(1e-4, 10.0)),
     'mode': Param('lockstep', 'timing: lockstep (waits for each command, publishes /clock) or '
                   'realtime (wall timer)', one_of('lockstep', 'realtime')),
     'rate_factor': Param(1.0, 'realtime mode: simulated seconds per wall second [-]', positive),
