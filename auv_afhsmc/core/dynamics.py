@@ -227,6 +227,19 @@ def rhs_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, out: np.ndarray) ->
 
 
 @njit
+def command_kernel(wrench: np.ndarray, vp: np.ndarray, u: np.ndarray) -> None:
+    """Actuator commands ``u[:n]`` for a generalized force through the least-squares inverse
+    of B [N, N m]."""
+    n = int(vp[_N])
+    bp = _B + 4 * n                          # B_pinv in pack_vehicle
+    for j in range(n):
+        a = 0.0
+        for i in range(4):
+            a += vp[bp + 4 * j + i] * wrench[i]
+        u[j] = a
+
+
+@njit
 def rk4_kernel(x: np.ndarray, u: np.ndarray, h: float, vp: np.ndarray) -> np.ndarray:
     """One RK4 step of :func:`rhs_kernel` with the input held (``integrators.rk4_step``)."""
     k1, k2, k3, k4 = np.empty_like(x), np.empty_like(x), np.empty_like(x), np.empty_like(x)

@@ -11,8 +11,8 @@ import numpy as np
 
 from . import schema
 from .disturbance import env_advance_kernel, env_input_kernel, Environment, EnvironmentParams
-from .dynamics import _B, measure_kernel, pack_vehicle, rk4_kernel, state_vector, wrap_angle, \
-    wrap_kernel
+from .dynamics import command_kernel, measure_kernel, pack_vehicle, rk4_kernel, state_vector, \
+    wrap_angle, wrap_kernel
 from .jit import njit
 from .vehicle import VehicleParams
 
@@ -48,19 +48,6 @@ def advance_kernel(x: np.ndarray, u: np.ndarray, t: float, n: int, h: float, vp:
     env_advance_kernel(ep, es, t, z[n - 1])
     env_input_kernel(ep, es, t, u, na)
     return x, t
-
-
-@njit
-def command_kernel(wrench: np.ndarray, vp: np.ndarray, u: np.ndarray) -> None:
-    """Actuator commands ``u[:n]`` for a generalized force through the least-squares inverse
-    of B [N, N m]."""
-    n = int(vp[0])
-    bp = _B + 4 * n                          # B_pinv in dynamics.pack_vehicle
-    for j in range(n):
-        a = 0.0
-        for i in range(4):
-            a += vp[bp + 4 * j + i] * wrench[i]
-        u[j] = a
 
 
 class Plant:

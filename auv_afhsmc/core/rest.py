@@ -20,8 +20,8 @@ damping d, d_q and speed v: with d > 0 the vehicle stops after (m / d_q) ln(1 + 
 (m / d_q) ln(1 + d_q |v| T / m); at most |v| T in any case. It is the cheap first test.
 
 The prediction then runs the coupled model: what the actuators still deliver once the command
-is zero (the past commands through the nominal first-order lags T: a force F dies out as
-F e^(-t/T)), and the couplings of a CG offset or added-mass cross terms, through which a
+is zero (the past commands through the nominal first-order lags, the actuators then dying
+out through their own), and the couplings of a CG offset or added-mass cross terms, through which a
 decaying yaw rate leaves a sway. Without it a vehicle with quadratic-only yaw damping entered
 rest as its yaw rate crossed zero and coasted out of the band on the moment still in flight,
 and the paper's vehicle drifted out of the band on the sway its last yaw rate left.
@@ -34,7 +34,7 @@ from typing import Any, Dict, NamedTuple, Tuple
 import numpy as np
 
 from . import schema
-from .dynamics import nominal_accel_kernel, wrap_kernel
+from .dynamics import command_kernel, rk4_kernel, wrap_kernel
 from .jit import njit
 from .vehicle import VehicleParams
 
@@ -82,9 +82,6 @@ class RestParams(NamedTuple):
     k_x: float = 1.0             # actuator lag steps dt / T of the X, Z, N channels [-]
     k_z: float = 1.0
     k_n: float = 1.0
-    lag_x: float = 0.0           # ... and the lags T [s]
-    lag_z: float = 0.0
-    lag_n: float = 0.0
 
 
 #: Layout of the rest state (in the law's state vector): resting (0/1), the low-passed |X|,
@@ -110,8 +107,7 @@ def rest_params(model: VehicleParams, limits: np.ndarray, lags: Tuple[float, flo
         lim_x=limits[0], lim_z=limits[2], lim_n=limits[3],
         k_x=min(1.0, dt / lags[0]) if lags[0] > 0 else 1.0,
         k_z=min(1.0, dt / lags[1]) if lags[1] > 0 else 1.0,
-        k_n=min(1.0, dt / lags[2]) if lags[2] > 0 else 1.0,
-        lag_x=lags[0], lag_z=lags[1], lag_n=lags[2])
+        k_n=min(1.0, dt / lags[2]) if lags[2] > 0 else 1.0)
 
 
 @njit
@@ -135,54 +131,24 @@ COAST_STEP = 0.05
 def drift_kernel(rp: Any, vp: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
                  applied: np.ndarray) -> bool:
     """Whether the vehicle, left alone now, stays inside the band for the horizon: the nominal
-    still-water model (``vp``, :func:`dynamics.pack_vehicle`) run forward from (eta, nu) with a
-    zero command, the X, Z, N the actuators still apply (``applied``) dying out through their
-    lags. Unlike the per-DOF coast distance this has the couplings: a yaw rate that decays
-    through a CG offset or an added-mass cross term leaves a sway."""
-    h = COAST_STEP
-    e = eta.copy()
-    v = nu.copy()
-    tau = np.zeros(4)
-    acc = np.empty(4)
-    lags = (rp.lag_x, rp.lag_z, rp.lag_n)
-    slots = (0, 2, 3)
-    k1, k2, k3, k4 = np.empty(4), np.empty(4), np.empty(4), np.empty(4)
-    w = np.empty(4)
+    model (``vp``, :func:`dynamics.pack_vehicle`) in still water, integrated by the plant's own
+    :func:`dynamics.rk4_kernel` from (eta, nu) with a zero command, its actuators starting from
+    the X, Z, N they still apply (``applied``) and dying out through their lags. Unlike the
+    per-DOF coast distance this has the couplings: a yaw rate that decays through a CG offset
+    or an added-mass cross term leaves a sway."""
+    n = int(vp[0])
+    x = np.zeros(8 + n)
+    x[:4], x[4:8] = eta, nu
+    w = np.zeros(4)
+    w[0], w[2], w[3] = applied[0], applied[1], applied[2]
+    command_kernel(w, vp, x[8:])            # the actuators' outputs now
+    u = np.zeros(n + 7)                     # no command, no current, no waves
     t = 0.0
     while t < rp.horizon:
-        # RK4 on nu with the dying wrench evaluated at the stage times, Euler-exact kinematics
-        for stage in range(4):
-            ts = t + (0.0, 0.5, 0.5, 1.0)[stage] * h
-            for i in range(3):
-                lag = lags[i]
-                tau[slots[i]] = applied[i] * math.exp(-ts / lag) if lag > 0.0 else 0.0
-            if stage == 0:
-                w[:] = v
-            elif stage == 3:
-                w[:] = v + h * k3
-            else:
-                w[:] = v + 0.5 * h * (k1 if stage == 1 else k2)
-            nominal_accel_kernel(vp, w, tau, acc)
-            if stage == 0:
-                k1[:] = acc
-            elif stage == 1:
-                k2[:] = acc
-            elif stage == 2:
-                k3[:] = acc
-            else:
-                k4[:] = acc
-        v_new = v + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        um, vm = 0.5 * (v[0] + v_new[0]), 0.5 * (v[1] + v_new[1])
-        psi_m = e[3] + 0.25 * h * (v[3] + v_new[3])
-        cs, sn = math.cos(psi_m), math.sin(psi_m)
-        e[0] += h * (cs * um - sn * vm)
-        e[1] += h * (sn * um + cs * vm)
-        e[2] += h * 0.5 * (v[2] + v_new[2])
-        e[3] += h * 0.5 * (v[3] + v_new[3])
-        v[:] = v_new
-        t += h
-        if max(abs(e[0] - eta_d[0]), abs(e[1] - eta_d[1]), abs(e[2] - eta_d[2])) > rp.band or \
-                abs(wrap_kernel(e[3] - eta_d[3])) > rp.band_psi:
+        x = rk4_kernel(x, u, COAST_STEP, vp)
+        t += COAST_STEP
+        if max(abs(x[0] - eta_d[0]), abs(x[1] - eta_d[1]), abs(x[2] - eta_d[2])) > rp.band or \
+                abs(wrap_kernel(x[3] - eta_d[3])) > rp.band_psi:
             return False
     return True
 
