@@ -9,6 +9,7 @@ from collections import Counter
 import pytest
 
 from auv_afhsmc.core.bag import read_bag
+from procs import ros_tester, stop
 
 
 def _recorder(out, env, *params):
@@ -149,42 +150,35 @@ def test_pause_holds_the_replay_and_its_clock(short_run, call_service):
     from rosgraph_msgs.msg import Clock
     from std_srvs.srv import SetBool
     env = _env(7)
-    old = os.environ.get('ROS_DOMAIN_ID')
-    os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
     proc = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.cli', 'play', str(short_run),
                              '--clock', '--wait', '5'], env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
-    rclpy.init()
-    node = rclpy.create_node('pause_tester')
-    clocks = []
-    node.create_subscription(Clock, '/clock', lambda m: clocks.append(
-        m.clock.sec + m.clock.nanosec * 1e-9), 10)
+    with ros_tester(int(env['ROS_DOMAIN_ID']), 'pause_tester') as node:
+        clocks = []
+        node.create_subscription(Clock, '/clock', lambda m: clocks.append(
+            m.clock.sec + m.clock.nanosec * 1e-9), 10)
 
-    def spin(seconds):
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            rclpy.spin_once(node, timeout_sec=0.02)
+        def spin(seconds):
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                rclpy.spin_once(node, timeout_sec=0.02)
 
-    def pause(on):
-        assert call_service(node, SetBool, '/player/pause', SetBool.Request(data=on)).success
-    try:
-        deadline = time.monotonic() + 20
-        while not clocks and time.monotonic() < deadline:
-            spin(0.1)
-        assert clocks, proc.stdout.read() if proc.poll() is not None else 'no /clock'
-        pause(True)
-        spin(0.3)
-        held = clocks[-1]
-        spin(1.0)
-        assert clocks[-1] == held
-        pause(False)
-        spin(1.0)
-        assert clocks[-1] > held + 0.5
-        assert proc.wait(30) == 0
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-        node.destroy_node()
-        rclpy.try_shutdown()
-        if old is not None:
-            os.environ['ROS_DOMAIN_ID'] = old
+        def pause(on):
+            assert call_service(node, SetBool, '/player/pause',
+                                SetBool.Request(data=on)).success
+        try:
+            deadline = time.monotonic() + 20
+            while not clocks and time.monotonic() < deadline:
+                spin(0.1)
+            assert clocks, proc.stdout.read() if proc.poll() is not None else 'no /clock'
+            pause(True)
+            spin(0.3)
+            held = clocks[-1]
+            spin(1.0)
+            assert clocks[-1] == held
+            pause(False)
+            spin(1.0)
+            assert clocks[-1] > held + 0.5
+            assert proc.wait(30) == 0
+        finally:
+            stop(proc)

@@ -14,6 +14,7 @@ from std_srvs.srv import SetBool, Trigger
 
 from auv_afhsmc.ros import convert
 from auv_afhsmc.ros.graph import TOPICS
+from procs import ros_tester, stop
 
 TOPIC = '/rtest/pose'
 
@@ -21,22 +22,17 @@ TOPIC = '/rtest/pose'
 @pytest.fixture
 def recorder(tmp_path):
     domain = 150 + os.getpid() % 50
-    old = os.environ.get('ROS_DOMAIN_ID')
-    os.environ['ROS_DOMAIN_ID'] = str(domain)
     out = tmp_path / 'rec.mcap'
     proc = subprocess.Popen(
         [sys.executable, '-m', 'auv_afhsmc.ros.recorder_node', '--ros-args', '-p',
          f'output:={out}', '-p', f'topics:=["{TOPIC}"]'],
-        env=dict(os.environ), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    rclpy.init()
-    node = rclpy.create_node('recorder_tester')
-    yield node, proc, out
-    if proc.poll() is None:
-        proc.kill()
-    node.destroy_node()
-    rclpy.try_shutdown()
-    if old is not None:
-        os.environ['ROS_DOMAIN_ID'] = old
+        env=dict(os.environ, ROS_DOMAIN_ID=str(domain)), stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT, text=True)
+    with ros_tester(domain, 'recorder_tester') as node:
+        try:
+            yield node, proc, out
+        finally:
+            stop(proc)
 
 
 def _stamps(path):
