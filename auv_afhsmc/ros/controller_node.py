@@ -88,8 +88,8 @@ class ControllerNode(Node):
         self.status = control.STATUS_OK
         self.enabled = True
         self.sent = 0                             # commands sent
-        self.ticks = 0                            # timer periods with a state ...
-        self.missed = 0                           # ... in which no command went out
+        # timer periods with a state and a set-point in which no command went out
+        self.missed = 0
         self.sent_at_tick = 0
         self.last_diag = np.zeros(len(control.STATE_FIELDS))
         self.pub_cmd = self.create_publisher(*self._topic('cmd_wrench'))
@@ -217,7 +217,6 @@ class ControllerNode(Node):
         now = self.get_clock().now().nanoseconds * 1e-9
         if self.state is None:
             return
-        self.ticks += 1
         if self.sent == self.sent_at_tick and self.enabled and self.ref is not None:
             self.missed += 1       # a whole period with a state and no command
         self.sent_at_tick = self.sent
