@@ -312,3 +312,34 @@ def test_a_route_published_at_run_time_is_followed_replaced_and_a_bad_one_refuse
     last = t >= t[-1] - 5.0
     assert np.all(np.linalg.norm(eta[last, :3] - np.array(route_b[-1][:3]), axis=1) <= 0.05)
     assert progress[-1] == 2                                          # B's last, held
+
+
+def test_with_measurement_noise_the_lockstep_graph_is_still_the_headless_run(tmp_path):
+    """Each published state draws the noise of its period. The plant offers its state again
+    while it waits (for the controller at start, after a pause, a late command) and the
+    markers read it; none of these may draw noise of their own, or the graph's noise sequence,
+    and so its run, is no longer the headless one."""
+    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + (os.getpid() + 67) % 80))
+    os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
+    config = run_config('case1', overrides={'plant': {
+        'mode': 'lockstep', 'noise.position_std': 0.01, 'noise.yaw_std': 0.002, 'seed': 3}})
+    out = str(tmp_path / 'noisy.mcap')
+    codes = bringup.run(config, 4.0, out, env=env)
+    assert all(c in (0, -2) for c in codes.values()), codes
+    t_graph, eta_graph = load_run(out)['pose']
+    # the headless run's published (measured) poses, as `auv-afhsmc sim` records them
+    from auv_afhsmc.cli import main
+    from auv_afhsmc.core.config import to_params_yaml
+    params = tmp_path / 'noisy.yaml'
+    params.write_text(to_params_yaml(config))
+    sim_out = str(tmp_path / 'noisy_sim.mcap')
+    assert main(['sim', '--case', str(params), '--duration', '4', '--output', sim_out]) == 0
+    t_sim, eta_sim = load_run(sim_out)['pose']
+    first = {}
+    for t, eta in zip(t_graph, eta_graph):
+        first.setdefault(round(float(t), 6), eta)
+    for t, eta in zip(t_sim, eta_sim):
+        got = first.get(round(float(t), 6))
+        if got is not None and t <= 3.9:
+            assert np.allclose(got, eta, atol=1e-9), t
+    assert len(first) >= 390

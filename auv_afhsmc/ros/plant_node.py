@@ -69,6 +69,7 @@ class PlantNode(Node):
         self.started: Optional[float] = None      # wall time of the first period [s]
         self.last_clock_tick: Optional[float] = None
         self.msgs: Dict[str, Any] = {}            # the messages of _publish, reused
+        self.last_out: Optional[Any] = None       # the plant output last published
         self.paused = False
         self.trips = 0                            # watchdog trips (actuators zeroed)
         self.resets = 0
@@ -105,7 +106,9 @@ class PlantNode(Node):
             self.setpoint = eta_d
 
     def _markers(self) -> None:
-        out = self.plant.output()
+        # the state last published: another plant.output() would draw the measurement noise
+        # of a period that does not exist, and the run would no longer be the headless one
+        out = self.last_out
         self.trail.append(out.eta[:3].copy())
         del self.trail[:-int(self.values['trail_length'])]
         ns = self.values['frame_prefix'].strip('/') or self.get_namespace().strip('/') or 'auv'
@@ -127,7 +130,7 @@ class PlantNode(Node):
             self.get_logger().info(f"plant: {'paused' if self.paused else 'resumed'} at "
                                    f't = {self.plant.t:.2f} s')
             if not self.paused:
-                self._publish()    # offer the state again: a lockstep controller answers it
+                self._publish(again=True)   # a lockstep controller answers it
         res.success, res.message = True, 'paused' if self.paused else 'running'
         return res
 
@@ -160,8 +163,13 @@ class PlantNode(Node):
         return None
 
     # -- state out -------------------------------------------------------------------------
-    def _publish(self) -> None:
-        out = self.plant.output()
+    def _publish(self, again: bool = False) -> None:
+        """Publish the state (and /clock); ``again``: the state last published, offered once
+        more. It is not measured anew: each output draws the measurement noise of a period,
+        and a re-offer drawing it would make the run differ from the headless one."""
+        if not again or self.last_out is None:
+            self.last_out = self.plant.output()
+        out = self.last_out
         t = out.t
         m = self.msgs                 # refilled every period (convert.stamped)
         m['pose'] = convert.pose_msg(t, out.eta, out=m.get('pose'))
@@ -219,7 +227,7 @@ class PlantNode(Node):
             return
         if self.cmd_time is None and self.values['wait_for_command']:
             if time.monotonic() - self.last_pub_wall > 0.2:
-                self._publish()    # offer t = 0 until the controller is up
+                self._publish(again=True)   # offer t = 0 until the controller is up
             return
         if self.started is None and self.cmd_time is not None:
             self.started = time.monotonic()
@@ -238,7 +246,7 @@ class PlantNode(Node):
             if self.cmd_time is not None:
                 self.get_logger().warning(
                     f'lockstep: no command for t = {self.plant.t:.2f} s; state re-published')
-            self._publish()
+            self._publish(again=True)
 
     def on_shutdown(self) -> None:
         """One line of timing statistics (the benchmark reads it)."""
