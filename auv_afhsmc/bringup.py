@@ -152,6 +152,8 @@ class Graph:
     def _containers(self) -> None:
         """The vehicles in groups of ``per_process``, each group's nodes in one process."""
         k = self.per_process
+        if os.path.exists(self._go_file()):
+            os.remove(self._go_file())          # a former run's
         for i in range(0, len(self.namespaces), k):
             group = self.namespaces[i:i + k]
             nodes = []
@@ -162,7 +164,7 @@ class Graph:
             name = f'container{i // k + 1}'
             spec = os.path.join(self.log_dir, f'{name}.json')
             with open(spec, 'w') as fh:
-                json.dump({'nodes': nodes}, fh, indent=1)
+                json.dump({'nodes': nodes, 'go_file': self._go_file()}, fh, indent=1)
             log = os.path.join(self.log_dir, f'{name}.log')
             self.logs[name] = log
             self.about[name] = f'plant, trajectory, controller of {", ".join(group)}'
@@ -201,9 +203,16 @@ class Graph:
         if self._publishes_tf():
             needles.append('matched /tf')
         self._wait_log('recorder', needles, ready_timeout * max(1, len(self.namespaces)))
-        if not self.per_process:
+        if self.per_process:
+            with open(self._go_file(), 'w') as fh:
+                fh.write('the recorder has matched every plant topic\n')
+        else:
             for ns in self.namespaces:
                 self._vehicle('controller', ns, NODE_ARGS[2][1])
+
+    def _go_file(self) -> str:
+        """The file whose existence lets the containers add their controllers."""
+        return os.path.join(self.log_dir, 'containers.go')
 
     def _publishes_tf(self) -> bool:
         """Whether the plants broadcast /tf (their ``publish_tf``, true unless the parameters

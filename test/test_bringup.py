@@ -343,3 +343,17 @@ def test_with_measurement_noise_the_lockstep_graph_is_still_the_headless_run(tmp
         if got is not None and t <= 3.9:
             assert np.allclose(got, eta, atol=1e-9), t
     assert len(first) >= 390
+
+
+def test_a_container_adds_its_controllers_only_once_the_go_file_exists(tmp_path):
+    """A plant can see the recorder's subscription before the recorder has matched the plant;
+    the bring-up's go file says the recorder has, and the controllers wait for it."""
+    from auv_afhsmc.ros import container
+    go = tmp_path / 'containers.go'
+    assert not container.plants_matched([], str(go))
+    go.write_text('go\n')
+    assert container.plants_matched([], str(go)) and container.plants_matched([])
+    spec = tmp_path / 'spec.json'
+    spec.write_text('{"nodes": [{"node": "plant"}], "go_file": 3}')
+    with pytest.raises(ValueError, match='go_file'):
+        container.load_spec(str(spec))

@@ -11,12 +11,16 @@ fleet's vehicles into as many containers as there are cores (docs/interfaces.md)
 Usage: ``python -m auv_afhsmc.ros.container SPEC.json`` where the spec is
 ``{"nodes": [{"node": "plant", "args": ["--params-file", "f.yaml", "-r", "__ns:=/auv1"]},
 ...]}`` (the ROS arguments of each node, as after ``--ros-args``). The controllers are added
-once every plant publisher has a subscriber (the recorder has matched the plant), so a
-recording misses none of a lockstep run's first state, as in the one-process-per-node graph.
+once every plant publisher has a subscriber and, when the spec names a ``"go_file"``, that
+file exists: ``bringup`` writes it once its recorder has logged a match of every plant topic. A
+publisher can see a subscriber before that subscriber has matched the publisher, and a state
+sent in between is lost to it; so a recording misses none of a lockstep run's first state, as
+in the one-process-per-node graph.
 """
 from __future__ import annotations
 
 import json
+import os
 import sys
 from typing import Any, Callable, Dict, List, Optional
 
@@ -31,8 +35,8 @@ NODES: Dict[str, type] = {'plant': PlantNode, 'trajectory': TrajectoryNode,
                           'controller': ControllerNode}
 
 
-def load_spec(path: str) -> List[Dict[str, Any]]:
-    """The node list of a spec file.
+def load_spec(path: str) -> Dict[str, Any]:
+    """A spec file: its node list under ``nodes`` and, if any, its ``go_file``.
 
     :raises ValueError: on an unreadable or malformed spec, or an unknown node.
     """
@@ -49,7 +53,9 @@ def load_spec(path: str) -> List[Dict[str, Any]]:
                 not all(isinstance(a, str) for a in entry.get('args', [])):
             raise ValueError(f'container spec {path}: bad entry {entry!r} (node one of '
                              f'{", ".join(NODES)}, args a list of strings)')
-    return nodes
+    if not isinstance(spec.get('go_file', ''), str):
+        raise ValueError(f'container spec {path}: "go_file" must be a path')
+    return spec
 
 
 def _factory(entry: Dict[str, Any]) -> Callable[[], Node]:
@@ -65,8 +71,11 @@ def _factory(entry: Dict[str, Any]) -> Callable[[], Node]:
     return build
 
 
-def plants_matched(nodes: List[Node]) -> bool:
-    """Every publisher of every plant here has a subscriber."""
+def plants_matched(nodes: List[Node], go_file: str = '') -> bool:
+    """Every publisher of every plant here has a subscriber, and ``go_file`` (if named)
+    exists."""
+    if go_file and not os.path.exists(go_file):
+        return False
     plants = [n for n in nodes if isinstance(n, PlantNode)]
     return all(p.get_subscription_count() > 0 for n in plants for p in n.pubs.values())
 
@@ -78,13 +87,14 @@ def main(args: Optional[list] = None) -> int:
         sys.stderr.write('usage: python -m auv_afhsmc.ros.container SPEC.json\n')
         return 2
     try:
-        nodes = load_spec(argv[0])
+        spec = load_spec(argv[0])
     except ValueError as exc:
         sys.stderr.write(f'error: {exc}\n')
         return 2
+    nodes, go_file = spec['nodes'], spec.get('go_file', '')
     early = [_factory(e) for e in nodes if e['node'] != 'controller']
     late = [_factory(e) for e in nodes if e['node'] == 'controller']
-    return node_util.run_nodes(early, args=[], late=late, late_when=plants_matched)
+    return node_util.run_nodes(early, args=[], late=late, late_when=lambda built: plants_matched(built, go_file))
 
 
 if __name__ == '__main__':
