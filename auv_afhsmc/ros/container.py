@@ -94,7 +94,8 @@ def main(args: Optional[list] = None) -> int:
     nodes, go_file = spec['nodes'], spec.get('go_file', '')
     early = [_factory(e) for e in nodes if e['node'] != 'controller']
     late = [_factory(e) for e in nodes if e['node'] == 'controller']
-    return node_util.run_nodes(early, args=[], late=late, late_when=lambda built: plants_matched(built, go_file))
+    return node_util.run_nodes(early, args=[], late=late,
+                               late_when=lambda built: plants_matched(built, go_file))
 
 
 if __name__ == '__main__':
