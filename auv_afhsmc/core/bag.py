@@ -178,6 +178,10 @@ class BagWriter:
         self._types: Dict[str, str] = {}
         self._qos: Dict[str, str] = {}
         self.counts: Dict[str, int] = {}
+        #: messages in the chunks completed and flushed to disk: what survives a crash [-]
+        self.on_disk = 0
+        #: log time of the first message of the open chunk, if it holds any [ns]
+        self.open_since: Optional[int] = None
         self._start: Optional[int] = None
         self._end = 0
         self._closed = False
@@ -230,9 +234,13 @@ class BagWriter:
         self._writer.add_message(channel_id=cid, log_time=int(log_time), data=bytes(data),
                                  publish_time=int(log_time if publish_time is None
                                                   else publish_time), sequence=seq)
-        if self._file.tell() != before:
-            self._file.flush()   # a chunk was completed: put it on disk
         self.counts[topic] = seq + 1
+        if self.open_since is None:
+            self.open_since = int(log_time)
+        if self._file.tell() != before:
+            self._file.flush()   # a chunk was completed (with this message): put it on disk
+            self.on_disk = sum(self.counts.values())
+            self.open_since = None
         self._start = log_time if self._start is None else min(self._start, log_time)
         self._end = max(self._end, log_time)
 
@@ -272,6 +280,17 @@ class BagWriter:
                        'duration': {'nanoseconds': max(0, self._end - start)},
                        'message_count': sum(self.counts.values())}],
             'custom_data': {}, 'ros_distro': 'jazzy'}}
+
+    def abandon(self) -> None:
+        """Close the file after a failed write, without a summary: what is on disk stays as it
+        is (its complete chunks readable as a cut-short file); the unwritten rest is dropped."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._file.close()
+        except OSError:
+            pass        # the same fault again, flushing what it could not write before
 
     def close(self, bag_dir_metadata: bool = False) -> None:
         """Write the ``rosbag2`` metadata record and the summary; optionally metadata.yaml."""

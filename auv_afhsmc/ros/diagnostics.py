@@ -19,6 +19,7 @@ from typing import Any, Callable, Dict, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 
@@ -68,3 +69,9 @@ class Diagnostics:
         msg.header = convert.stamped(DiagnosticArray, t, '').header
         msg.status = [status_msg(self.name, self.hardware_id, self.check())]
         self.pub.publish(msg)
+
+    def publish_final(self, timeout: float = 1.0) -> None:
+        """Publish the status now and wait (up to ``timeout`` [s]) until every subscriber has
+        it: a node about to exit on a fault tells it before its publisher is gone."""
+        self.publish()
+        self.pub.wait_for_all_acked(Duration(nanoseconds=int(timeout * 1e9)))

@@ -181,6 +181,11 @@ def make_executor() -> Executor:
     return SingleThreadedExecutor()
 
 
+class NodeFatal(RuntimeError):
+    """A fault a node cannot run on (its storage failed): :func:`run_nodes` writes its message
+    as one line, runs every ``on_shutdown`` and exits with status 1."""
+
+
 def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> int:
     """Jazzy-safe main of one node: :func:`run_nodes` with it alone."""
     return run_nodes([factory], args)
@@ -198,7 +203,9 @@ def run_nodes(factories: List[Callable[[], Node]], args: Optional[List[str]] = N
     KeyboardInterrupt raised inside rclpy's C++ message conversion would surface as a
     RuntimeError and a traceback, so signals never raise here. A node stopped by a supervisor
     therefore still runs its ``on_shutdown``; the recorder finalizes its file there. A node
-    that refuses its start parameters logs one line and exits with status 2.
+    that refuses its start parameters logs one line and exits with status 2; one that raises
+    :class:`NodeFatal` logs one line and exits with status 1. SIGXFSZ is ignored, so a write
+    past a file-size limit fails with EFBIG, which the node can tell, instead of killing it.
     """
     stop = {'requested': False}
 
@@ -208,6 +215,7 @@ def run_nodes(factories: List[Callable[[], Node]], args: Optional[List[str]] = N
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, request_stop)
+    signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     # a supervisor that finds the node stuck asks for its stacks before it kills it
     faulthandler.register(signal.SIGUSR1, all_threads=True)
     nodes: List[Node] = []
@@ -230,6 +238,9 @@ def run_nodes(factories: List[Callable[[], Node]], args: Optional[List[str]] = N
     except ValueError as exc:
         sys.stderr.write(f'error: {exc}\n')
         code = 2
+    except NodeFatal as exc:
+        sys.stderr.write(f'error: {exc}\n')
+        code = 1
     finally:
         for node in nodes:
             shutdown = getattr(node, 'on_shutdown', None)

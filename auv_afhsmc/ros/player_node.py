@@ -23,6 +23,7 @@ import time
 from typing import Any, Dict, List, Optional, Sequence
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -175,6 +176,23 @@ class PlayerNode(Node):
             if not self.values['loop']:
                 return total
 
+    def wait_acked(self, timeout: float = 5.0) -> bool:
+        """Wait until every reliable subscriber has acknowledged every message played (at most
+        ``timeout`` [s] in all), so none is lost when the player exits; services are served
+        meanwhile. Returns whether all were acknowledged."""
+        deadline = time.monotonic() + timeout
+        outputs = list(self.pubs.values()) + ([self.clock_pub] if self.clock_pub else [])
+        pending = list(outputs)
+        while pending and time.monotonic() < deadline:
+            pending = [p for p in pending
+                       if not p.wait_for_all_acked(Duration(nanoseconds=10_000_000))]
+            self.replay_executor.spin_once(timeout_sec=0.0)
+        if pending:
+            self.get_logger().warning(
+                f'player: {len(pending)} topics not acknowledged by every subscriber within '
+                f'{timeout:.0f} s; their last messages may be lost to them')
+        return not pending
+
 
 def _run(ros_args: Optional[Sequence[str]], wait: float) -> int:
     rclpy.init(args=list(ros_args) if ros_args is not None else None)
@@ -183,7 +201,7 @@ def _run(ros_args: Optional[Sequence[str]], wait: float) -> int:
     try:
         node = PlayerNode()
         n = node.play(wait)
-        node._wait(time.monotonic() + 0.5)   # let reliable subscribers take the last ones
+        node.wait_acked()
         sys.stderr.write(f'player: {n} messages on {len(node.pubs)} topics played\n')
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

@@ -35,7 +35,7 @@ from . import diagnostics
 from .graph import full_name, TOPICS, type_name
 from .messages import message_class
 from .qos import offered, TF_QOS
-from .node_util import declare_schema, run_node
+from .node_util import declare_schema, NodeFatal, run_node
 from ..core import schema
 from ..core.bag import BagWriter, cdr_stamp, qos_dict, stamp_offset
 from ..core.config import load_params_file
@@ -91,6 +91,8 @@ class RecorderNode(Node):
         self.written_before = 0               # messages in the files finished
         self.skipped_paused = 0
         self.dropped = 0
+        self.failed = ''                      # why the storage failed (then nothing is written)
+        self.last_received = 0                # log time of the last message taken [ns]
         self.channels: Dict[str, Tuple[str, List[Any]]] = {}   # topic -> type, offered QoS
         self.writer = self._open(self.values['output'])
         self.subs: Dict[str, Any] = {}
@@ -179,7 +181,13 @@ class RecorderNode(Node):
             'file': self.writer.path, 'file size [bytes]': size, 'files': self.split_index + 1,
             'topics': len(self.subs), 'messages written': written,
             'messages skipped (paused)': self.skipped_paused, 'messages dropped': self.dropped,
-            'paused': self.paused}
+            'paused': self.paused,
+            # what a crash would lose now: the open chunk, still in memory
+            'messages in the open chunk': written - self.written_before - self.writer.on_disk,
+            'open chunk span [s]': 0.0 if self.writer.open_since is None else
+            max(0.0, (self.last_received - self.writer.open_since) * 1e-9)}
+        if self.failed:
+            return diagnostics.ERROR, self.failed, values
         if self.dropped:
             return diagnostics.ERROR, f'{self.dropped} messages could not be written', values
         if self.paused:
@@ -253,12 +261,27 @@ class RecorderNode(Node):
             return
         # publish time = the header stamp (read from the bytes), else the log time
         stamp = cdr_stamp(data) if self.stamped[topic] else None
+        if self.failed:
+            self.dropped += 1
+            return
+        self.last_received = max(self.last_received, log_time)
         try:
             self.writer.write(topic, data, log_time, log_time if stamp is None else stamp)
         except OSError as exc:
-            if not self.dropped:
-                self.get_logger().error(f'recorder: cannot write {self.writer.path}: {exc}')
             self.dropped += 1
+            self._storage_failed(exc)
+
+    def _storage_failed(self, exc: OSError) -> None:
+        """A write failed (a full disk, a file-size limit): one error on the log and on
+        /diagnostics, the file left with every chunk completed before, and the node stops
+        (status 1), so its supervisor (the bring-up) stops the vehicles rather than run them
+        unrecorded."""
+        self.failed = (f'cannot write {self.writer.path}: {exc.strerror or exc}; the file keeps '
+                       f'the {self.writer.on_disk} messages of its complete chunks')
+        self.writer.abandon()
+        self.get_logger().error(f'recorder: {self.failed}')
+        self.diagnostics.publish_final()
+        raise NodeFatal(f'recorder: {self.failed}')
 
     def _on_message(self, topic: str, data: bytes) -> None:
         self._write(topic, data, self.get_clock().now().nanoseconds)   # log time: receipt
@@ -287,10 +310,16 @@ class RecorderNode(Node):
             self._write(topic, data, self.last_log)
 
     def on_shutdown(self) -> None:
-        """Finalize the file (summary and rosbag2 metadata)."""
-        if self.side is not None:
+        """Take what the subscriptions still hold (delivered, not yet called back: a player
+        that exits once every message is acknowledged), then finalize the file (summary and
+        rosbag2 metadata)."""
+        if not self.failed:
             self._drain()
+        if self.side is not None:
             self.side.destroy_node()
+        if self.failed:
+            sys.stderr.write(f'recorder: {self.failed}\n')
+            return
         self.writer.close()
         total = self.written_before + sum(self.writer.counts.values())
         where = self.values['output'] if not self.split_index else \

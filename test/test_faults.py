@@ -1,0 +1,245 @@
+"""Storage faults over real processes: the recorder against a file-size limit (RLIMIT_FSIZE, as
+a full disk fails a write), alone and under the bring-up; and what a SIGKILL of the recorder
+loses, bounded by its open chunk."""
+import os
+import re
+import resource
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from auv_afhsmc.core.bag import read_bag
+from procs import ros_tester, stop, wait_output
+
+LIMIT = 96 * 1024        # bytes a process may write to any one file [bytes]
+
+
+def _limited():
+    resource.setrlimit(resource.RLIMIT_FSIZE, (LIMIT, LIMIT))
+
+
+def _env(offset, tmp_path):
+    return dict(os.environ, ROS_DOMAIN_ID=str(100 + (os.getpid() + offset) % 40),
+                ROS_LOG_DIR=str(tmp_path / 'roslog'))
+
+
+def _prefix_of(got, want):
+    """Every topic's messages read are the first ones written, in order."""
+    for topic in {m.topic for m in got}:
+        mine = [m.data for m in got if m.topic == topic]
+        assert mine == [m.data for m in want if m.topic == topic][:len(mine)], topic
+
+
+def _recorder_status(arrays):
+    for arr in reversed(arrays):
+        for st in arr.status:
+            if st.name.startswith('recorder'):
+                return st
+    return None
+
+
+def test_a_recorder_past_its_file_size_limit_says_so_once_keeps_its_chunks_and_exits_1(
+        short_run, tmp_path):
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+    import rclpy
+    env = _env(1, tmp_path)
+    out = tmp_path / 'full.mcap'
+    rec = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.ros.recorder_node', '--ros-args',
+                            '-p', f'output:={out}', '-p', 'chunk_size:=8192'], env=env,
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                           preexec_fn=_limited)
+    player = None
+    with ros_tester(int(env['ROS_DOMAIN_ID']), 'storage_tester') as node:
+        diags = []
+        node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 50)
+        try:
+            wait_output(rec, 'ready', 30)
+            player = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.cli', 'play',
+                                       str(short_run), '--wait', '5', '--rate', '4'], env=env,
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            deadline = time.monotonic() + 60
+            while rec.poll() is None and time.monotonic() < deadline:
+                rclpy.spin_once(node, timeout_sec=0.05)
+            for _ in range(20):                 # the last diagnostics still on their way
+                rclpy.spin_once(node, timeout_sec=0.05)
+            log = rec.stdout.read().decode(errors='replace')
+        finally:
+            stop(rec)
+            if player is not None:
+                stop(player)
+    assert rec.returncode == 1, log
+    assert 'Traceback' not in log, log
+    errors = [ln for ln in log.splitlines() if 'cannot write' in ln]
+    # one error on the log (and the same as the exit line), the reason and what was kept
+    assert len({e.split('recorder: ', 1)[1] for e in errors}) == 1, errors
+    assert 'File too large' in errors[0], errors
+    kept = int(re.search(r'keeps the (\d+) messages', errors[0]).group(1))
+    st = _recorder_status(diags)
+    assert st is not None and st.level == DiagnosticStatus.ERROR, st
+    assert 'cannot write' in st.message and 'File too large' in st.message, st.message
+    # the file keeps every chunk completed before the fault, and nothing else
+    assert out.stat().st_size <= LIMIT
+    got = read_bag(str(out))
+    assert got.truncated and len(got.messages) == kept > 100, (len(got.messages), kept)
+    want = read_bag(str(short_run)).messages
+    _prefix_of([m for m in got.messages if m.topic != '/diagnostics'], want)
+
+
+def test_the_bringup_stops_the_vehicles_when_its_recorder_hits_a_full_file(tmp_path):
+    env = _env(2, tmp_path)
+    out = tmp_path / 'fleet.mcap'
+    res = subprocess.run([sys.executable, '-m', 'auv_afhsmc.cli', 'bringup', '--case', 'case1',
+                          '--duration', '300', '--lockstep', '--output', str(out)], env=env,
+                         capture_output=True, text=True, timeout=240, preexec_fn=_limited)
+    assert res.returncode == 1, res.stderr
+    assert 'Traceback' not in res.stderr, res.stderr
+    assert 'node recorder exited with status 1' in res.stderr, res.stderr
+    assert 'File too large' in res.stderr, res.stderr
+    # every node of the graph is gone: nothing runs on unrecorded
+    left = subprocess.run(['pgrep', '-f', str(tmp_path)], capture_output=True, text=True)
+    assert not left.stdout.strip(), left.stdout
+    got = read_bag(str(out))
+    assert got.truncated and len(got.messages) > 100
+    t = [m.log_time for m in got.messages if m.topic == '/auv/pose']
+    assert t == sorted(t) and len(t) > 10
+
+
+def test_a_recorder_killed_loses_at_most_its_open_chunk(short_run, tmp_path):
+    """SIGKILL: no chance to finalize. The file keeps every message its last /diagnostics
+    counted as written less those it counted in the open chunk (the bound, with its span)."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    import rclpy
+    env = _env(3, tmp_path)
+    out = tmp_path / 'killed.mcap'
+    rec = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.ros.recorder_node', '--ros-args',
+                            '-p', f'output:={out}', '-p', 'chunk_size:=16384'], env=env,
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    player = None
+    with ros_tester(int(env['ROS_DOMAIN_ID']), 'kill_tester') as node:
+        diags = []
+        node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 50)
+        try:
+            wait_output(rec, 'ready', 30)
+            player = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.cli', 'play',
+                                       str(short_run), '--wait', '5', '--rate', '1'], env=env,
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            deadline = time.monotonic() + 30
+            values = {}
+            while time.monotonic() < deadline:
+                rclpy.spin_once(node, timeout_sec=0.05)
+                st = _recorder_status(diags)
+                if st is not None:
+                    values = {kv.key: kv.value for kv in st.values}
+                    if int(values['messages written']) > 300 and \
+                            int(values['messages in the open chunk']) > 0:
+                        break
+            rec.send_signal(signal.SIGKILL)
+            rec.wait(10)
+        finally:
+            stop(rec)
+            if player is not None:
+                stop(player)
+    written = int(values['messages written'])
+    open_chunk = int(values['messages in the open chunk'])
+    span = float(values['open chunk span [s]'])
+    got = read_bag(str(out))
+    assert got.truncated
+    assert len(got.messages) >= written - open_chunk, (len(got.messages), written, open_chunk)
+    # at 16 KiB a chunk holds well under a second of the graph's messages at its own pace
+    assert 0 < open_chunk < 400 and 0.0 <= span < 2.0, (open_chunk, span)
+    _prefix_of([m for m in got.messages if m.topic != '/diagnostics'],
+               read_bag(str(short_run)).messages)
+
+
+# -- time faults -------------------------------------------------------------------------------
+def _node(module, env, *params):
+    return subprocess.Popen([sys.executable, '-m', f'auv_afhsmc.ros.{module}', '--ros-args',
+                             '-p', 'use_sim_time:=true', *params], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+
+
+def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_controller(
+        tmp_path, call_service):
+    """The controller starts 5 s before any plant; the lockstep plant then runs to t = 2 s,
+    is paused at t = 1 s for 2 s (its clock stalls) and resumed; then it is killed and a new
+    plant starts at t = 0 under the running controller (the time goes back). Each run's
+    commands are those of a fresh controller, bit for bit: nothing winds up across a stall or
+    a jump, nothing is NaN or past the limits, and every state has its command within the
+    period (the lockstep plant waits for it, and it never re-offers for want of one)."""
+    import rclpy
+    from std_srvs.srv import SetBool
+    from auv_afhsmc.core.schema import PLANT
+    from auv_afhsmc.ros import convert
+    from auv_afhsmc.ros.graph import TOPICS
+    env = _env(4, tmp_path)
+    limits = np.array(PLANT['vehicle.actuator_limits'].default)
+    ctl = _node('controller_node', env)
+    plants = []
+    runs = []                # per plant: {stamp: wrench}
+    with ros_tester(int(env['ROS_DOMAIN_ID']), 'time_tester') as node:
+        cls, qos = TOPICS['setpoint']
+        sp = node.create_publisher(cls, '/auv/setpoint', qos)
+        sp.publish(convert.pose_msg(0.0, [5.0, 2.0, -2.0, 0.5]))
+        latest = {'t': -1.0}
+
+        def on_cmd(msg):
+            if runs:
+                runs[-1].setdefault(round(convert.from_time(msg.header.stamp), 6),
+                                    convert.wrench_from_msg(msg))
+
+        def on_pose(msg):
+            latest['t'] = max(latest['t'], convert.from_time(msg.header.stamp))
+        for rel, cb in (('cmd_wrench', on_cmd), ('pose', on_pose)):
+            node.create_subscription(TOPICS[rel][0], f'/auv/{rel}', cb, TOPICS[rel][1])
+
+        def spin_until(cond, timeout, what):
+            end = time.monotonic() + timeout
+            while not cond():
+                assert time.monotonic() < end, f'{what} not within {timeout} s'
+                assert ctl.poll() is None, 'the controller exited'
+                rclpy.spin_once(node, timeout_sec=0.02)
+
+        def spin_for(seconds):
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                rclpy.spin_once(node, timeout_sec=0.02)
+        try:
+            spin_for(5.0)                              # the controller waits, with no state
+            for k in range(2):
+                runs.append({})
+                latest['t'] = -1.0
+                plants.append(_node('plant_node', env, '-p', 'mode:=lockstep'))
+                if k == 0:
+                    spin_until(lambda: latest['t'] >= 1.0 - 1e-9, 90, 'the first second')
+                    assert call_service(node, SetBool, '/auv/plant/pause',
+                                        SetBool.Request(data=True)).success
+                    spin_for(2.0)                      # the clock stands still
+                    stalled = latest['t']
+                    assert call_service(node, SetBool, '/auv/plant/pause',
+                                        SetBool.Request(data=False)).success
+                spin_until(lambda: latest['t'] >= 2.0 - 1e-9, 90, f'run {k + 1} to t = 2 s')
+                if k == 0:
+                    stop(plants[0])
+                    plants[0].send_signal(signal.SIGKILL)
+        finally:
+            for p in plants:
+                stop(p)
+            stop(ctl)
+    log = ctl.stdout.read().decode(errors='replace')
+    assert 'went back in time' in log, log
+    assert 'Traceback' not in log, log
+    for k, run in enumerate(runs):
+        assert run.get(0.0) is not None, f'run {k + 1}: no command for t = 0'
+        w = np.array([run[t] for t in sorted(run)])
+        assert np.isfinite(w).all() and (np.abs(w[:, [0, 2, 3]]) <= limits + 1e-9).all()
+    assert 0.95 <= stalled < 1.1
+    common = [t for t in sorted(runs[0]) if t <= 2.0 and t in runs[1]]
+    assert len(common) >= 200, len(common)
+    for t in common:            # the restarted run is a fresh run; the stall changed nothing
+        assert np.array_equal(runs[0][t], runs[1][t]), t
+    for p in plants:
+        out = p.stdout.read().decode(errors='replace')
+        assert 'no command for t' not in out, out
