@@ -17,6 +17,11 @@ a timer at ``rate`` on the node clock (sim time with ``use_sim_time``), which al
 stale state. This is the order of ``core.simulation``, so the headless run and the graph
 compute the same commands.
 
+A state whose time goes back by more than two periods (a plant restarted under the running
+controller, a reset clock, a replay that loops) starts a new run: the law is reset, so nothing
+winds up across the jump, and that state gets its command at once; one a little older than the
+last is out of order and dropped.
+
 Bad input never reaches the law: a NaN/Inf state or a state older than ``state_timeout`` gives
 a zero wrench with the reason in ``status`` (and the log, once per episode); a set-point with
 NaN/Inf, an absurd value or a frame other than ``odom`` is rejected with a warning and the last
@@ -57,6 +62,11 @@ STATUS_LEVEL = {control.STATUS_OK: diagnostics.OK,
                 control.STATUS_DISABLED: diagnostics.WARN}
 
 
+#: a state older than the last by more than this many control periods is a clock that went
+#: back (a new run), not a message out of order [-]
+JUMP_BACK = 2.0
+
+
 def check_setpoint(frame: str, values: np.ndarray) -> Optional[str]:
     """Why a set-point must be refused, or None."""
     if frame not in ('', convert.WORLD_FRAME):
@@ -85,6 +95,7 @@ class ControllerNode(Node):
         self.ref_t = 0.0                          # stamp of the set-point [s]
         self.ref_dot = np.zeros(4)
         self.last_stamp: Optional[float] = None   # stamp of the last command [s]
+        self.restarts = 0                         # times the state went back in time
         self.status = control.STATUS_OK
         self.enabled = True
         self.sent = 0                             # commands sent
@@ -154,12 +165,26 @@ class ControllerNode(Node):
     def _offer(self, t: float, eta: np.ndarray, nu: np.ndarray) -> None:
         """A state of time t: control now if it is a new period's."""
         if self.state is not None and t < self.state[0] - 1e-9:
-            return                 # older than what we have
+            if t > self.state[0] - JUMP_BACK * self.period:
+                return             # older than what we have: out of order, dropped
+            self._restart(t)
         self.state = (t, eta, nu)
         # a new period's state (the lockstep plant waits for its command), or the same state
         # offered again while no command has been sent for it (no set-point yet)
         if self.last_stamp is None or t >= self.last_stamp + 0.5 * self.period:
             self._control()
+
+    def _restart(self, t: float) -> None:
+        """The state's time went back (a plant restarted, a reset clock, a replay looping):
+        a new run. The law starts afresh, with no integral or adaptation of the old timeline,
+        and this state gets its command at once."""
+        self.get_logger().warning(f'controller: the state went back in time from '
+                                  f'{self.state[0]:.3f} s to {t:.3f} s: the law starts afresh')
+        self.law.reset()
+        self.last_stamp = None
+        self.restarts += 1
+        if self.ref is not None:
+            self.ref_t = min(self.ref_t, t)   # a set-point of the old timeline: held as it is
 
     def _accept(self, what: str, frame: str, values: np.ndarray) -> Optional[np.ndarray]:
         """The set-point values, or None (with a warning) when they must be refused."""
@@ -199,6 +224,7 @@ class ControllerNode(Node):
             'law': self.values['law'], 'enabled': self.enabled,
             'state source': self.values['state_topic'] or 'pose + twist',
             'commands sent': self.sent, 'periods missed': self.missed,
+            'restarts (time went back)': self.restarts,
             'rate target [Hz]': self.values['rate']}
         if self.state is None:
             return diagnostics.STALE, 'no state received yet', values

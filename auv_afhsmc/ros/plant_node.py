@@ -130,7 +130,11 @@ class PlantNode(Node):
             self.get_logger().info(f"plant: {'paused' if self.paused else 'resumed'} at "
                                    f't = {self.plant.t:.2f} s')
             if not self.paused:
-                self._publish(again=True)   # a lockstep controller answers it
+                if self.lockstep and self.cmd_time is not None and \
+                        abs(self.cmd_time - self.plant.t) < 0.5 * self.period:
+                    self._advance()         # this period's command came while paused
+                else:
+                    self._publish(again=True)   # a lockstep controller answers it
         res.success, res.message = True, 'paused' if self.paused else 'running'
         return res
 
