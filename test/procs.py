@@ -2,7 +2,9 @@
 running publishes into the next test's domain), and the domain is put back."""
 import contextlib
 import os
+import select
 import subprocess
+import time
 
 
 def stop(proc: subprocess.Popen, timeout: float = 10.0) -> None:
@@ -15,6 +17,41 @@ def stop(proc: subprocess.Popen, timeout: float = 10.0) -> None:
     except subprocess.TimeoutExpired:
         proc.kill()
         proc.wait(timeout)
+
+
+def wait_output(proc: subprocess.Popen, needle: str, timeout: float = 30.0) -> str:
+    """Read ``proc``'s stdout until ``needle`` appears; returns what was read.
+
+    Ends on the child's exit (its stdout at its end) or after ``timeout`` [s], whichever comes
+    first, with an AssertionError quoting what it printed: a wait that cannot hang.
+    """
+    fd = proc.stdout.fileno()
+    out = b''
+    deadline = time.monotonic() + timeout
+    while needle.encode() not in out:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            raise AssertionError(f'no {needle!r} within {timeout:.0f} s: '
+                                 f'{out.decode(errors="replace")[-2000:]}')
+        ready, _, _ = select.select([fd], [], [], min(left, 0.5))
+        if ready:
+            chunk = os.read(fd, 65536)
+            if not chunk:
+                code = proc.wait(10)
+                raise AssertionError(f'exited with status {code} before {needle!r}: '
+                                     f'{out.decode(errors="replace")[-2000:]}')
+            out += chunk
+    return out.decode(errors='replace')
+
+
+def spin_until(node, cond, timeout: float = 30.0, what: str = 'the event') -> None:
+    """Spin ``node`` until ``cond()`` holds: the event a test waits for, not a fixed time, so a
+    loaded machine cannot flake it; an AssertionError after ``timeout`` wall seconds."""
+    import rclpy
+    end = time.monotonic() + timeout
+    while not cond():
+        assert time.monotonic() < end, f'{what}: not within {timeout:.0f} s'
+        rclpy.spin_once(node, timeout_sec=0.02)
 
 
 @contextlib.contextmanager

@@ -5,9 +5,10 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
 
 import pytest
+
+from procs import wait_output
 
 ROOT = Path(__file__).resolve().parents[1]
 NODES = ('plant', 'controller', 'trajectory', 'recorder', 'player', 'container')
@@ -45,17 +46,11 @@ def test_a_node_starts_from_the_install_like_ros2_run(install):
     script = (f'source {install}/setup.bash && python -c "import auv_afhsmc; '
               f'print(auv_afhsmc.__file__)" && exec {exe} --ros-args -p mode:=realtime')
     proc = subprocess.Popen(['bash', '-c', script], env=env, cwd=install.parent,
-                            stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
-    lines = []
-    deadline = time.monotonic() + 30
-    while time.monotonic() < deadline:
-        line = proc.stdout.readline()
-        lines.append(line)
-        if 'realtime mode' in line:
-            break
-    proc.send_signal(signal.SIGINT)
-    proc.wait(15)
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    try:
+        lines = wait_output(proc, 'realtime mode', 30).splitlines()
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.wait(15)
     assert str(install) in lines[0], lines[0]       # the package came from the install
-    assert any('realtime mode' in ln for ln in lines), ''.join(lines)
     assert proc.returncode == 0

@@ -50,9 +50,14 @@ def graph(request):
         os.environ['ROS_DOMAIN_ID'] = old
 
 
-def _feed(node, pubs, seconds, eta=(0.0, 0.0, 0.0, 0.0), state=True):
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
+def _feed(node, pubs, got, until, timeout=20.0, eta=(0.0, 0.0, 0.0, 0.0), state=True):
+    """Publish the state (when ``state``) and spin until ``until()`` holds: the event a phase
+    waits for, not a fixed time, so a loaded machine cannot flake it; fails after ``timeout``
+    wall seconds with the last command and status."""
+    end = time.monotonic() + timeout
+    while not (got['cmd'] and got['state'] and until()):
+        assert time.monotonic() < end, f'not within {timeout} s; last: ' + (
+            str(_last(got)) if got['cmd'] and got['state'] else 'no command')
         if state:
             t = node.get_clock().now().nanoseconds * 1e-9
             if 'odom' in pubs:
@@ -69,31 +74,41 @@ def _last(got):
     return w, status
 
 
+def _is(got, status, diving=None):
+    """A predicate: the last status is ``status`` and the heave command dives (True), climbs
+    (False), is zero (None)."""
+    def check():
+        w, st = _last(got)
+        if diving is None:
+            return st == status and np.allclose(w, 0.0)
+        return st == status and (w[2] > 1.0 if diving else w[2] < -1.0)
+    return check
+
+
+def _commands(got, n):
+    """A predicate: ``n`` more commands have come since it was made."""
+    start = len(got['cmd'])
+    return lambda: len(got['cmd']) >= start + n
+
+
 @pytest.mark.parametrize('graph', ['odom', 'pose_twist'], indirect=True)
 def test_nan_and_stale_state_give_a_zero_wrench_and_control_comes_back(graph):
     node, pubs, got, proc = graph
     pubs['setpoint'].publish(convert.pose_msg(0.0, [11.0, 8.0, -5.0, 0.6]))
-    _feed(node, pubs, 3.0)
-    assert got['cmd'], 'no command from the controller: ' + (
-        proc.stdout.read() if proc.poll() is not None else '')
-    w, status = _last(got)
-    assert status == STATUS_OK and abs(w[2]) > 1.0        # diving towards z = -5
-    _feed(node, pubs, 1.0, eta=(np.nan, 0.0, 0.0, 0.0))
-    w, status = _last(got)
-    assert status == STATUS_BAD_STATE and np.allclose(w, 0.0)
-    _feed(node, pubs, 1.0)
-    w, status = _last(got)
-    assert status == STATUS_OK and abs(w[2]) > 1.0
-    got['cmd'].clear()
-    _feed(node, pubs, 1.5, state=False)                    # state stops: stale after 0.5 s
-    w, status = _last(got)
-    assert status == STATUS_STALE and np.allclose(w, 0.0)
-    # a NaN set-point is refused and the last good one is kept
-    bad = convert.pose_msg(0.0, [np.nan, 0.0, 0.0, 0.0])
-    pubs['setpoint'].publish(bad)
-    _feed(node, pubs, 1.0)
-    w, status = _last(got)
-    assert status == STATUS_OK and w[2] < -1.0
+    _feed(node, pubs, got, lambda: abs(_last(got)[0][2]) > 1.0 and
+          _last(got)[1] == STATUS_OK)                     # diving towards z = -5
+    w, _ = _last(got)
+    diving = w[2] > 0.0
+    _feed(node, pubs, got, _is(got, STATUS_BAD_STATE), eta=(np.nan, 0.0, 0.0, 0.0))
+    _feed(node, pubs, got, _is(got, STATUS_OK, diving))
+    # the state stops: stale after 0.5 s, and zero until then or since
+    _feed(node, pubs, got, _is(got, STATUS_STALE), state=False)
+    # a NaN set-point is refused and the last good one is kept: fifty commands later still
+    # the same heave
+    pubs['setpoint'].publish(convert.pose_msg(0.0, [np.nan, 0.0, 0.0, 0.0]))
+    _feed(node, pubs, got, _is(got, STATUS_OK, diving))
+    _feed(node, pubs, got, _commands(got, 50))
+    assert _is(got, STATUS_OK, diving)()
 
 
 def test_bad_parameters_are_refused_at_run_time_with_a_reason(graph):
@@ -132,10 +147,11 @@ def test_diagnostics_say_error_within_1_5_s_of_a_lost_state_and_ok_once_it_is_ba
     the reason, key-values (rate, missed periods, input ages, saturation)."""
     node, pubs, got, proc = graph
     pubs['setpoint'].publish(convert.pose_msg(0.0, [11.0, 8.0, -5.0, 0.6]))
-    _feed(node, pubs, 2.5)
+    got['diag'].clear()
+    _feed(node, pubs, got, lambda: _controller_status(got) is not None and
+          _controller_status(got).level == DiagnosticStatus.OK)
     st = _controller_status(got)
-    assert st is not None, 'no /diagnostics from the controller'
-    assert st.level == DiagnosticStatus.OK and st.hardware_id == 'auv', st
+    assert st.hardware_id == 'auv', st
     keys = {kv.key for kv in st.values}
     assert {'commands sent', 'periods missed', 'state age [s]', 'sat_X'} <= keys, keys
     got['diag'].clear()
@@ -148,22 +164,22 @@ def test_diagnostics_say_error_within_1_5_s_of_a_lost_state_and_ok_once_it_is_ba
     assert st.level == DiagnosticStatus.ERROR and 'stale' in st.message, st
     assert time.monotonic() - t0 <= 1.5
     got['diag'].clear()
-    _feed(node, pubs, 1.5)
-    assert _controller_status(got).level == DiagnosticStatus.OK
+    _feed(node, pubs, got, lambda: _controller_status(got) is not None and
+          _controller_status(got).level == DiagnosticStatus.OK)
 
 
 def test_disabled_by_the_enable_service_it_commands_zero_and_says_so(graph, call_service):
     node, pubs, got, proc = graph
     pubs['setpoint'].publish(convert.pose_msg(0.0, [11.0, 8.0, -5.0, 0.6]))
-    _feed(node, pubs, 2.0)
-    assert abs(_last(got)[0][2]) > 1.0
+    _feed(node, pubs, got, lambda: abs(_last(got)[0][2]) > 1.0)
+    diving = _last(got)[0][2] > 0.0
     for on in (False, True):
         assert call_service(node, SetBool, '/auv/controller/enable', SetBool.Request(data=on)
                             ).success
-        _feed(node, pubs, 1.0)
-        w, status = _last(got)
         if on:
-            assert status == STATUS_OK and abs(w[2]) > 1.0
+            _feed(node, pubs, got, _is(got, STATUS_OK, diving))
         else:
-            assert status == STATUS_DISABLED and np.allclose(w, 0.0)
-            assert _controller_status(got).level == DiagnosticStatus.WARN
+            got['diag'].clear()
+            _feed(node, pubs, got, lambda: _is(got, STATUS_DISABLED)() and
+                  _controller_status(got) is not None and
+                  _controller_status(got).level == DiagnosticStatus.WARN)

@@ -12,7 +12,7 @@ from rcl_interfaces.srv import SetParameters
 
 from auv_afhsmc.core.plant import Plant
 from auv_afhsmc.ros import convert
-from procs import stop
+from procs import spin_until, stop
 from auv_afhsmc.ros.graph import TOPICS
 
 
@@ -205,32 +205,34 @@ def test_reset_and_pause_services_and_the_plant_diagnostics(domain, call_service
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             rclpy.spin_once(node, timeout_sec=0.02)
+
+    def plant_status():
+        status = [s for a in got['diag'] for s in a.status if s.name.startswith('auv/plant')]
+        return status[-1] if status else None
     try:
-        spin(3.0)
-        assert got['pose'] and got['pose'][-1][0] > 0.5, proc.stdout.read() \
-            if proc.poll() is not None else got['pose'][-1:]
+        spin_until(node, lambda: got['pose'] and got['pose'][-1][0] > 0.5 or
+                   proc.poll() is not None, 60, 'half a second simulated')
+        assert proc.poll() is None, proc.stdout.read()
         assert call_service(node, SetBool, '/auv/plant/pause', SetBool.Request(data=True)).success
         spin(0.5)
         t_paused = got['clock'][-1]
-        spin(1.5)
+        spin(1.5)                     # commands still come; time must stand still meanwhile
         assert got['clock'][-1] == t_paused and got['pose'][-1][0] <= t_paused + 1e-9
         assert call_service(node, SetBool, '/auv/plant/pause', SetBool.Request(data=False)).success
-        spin(1.0)
-        assert got['clock'][-1] > t_paused + 0.1
-        moved = got['pose'][-1][1]
-        assert np.linalg.norm(moved[:3] - start[:3]) > 0.1
+        spin_until(node, lambda: got['clock'][-1] > t_paused + 0.1, 30, 'time going on')
+        spin_until(node, lambda: np.linalg.norm(got['pose'][-1][1][:3] - start[:3]) > 0.1, 30,
+                   'the vehicle moving')
         n = len(got['pose'])
         res = call_service(node, Trigger, '/auv/plant/reset', Trigger.Request())
         assert res.success, res.message
-        spin(0.3)
         # the reset publishes the initial pose at once, and time has gone on
+        spin_until(node, lambda: any(np.allclose(p[1], start, atol=1e-9)
+                                     for p in got['pose'][n:]), 30, 'the initial pose again')
         reset = [p for p in got['pose'][n:] if np.allclose(p[1], start, atol=1e-9)]
-        assert reset, got['pose'][n:n + 3]
         assert reset[0][0] >= got['pose'][n - 1][0]
-        spin(1.2)
-        status = [s for a in got['diag'] for s in a.status if s.name.startswith('auv/plant')]
-        assert status, 'no /diagnostics from the plant'
-        last = status[-1]
+        got['diag'].clear()
+        spin_until(node, lambda: plant_status() is not None, 30, 'the plant diagnostics')
+        last = plant_status()
         keys = {kv.key: kv.value for kv in last.values}
         assert last.hardware_id == 'auv' and last.level == DiagnosticStatus.OK, last
         assert keys['resets'] == '1' and 'watchdog trips' in keys, keys

@@ -9,21 +9,19 @@ from collections import Counter
 import pytest
 
 from auv_afhsmc.core.bag import read_bag
-from procs import ros_tester, stop
+from procs import ros_tester, stop, wait_output
 
 
 def _recorder(out, env, *params):
     cmd = [sys.executable, '-m', 'auv_afhsmc.ros.recorder_node', '--ros-args',
            '-p', f'output:={out}', *params]
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True)
-    deadline = time.monotonic() + 20
-    while time.monotonic() < deadline:
-        line = proc.stdout.readline()
-        if 'ready' in line:
-            return proc
-    proc.kill()
-    raise AssertionError('recorder did not start')
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    try:
+        wait_output(proc, 'ready', 30)
+    except AssertionError:
+        stop(proc)
+        raise
+    return proc
 
 
 def _play(path, env, *extra):
@@ -41,7 +39,8 @@ def _replay_and_record(src, out, offset, *extra, rec_params=()):
     try:
         res = _play(src, env, *extra)
         assert res.returncode == 0, res.stderr
-        time.sleep(0.5)
+        # the player exits once every message is acknowledged, and the recorder takes what
+        # its subscriptions still hold before it finalizes: no wait is needed in between
     finally:
         rec.send_signal(signal.SIGTERM)       # SIGTERM must finalize the file too
         rec.wait(20)
@@ -105,13 +104,8 @@ def test_player_refuses_missing_or_foreign_files_in_one_line(tmp_path, content):
 def test_recorder_killed_mid_run_leaves_a_readable_prefix(short_run, tmp_path):
     env = _env(4)
     out = tmp_path / 'killed.mcap'
-    cmd = [sys.executable, '-m', 'auv_afhsmc.ros.recorder_node', '--ros-args',
-           '-p', f'output:={out}', '-p', 'chunk_size:=4096']
-    rec = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                           text=True)
+    rec = _recorder(out, env, '-p', 'chunk_size:=4096')
     try:
-        while 'ready' not in rec.stdout.readline():
-            pass
         player = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.cli', 'play',
                                    str(short_run), '--wait', '5', '--rate', '2'], env=env,
                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -177,8 +171,10 @@ def test_pause_holds_the_replay_and_its_clock(short_run, call_service):
             spin(1.0)
             assert clocks[-1] == held
             pause(False)
-            spin(1.0)
-            assert clocks[-1] > held + 0.5
+            deadline = time.monotonic() + 20
+            while clocks[-1] <= held + 0.5 and time.monotonic() < deadline:
+                spin(0.1)
+            assert clocks[-1] > held + 0.5          # it goes on
             assert proc.wait(30) == 0
         finally:
             stop(proc)
