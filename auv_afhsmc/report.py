@@ -51,7 +51,8 @@ def load_run(path: str, namespace: str = '/auv') -> Dict[str, Any]:
     for need in ('pose', 'setpoint'):
         if len(series.get(need, [])) < 1:
             raise ValueError(f'{path}: no {ns}/{need} messages')
-    out: Dict[str, Any] = {'truncated': bag.truncated, 'metadata': bag.metadata}
+    out: Dict[str, Any] = {'truncated': bag.truncated, 'damaged': bag.damaged,
+                           'metadata': bag.metadata}
     for rel, rows in series.items():
         rows.sort(key=lambda r: r[0])
         out[rel] = (np.array([r[0] for r in rows]), np.array([r[1] for r in rows]))
@@ -151,8 +152,9 @@ def report(path: str, out_dir: Optional[str], as_json: bool = False,
     run = load_run(path, namespace)
     res = metrics_of(run, window)
     res['file'] = path
-    if run['truncated']:
-        res['truncated'] = run['truncated']
+    for fault in ('truncated', 'damaged'):
+        if run[fault]:
+            res[fault] = run[fault]
     if out_dir:
         res['plots'] = plot(run, out_dir, os.path.basename(path))
     if as_json:
@@ -160,6 +162,9 @@ def report(path: str, out_dir: Optional[str], as_json: bool = False,
     else:
         if run['truncated']:
             print(f'warning: {path} is cut short ({run["truncated"]}); the valid prefix is '
+                  'reported')
+        if run['damaged']:
+            print(f'warning: {path} is damaged ({run["damaged"]}); what could be read is '
                   'reported')
         print(f"{path}: {res['duration_s']:.1f} s, {res['samples']} poses")
         print(table(res))

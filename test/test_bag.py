@@ -1,4 +1,5 @@
 """MCAP recordings: rosbag2 layout, and round trips checked by independent readers."""
+import os
 from pathlib import Path
 import shutil
 
@@ -151,9 +152,15 @@ def test_report_gives_one_line_for_bad_files_and_reports_a_truncated_prefix(shor
     cut = tmp_path / 'cut.mcap'
     cut.write_bytes(data[:len(data) // 2])
     flipped = bytearray(data)
-    flipped[40] ^= 0xFF                               # inside the first records: unreadable
+    flipped[40] ^= 0xFF                      # a record length near the start: unreadable
     bad = tmp_path / 'bad.mcap'
     bad.write_bytes(bytes(flipped))
+    # a byte of the first metadata record's text: the reader reads past it, and every
+    # message survives, but the file is not what was written (the data section's CRC)
+    meta = bytearray(data)
+    meta[data.index(b'auv_afhsmc', 40) + 3] ^= 0x01
+    damaged = tmp_path / 'damaged.mcap'
+    damaged.write_bytes(bytes(meta))
     junk = tmp_path / 'junk.mcap'
     junk.write_bytes(b'not an mcap file at all')
 
@@ -169,3 +176,16 @@ def test_report_gives_one_line_for_bad_files_and_reports_a_truncated_prefix(shor
     assert 'x ' in res.stdout and 'cut short' in res.stdout + res.stderr
     res = report(bad)
     assert 'Traceback' not in res.stderr
+    assert res.returncode == 2 and 'unreadable' in res.stderr, res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1
+    res = report(damaged)
+    assert res.returncode == 0, res.stderr
+    assert 'damaged' in res.stdout and 'x ' in res.stdout, res.stdout
+    got = read_bag(str(damaged))
+    assert got.damaged and got.truncated is None
+    assert [m.data for m in got.messages] == [m.data for m in read_bag(str(short_run)).messages]
+    env = dict(os.environ, ROS_DOMAIN_ID=str(90 + os.getpid() % 9))
+    res = subprocess.run([sys.executable, '-m', 'auv_afhsmc.cli', 'play', str(damaged),
+                          '--wait', '0', '--rate', '50'], capture_output=True, text=True,
+                         timeout=120, env=env)
+    assert res.returncode == 0 and 'is damaged' in res.stderr, res.stderr

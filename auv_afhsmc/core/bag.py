@@ -15,8 +15,8 @@ import sys
 from typing import Any, Dict, Iterator, List, Mapping, NamedTuple, Optional, Sequence, Tuple
 
 from mcap.exceptions import McapError
-from mcap.records import Channel, Message, Schema
-from mcap.stream_reader import StreamReader
+from mcap.records import Channel, DataEnd, Message, Schema
+from mcap.stream_reader import CRCValidationError, StreamReader
 from mcap.writer import CompressionType, Writer
 import yaml
 
@@ -171,7 +171,10 @@ class BagWriter:
         self._file = open(self.path, 'wb')
         comp = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4,
                 'none': CompressionType.NONE}[compression]
-        self._writer = Writer(self._file, chunk_size=chunk_size, compression=comp)
+        # the data section's CRC (in DataEnd) lets a reader tell a damaged record outside the
+        # chunks (a schema, a channel, a metadata record), which no other CRC covers
+        self._writer = Writer(self._file, chunk_size=chunk_size, compression=comp,
+                              enable_data_crcs=True)
         self._writer.start(profile='ros2', library='auv_afhsmc')
         self._schemas: Dict[str, int] = {}
         self._channels: Dict[str, int] = {}
@@ -327,13 +330,17 @@ class BagContents(NamedTuple):
     metadata: Dict[str, Dict[str, str]]
     attachments: Dict[str, bytes]
     truncated: Optional[str]            # why reading stopped early, or None
+    #: a damage the reader read past (a record outside the chunks whose bytes the data
+    #: section's CRC does not match), or None; the messages may all be there
+    damaged: Optional[str] = None
 
 
 def read_bag(path: str, topics: Optional[Sequence[str]] = None) -> BagContents:
     """Read every message of an MCAP file in file order, tolerating a cut-short file.
 
     A file that ends early (a crash) gives the messages of its complete records and the reason
-    in ``truncated``. CRCs are checked.
+    in ``truncated``. CRCs are checked: each chunk's, and the data section's (when the writer
+    stored one, as ours does), whose mismatch is told in ``damaged``.
 
     :raises BagError: when the file is missing, not MCAP, or corrupt before any message.
     """
@@ -351,6 +358,7 @@ def read_bag(path: str, topics: Optional[Sequence[str]] = None) -> BagContents:
     metadata: Dict[str, Dict[str, str]] = {}
     attachments: Dict[str, bytes] = {}
     truncated = None
+    damaged = None
     with open(path, 'rb') as f:
         magic = f.read(8)
         if magic != b'\x89MCAP0\r\n':
@@ -375,6 +383,14 @@ def read_bag(path: str, topics: Optional[Sequence[str]] = None) -> BagContents:
                     metadata[rec.name] = dict(rec.metadata)
                 elif type(rec).__name__ == 'Attachment':
                     attachments[rec.name] = rec.data
+        except CRCValidationError as exc:
+            if isinstance(exc.record, DataEnd):
+                # every record was read; one outside the chunks (no CRC of its own) is not
+                # what was written
+                damaged = ('the data section does not match its CRC: a record outside the '
+                           'chunks (header, schema, channel, metadata) is damaged')
+            else:
+                truncated = f'{type(exc).__name__}: {exc}'
         except (McapError, EOFError, ValueError, KeyError, struct_error(),
                 *decompression_errors()) as exc:
             truncated = f'{type(exc).__name__}: {exc}'
@@ -385,7 +401,7 @@ def read_bag(path: str, topics: Optional[Sequence[str]] = None) -> BagContents:
             raise BagError(f'{path}: unreadable MCAP ({truncated})') from None
     types = {c.topic: (schemas[c.schema_id].name if c.schema_id in schemas else '')
              for c in channels.values()}
-    return BagContents(out, types, metadata, attachments, truncated)
+    return BagContents(out, types, metadata, attachments, truncated, damaged)
 
 
 def decompression_errors() -> Tuple[type, ...]:

@@ -6,7 +6,9 @@ start of the recording to skip), ``clock`` (publish /clock from the log time, so
 ``use_sim_time`` follow the recording). Each topic's publisher uses the recorded
 ``offered_qos_profiles`` (reliability, durability, depth), so a latched topic stays latched. A
 topic whose type is not installed is skipped with a warning; a missing, non-MCAP or corrupt
-file is one clear line and exit status 2; a truncated file plays its valid prefix.
+file is one clear line and exit status 2; a truncated file plays its valid prefix, and a
+damaged one (a record outside the chunks fails the data section's CRC) what could be read,
+with a warning.
 
 ``ros2 run auv_afhsmc player --ros-args -p bag:=run.mcap -p rate:=2.0`` or
 ``auv-afhsmc play run.mcap --rate 2``.
@@ -89,6 +91,9 @@ class PlayerNode(Node):
         if contents.truncated:
             self.get_logger().warning(f'{self.values["bag"]} is cut short '
                                       f'({contents.truncated}): playing its valid prefix')
+        if contents.damaged:
+            self.get_logger().warning(f'{self.values["bag"]} is damaged ({contents.damaged}): '
+                                      'playing what could be read')
         self.pubs: Dict[str, Any] = {}
         qos: Dict[str, str] = {}
         for m in contents.messages:
