@@ -9,8 +9,10 @@ inputs were tried and how many failed (conftest's terminal summary).
 import math
 import os
 from pathlib import Path
+import time
 
 from hypothesis import given, HealthCheck, settings, strategies as st
+import numpy as np
 import pytest
 
 from auv_afhsmc.core.bag import BagError, read_bag
@@ -177,3 +179,142 @@ def test_fuzz_command_line_numbers_parse_or_are_refused(option, value):
         if flag == '--spread':
             assert v >= 0
     _oracle('command line', run)
+
+
+# -- subscribed topics: NaN/Inf, huge values, wrong frames, odd stamps, bursts ------------------
+@pytest.fixture(scope='module')
+def live_graph():
+    """The lockstep plant, trajectory and controller nodes, in this process on one executor
+    with a tester node, in a DDS domain of their own (real rclpy nodes over real DDS)."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from auv_afhsmc.ros import container, convert
+    from auv_afhsmc.ros.graph import TOPICS
+    domain = 180 + os.getpid() % 40
+    rclpy.init(domain_id=domain)
+    sim = ['-p', 'use_sim_time:=true']
+    nodes = [container._factory({'node': n, 'args': sim + extra})() for n, extra in (
+        ('plant', ['-p', 'mode:=lockstep', '-p', 'lockstep_timeout:=0.05']),
+        ('trajectory', []), ('controller', []))]
+    tester = rclpy.create_node('fuzz_tester')
+    executor = SingleThreadedExecutor()
+    for n in nodes + [tester]:
+        executor.add_node(n)
+    seen = {'t': 0.0, 'cmds': [], 'poses': []}
+
+    def on_pose(msg):
+        seen['t'] = max(seen['t'], convert.from_time(msg.header.stamp))
+        seen['poses'].append(convert.pose_from_msg(msg))
+    tester.create_subscription(TOPICS['pose'][0], '/auv/pose', on_pose, TOPICS['pose'][1])
+    # the controller's own commands (the tester publishes on cmd_wrench too): each message its
+    # publisher sends, seen on its way out
+    controller = nodes[2]
+    send = controller.pub_cmd.publish
+
+    def sent(msg):
+        seen['cmds'].append(convert.wrench_from_msg(msg))
+        send(msg)
+    controller.pub_cmd.publish = sent
+    from auv_afhsmc.ros.trajectory_node import ROUTE_TOPICS
+    known = dict(TOPICS, **ROUTE_TOPICS)
+    pubs = {rel: tester.create_publisher(known[rel][0], f'/auv/{rel}', known[rel][1])
+            for rel in ('setpoint', 'setpoint_twist', 'odom', 'cmd_wrench', 'path')}
+    from auv_afhsmc.core.schema import PLANT
+    limits = np.array(PLANT['vehicle.actuator_limits'].default)
+    graph = {'executor': executor, 'pubs': pubs, 'seen': seen, 'limits': limits}
+    assert _advance(graph, 0.5, 60.0), 'the graph did not start'   # half a second simulated
+    yield graph
+    for n in nodes + [tester]:
+        executor.remove_node(n)
+        n.destroy_node()
+    executor.shutdown()
+    rclpy.try_shutdown()
+
+
+def _advance(graph, seconds, timeout):
+    """Spin until the lockstep plant has simulated ``seconds`` more; False on the deadline."""
+    seen = graph['seen']
+    goal = seen['t'] + seconds - 1e-9
+    end = time.monotonic() + timeout
+    while seen['t'] < goal:
+        if time.monotonic() > end:
+            return False
+        graph['executor'].spin_once(timeout_sec=0.01)
+    return True
+
+
+FIELD = st.one_of(st.floats(-20.0, 20.0), st.floats(allow_nan=True, allow_infinity=True),
+                  st.sampled_from([0.0, 1e300, -1e300, 1e-300, float('nan'), float('inf')]))
+STAMP = st.one_of(st.sampled_from([0.0, -0.001, 0.001, -0.015, 0.015, -1.0, 1.0, -1e6, 1e6]),
+                  st.floats(-1e3, 1e3))
+FRAME = st.one_of(st.sampled_from(['odom', '', 'map', 'base_link']), st.text(max_size=8))
+
+
+def _header(msg, t, frame):
+    from auv_afhsmc.ros import convert
+    msg.header.stamp = convert.to_time(min(max(t, 0.0), 2.0e9))
+    msg.header.frame_id = frame
+    return msg
+
+
+@st.composite
+def _topic_input(draw):
+    """(topic, [messages]): one message, or a burst of copies."""
+    from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+    from nav_msgs.msg import Odometry, Path as PathMsg
+    topic = draw(st.sampled_from(['setpoint', 'setpoint_twist', 'odom', 'cmd_wrench', 'path']))
+    dt, frame, child = draw(STAMP), draw(FRAME), draw(FRAME)
+    v = [draw(FIELD) for _ in range(11)]
+    points = draw(st.lists(st.tuples(FIELD, FIELD, FIELD), max_size=4))
+
+    def build(t):
+        if topic in ('setpoint', 'odom'):
+            msg = Odometry() if topic == 'odom' else PoseStamped()
+            pose = msg.pose.pose if topic == 'odom' else msg.pose
+            pose.position.x, pose.position.y, pose.position.z = v[0], v[1], v[2]
+            (pose.orientation.x, pose.orientation.y, pose.orientation.z,
+             pose.orientation.w) = v[3], v[4], v[5], v[6]
+            if topic == 'odom':
+                msg.child_frame_id = child
+                tw = msg.twist.twist
+                tw.linear.x, tw.linear.y, tw.linear.z, tw.angular.z = v[7:11]
+            return _header(msg, t, frame)
+        if topic == 'setpoint_twist':
+            msg = TwistStamped()
+            msg.twist.linear.x, msg.twist.linear.y, msg.twist.linear.z = v[0], v[1], v[2]
+            msg.twist.angular.z = v[3]
+            return _header(msg, t, frame)
+        if topic == 'cmd_wrench':
+            msg = WrenchStamped()
+            msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = v[0], v[1], v[2]
+            msg.wrench.torque.z = v[3]
+            return _header(msg, t, frame)
+        msg = PathMsg()
+        for x, y, z in points:
+            p = PoseStamped()
+            p.pose.position.x, p.pose.position.y, p.pose.position.z = x, y, z
+            p.pose.orientation.w = 1.0
+            msg.poses.append(_header(p, t, frame))
+        return _header(msg, t, frame)
+    burst = draw(st.sampled_from([1, 1, 1, 5, 50]))
+    return topic, dt, build, burst
+
+
+@given(_topic_input())
+def test_fuzz_topics_never_stop_the_graph_or_give_a_bad_command(live_graph, case):
+    topic, dt, build, burst = case
+    seen = live_graph['seen']
+
+    def run():
+        t = seen['t'] + dt
+        for _ in range(burst):
+            live_graph['pubs'][topic].publish(build(t))
+        seen['cmds'].clear()
+        # the graph goes on: the lockstep plant advances, which needs a command each period
+        assert _advance(live_graph, 0.03, 10.0), f'the graph stopped at t = {seen["t"]:.2f} s'
+        cmds = np.array(seen['cmds'])
+        assert len(cmds) and np.isfinite(cmds).all(), 'a NaN/Inf command'
+        assert (np.abs(cmds[:, [0, 2, 3]]) <= live_graph['limits'] + 1e-9).all(), \
+            f'a command past the actuator limits: {np.abs(cmds).max(axis=0)}'
+        assert np.isfinite(seen['poses'][-1]).all(), 'a NaN/Inf state'
+    _oracle('topics', run)

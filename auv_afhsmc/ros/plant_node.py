@@ -73,10 +73,14 @@ class PlantNode(Node):
         self.paused = False
         self.trips = 0                            # watchdog trips (actuators zeroed)
         self.resets = 0
+        # the plant makes the simulated time, so its own timers run on the steady clock: on
+        # the node clock a plant given use_sim_time would wait for a /clock only it publishes
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
         if self.lockstep:
-            self.create_timer(0.05, self._lockstep_tick)   # re-publish if nothing came
+            self.create_timer(0.05, self._lockstep_tick, clock=steady)   # re-publish if none
         else:
-            self.create_timer(self.period / self.values['rate_factor'], self._advance)
+            self.create_timer(self.period / self.values['rate_factor'], self._advance,
+                              clock=steady)
         #: the body frame on /tf and in odom: base_link, prefixed in a fleet (auv1/base_link)
         self.body = self.values['frame_prefix'] + convert.BODY_FRAME
         self.pub_tf = None
