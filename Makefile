@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv test demo bench lint fuzz clean
+.PHONY: venv test demo bench lint fuzz soak clean
 
 venv: $(STAMP)
 
@@ -24,7 +24,12 @@ demo: $(STAMP)
 	bash scripts/demo.sh
 
 fuzz: $(STAMP)
-	HYPOTHESIS_PROFILE=fuzz $(BIN)/python -m pytest -q test/test_fuzz.py
+	HYPOTHESIS_PROFILE=fuzz FUZZ_TALLY=runs/fuzz_tally.json $(BIN)/python -m pytest -q \
+		-p no:timeout test/test_fuzz.py
+	$(BIN)/python scripts/reliability_doc.py --fuzz runs/fuzz_tally.json
+
+soak: $(STAMP)
+	$(BIN)/python scripts/soak.py
 
 bench: $(STAMP)
 	$(BIN)/python scripts/bench.py
