@@ -63,12 +63,27 @@ def call_service():
     return call
 
 
-def pytest_terminal_summary(terminalreporter):
-    """`make fuzz` (and the fuzz slice of `make test`): inputs tried and failures per class."""
+def pytest_sessionstart(session):
+    import time
+    session.config._fuzz_started = time.monotonic()
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    """`make fuzz` (and the fuzz slice of `make test`): inputs tried and failures per class;
+    with $FUZZ_TALLY also as JSON there (scripts/reliability_doc.py reads it)."""
+    import json
     import sys
+    import time
     fuzz = sys.modules.get('test_fuzz')
     tally = getattr(fuzz, 'TALLY', None)
     if tally:
         terminalreporter.write_line('fuzz: inputs tried, failures per input class')
         for name, (tried, failed) in sorted(tally.items()):
             terminalreporter.write_line(f'  {name:16} {tried} inputs tried, {failed} failures')
+        out = os.environ.get('FUZZ_TALLY')
+        if out:
+            Path(out).parent.mkdir(parents=True, exist_ok=True)
+            Path(out).write_text(json.dumps({
+                'profile': os.environ.get('HYPOTHESIS_PROFILE', 'ci'),
+                'seconds': time.monotonic() - getattr(config, '_fuzz_started', time.monotonic()),
+                'classes': tally}, indent=1))

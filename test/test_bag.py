@@ -189,3 +189,27 @@ def test_report_gives_one_line_for_bad_files_and_reports_a_truncated_prefix(shor
                           '--wait', '0', '--rate', '50'], capture_output=True, text=True,
                          timeout=120, env=env)
     assert res.returncode == 0 and 'is damaged' in res.stderr, res.stderr
+
+
+def test_a_rosbag2_folder_reads_its_listed_files_in_order_or_says_what_is_wrong(short_run,
+                                                                                tmp_path):
+    data = Path(short_run).read_bytes()
+    want = [m.data for m in read_bag(str(short_run)).messages]
+    folder = tmp_path / 'split'
+    folder.mkdir()
+    for name in ('run_2.mcap', 'run_10.mcap'):
+        (folder / name).write_bytes(data)
+    info = {'rosbag2_bagfile_information': {'relative_file_paths': ['run_10.mcap',
+                                                                   'run_2.mcap']}}
+    (folder / 'metadata.yaml').write_text(yaml.safe_dump(info))
+    got = read_bag(str(folder))
+    assert [m.data for m in got.messages] == want + want and got.damaged is None
+    # without a readable metadata.yaml: the .mcap files in natural order, and why
+    (folder / 'metadata.yaml').write_text('rosbag2_bagfile_information: [')
+    got = read_bag(str(folder))
+    assert len(got.messages) == 2 * len(want) and 'metadata.yaml' in got.damaged
+    for files, why in ((['gone.mcap'], 'missing'), (['../run_2.mcap'], 'outside')):
+        info['rosbag2_bagfile_information']['relative_file_paths'] = files
+        (folder / 'metadata.yaml').write_text(yaml.safe_dump(info))
+        with pytest.raises(BagError, match=why):
+            read_bag(str(folder))

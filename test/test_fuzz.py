@@ -22,7 +22,7 @@ from auv_afhsmc.core.plant import Plant
 
 settings.register_profile('ci', max_examples=40, derandomize=True, deadline=None,
                           suppress_health_check=[HealthCheck.function_scoped_fixture])
-settings.register_profile('fuzz', max_examples=2000, derandomize=False, deadline=None,
+settings.register_profile('fuzz', max_examples=10000, derandomize=False, deadline=None,
                           suppress_health_check=[HealthCheck.function_scoped_fixture])
 settings.load_profile(os.environ.get('HYPOTHESIS_PROFILE', 'ci'))
 
@@ -150,6 +150,45 @@ def test_fuzz_damaged_recordings_read_a_prefix_or_fail_clearly(
             # (an index, padding) may pass: what is read is still what was written
             _check_prefix(got.messages, want)
     _oracle('recording', run)
+
+
+# -- rosbag2 folders: a broken metadata.yaml ---------------------------------------------------
+FILE_LISTS = st.one_of(st.none(), st.integers(), st.text(max_size=8),
+                       st.lists(st.one_of(st.sampled_from(['r_0.mcap', '../r_0.mcap',
+                                                           '/etc/passwd', 'missing.mcap', '',
+                                                           'metadata.yaml']),
+                                          st.integers(), st.text(max_size=6)), max_size=4))
+
+
+@given(data=st.data())
+def test_fuzz_rosbag2_folders_read_their_files_or_fail_clearly(recording, tmp_path_factory,
+                                                               data):
+    import yaml
+    raw, want = recording
+    folder = Path(tmp_path_factory.mktemp('bag'))
+    (folder / 'r_0.mcap').write_bytes(raw)
+    good = {'rosbag2_bagfile_information': {'version': 9, 'storage_identifier': 'mcap',
+                                            'relative_file_paths': ['r_0.mcap']}}
+    text = yaml.safe_dump(good)
+    kind = data.draw(st.sampled_from(['flip', 'truncate', 'junk', 'files', 'missing']))
+    if kind == 'flip':
+        b = bytearray(text.encode())
+        for _ in range(data.draw(st.integers(1, 5))):
+            b[data.draw(st.integers(0, len(b) - 1))] ^= data.draw(st.integers(1, 255))
+        (folder / 'metadata.yaml').write_bytes(bytes(b))
+    elif kind == 'truncate':
+        (folder / 'metadata.yaml').write_text(text[:data.draw(st.integers(0, len(text)))])
+    elif kind == 'junk':
+        (folder / 'metadata.yaml').write_bytes(data.draw(st.binary(max_size=80)))
+    elif kind == 'files':
+        good['rosbag2_bagfile_information']['relative_file_paths'] = data.draw(FILE_LISTS)
+        (folder / 'metadata.yaml').write_text(yaml.safe_dump(good))
+
+    def run():
+        got = read_bag(str(folder))
+        # what is read is the folder's one file, whole: never another file, nothing twice
+        assert [m.data for m in got.messages] == [m.data for m in want]
+    _oracle('rosbag2 folder', run)
 
 
 # -- command-line numbers ---------------------------------------------------------------------

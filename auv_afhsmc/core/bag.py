@@ -338,19 +338,89 @@ class BagContents(NamedTuple):
 def read_bag(path: str, topics: Optional[Sequence[str]] = None) -> BagContents:
     """Read every message of an MCAP file in file order, tolerating a cut-short file.
 
-    A file that ends early (a crash) gives the messages of its complete records and the reason
-    in ``truncated``. CRCs are checked: each chunk's, and the data section's (when the writer
-    stored one, as ours does), whose mismatch is told in ``damaged``.
+    A rosbag2 folder gives the files its metadata.yaml lists, one after another (a split
+    recording); with a metadata.yaml that cannot be read, its .mcap files in natural order and
+    the reason in ``damaged``. A file that ends early (a crash) gives the messages of its
+    complete records and the reason in ``truncated``. CRCs are checked: each chunk's, and the
+    data section's (when the writer stored one, as ours does), whose mismatch is told in
+    ``damaged``.
 
     :raises BagError: when the file is missing, not MCAP, or corrupt before any message.
     """
     if not os.path.exists(path):
         raise BagError(f'{path}: no such file')
     if os.path.isdir(path):
-        found = sorted(Path(path).glob('*.mcap'))
-        if not found:
-            raise BagError(f'{path}: a directory without an .mcap file')
-        path = str(found[0])
+        return _read_folder(path, topics)
+    return _read_file(path, topics)
+
+
+def _natural(p: Path) -> Tuple[str, int]:
+    """Sort key of a bag's files: bag_2.mcap before bag_10.mcap."""
+    m = re.match(r'(.*?)(\d*)$', p.stem)
+    return m.group(1), int(m.group(2) or -1)
+
+
+def bag_folder_files(path: str) -> Tuple[List[str], Optional[str]]:
+    """The files of a rosbag2 folder, in order: those its metadata.yaml lists
+    (``relative_file_paths``), or, when it has none or it cannot be read, its .mcap files in
+    natural order with the reason metadata.yaml was passed over.
+
+    :raises BagError: a file listed that is missing or outside the folder, or a folder with no
+        .mcap file at all.
+    """
+    folder = Path(path)
+    meta = folder / 'metadata.yaml'
+    why = None
+    listed: Optional[List[str]] = None
+    if meta.is_file():
+        try:
+            info = yaml.safe_load(meta.read_text(errors='replace'))
+            files = info['rosbag2_bagfile_information']['relative_file_paths']
+            if not isinstance(files, list) or not files or \
+                    not all(isinstance(f, str) and f for f in files):
+                raise TypeError('relative_file_paths is not a list of file names')
+            listed = files
+        except (yaml.YAMLError, TypeError, KeyError, ValueError) as exc:
+            why = f'metadata.yaml unreadable ({type(exc).__name__}: {str(exc)[:120]})'
+    if listed is not None:
+        out: List[str] = []
+        for name in listed:
+            f = (folder / name)
+            if f.resolve().parent != folder.resolve():
+                raise BagError(f'{path}: metadata.yaml lists {name!r}, outside the folder')
+            if not f.is_file():
+                raise BagError(f'{path}: metadata.yaml lists {name!r}, which is missing')
+            if str(f) not in out:
+                out.append(str(f))
+        return out, None
+    found = sorted(folder.glob('*.mcap'), key=_natural)
+    if not found:
+        raise BagError(f'{path}: a directory without an .mcap file')
+    return [str(f) for f in found], why
+
+
+def _read_folder(path: str, topics: Optional[Sequence[str]]) -> BagContents:
+    """A rosbag2 folder: its files read one after another, as one recording."""
+    files, why = bag_folder_files(path)
+    parts = [_read_file(f, topics) for f in files]
+    topic_types: Dict[str, str] = {}
+    metadata: Dict[str, Dict[str, str]] = {}
+    attachments: Dict[str, bytes] = {}
+    for part in parts:
+        topic_types.update(part.topics)
+        metadata.update(part.metadata)
+        attachments.update(part.attachments)
+    faults = [f'{os.path.basename(f)}: {part.truncated}' for f, part in zip(files, parts)
+              if part.truncated]
+    damage = [why] if why else []
+    damage += [f'{os.path.basename(f)}: {part.damaged}' for f, part in zip(files, parts)
+               if part.damaged]
+    return BagContents([m for part in parts for m in part.messages], topic_types, metadata,
+                       attachments, '; '.join(faults) or None, '; '.join(damage) or None)
+
+
+def _read_file(path: str, topics: Optional[Sequence[str]]) -> BagContents:
+    """One MCAP file (see :func:`read_bag`)."""
     wanted = set(topics) if topics else None
     schemas: Dict[int, Schema] = {}
     channels: Dict[int, Channel] = {}
