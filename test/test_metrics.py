@@ -41,18 +41,57 @@ def test_final_error_is_the_mean_of_the_last_seconds_and_its_largest_error_is_ke
     assert m['final_abs_error_max'] == pytest.approx(0.04, abs=5e-4)
 
 
+@pytest.fixture(scope='module')
+def acceptance_runs(tmp_path_factory, short_run):
+    """The recordings the acceptance figures come from: case 1's 120 s and case 2's 700 s
+    (headless, the default law), with the window each is judged on; and the short run."""
+    from auv_afhsmc.cli import main
+    d = tmp_path_factory.mktemp('acceptance')
+    runs = {'short': (str(short_run), (3.0, 6.0))}
+    for case, duration, window in (('case1', 120, (90.0, 120.0)), ('case2', 700, (400.0, 700.0))):
+        path = str(d / f'{case}.mcap')
+        assert main(['sim', '--case', case, '--duration', str(duration), '--output', path]) == 0
+        runs[case] = (path, window)
+    return runs
+
+
 @pytest.mark.skipif(not CHECKER.is_file(), reason=f'{CHECKER} is not beside this checkout')
-def test_report_agrees_with_the_independent_checker(short_run):
-    from auv_afhsmc.report import load_run
-    run = load_run(str(short_run))
-    ours = run_metrics(*run['pose'], *run['setpoint'])
-    out = subprocess.run([sys.executable, str(CHECKER), str(short_run), '--json'],
-                         capture_output=True, text=True, check=True, timeout=120).stdout
+@pytest.mark.parametrize('name', ['short', 'case1', 'case2'])
+def test_report_agrees_with_the_independent_checker(acceptance_runs, name):
+    """Every figure both compute, settling and chattering included, over the whole run and in
+    the window (the commands' RMS and peak-to-peak at rest too)."""
+    from auv_afhsmc.report import load_run, metrics_of
+    path, window = acceptance_runs[name]
+    ours = metrics_of(load_run(path), window)
+    out = subprocess.run([sys.executable, str(CHECKER), path, '--json', '--window',
+                          str(window[0]), str(window[1])],
+                         capture_output=True, text=True, check=True, timeout=300).stdout
     theirs = json.loads(out)
-    for dof in ('x', 'y', 'z', 'psi'):
-        for key in ('overshoot_pct', 'final_error', 'final_abs_error_max', 'iae'):
-            assert ours[dof][key] == pytest.approx(theirs[dof][key], rel=1e-6, abs=1e-9), \
-                (dof, key)
+    # settling, overshoot and the final errors are taken against the final set-point: a
+    # figure of a step. Case 2's set-point moves the whole run, and there the checker's error
+    # to it, e - (r - r_f), is y - 2 r + r_f where ours is y - r_f: no figure of the run
+    # either way, so only the tracking figures are compared there (and z, which steps)
+    step = ('settling_s', 'overshoot_pct', 'final_error', 'final_abs_error_max')
+    moving = ('x', 'y', 'psi') if name == 'case2' else ()
+    pairs = [((dof, key), ours[dof][key], theirs[dof][key])
+             for dof in ('x', 'y', 'z', 'psi')
+             for key in step + ('iae', 'itae', 'rms', 'step', 'window_rms', 'window_max_abs')
+             if not (dof in moving and key in step)]
+    w = theirs['wrench']
+    pairs += [(('effort',), ours['effort'], w['effort'])]
+    pairs += [(('chattering', k), ours['chattering_per_s'][k], w['chattering_per_s'][k])
+              for k in 'XYZN']
+    pairs += [(('max', k), ours['wrench_max_abs'][k], w['max_abs'][k]) for k in 'XYZN']
+    pairs += [(('window', fig, k), ours['wrench_window'][fig][k], w['window'][fig][k])
+              for fig in ('rms', 'peak_to_peak', 'chattering_per_s') for k in 'XYZN']
+    assert len(pairs) == 4 * 10 - 4 * len(moving) + 1 + 4 + 4 + 12
+    for what, a, b in pairs:
+        if b is None:
+            assert a is None, what
+        else:
+            assert a == pytest.approx(b, rel=1e-6, abs=1e-9), what
+    if name == 'case1':                # the run settles: settling is compared as a number
+        assert all(ours[dof]['settling_s'] is not None for dof in ('x', 'y', 'z', 'psi'))
 
 
 def test_the_wave_band_keeps_the_fast_motion_and_drops_the_slow():

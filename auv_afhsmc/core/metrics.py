@@ -61,6 +61,7 @@ def dof_metrics(t: np.ndarray, y: np.ndarray, r: np.ndarray, is_angle: bool,
     if window is not None:
         m = (t >= window[0]) & (t <= window[1])
         out['window_rms'] = float(np.sqrt(np.mean(e[m] ** 2))) if np.any(m) else None
+        out['window_max_abs'] = float(np.max(np.abs(e[m]))) if np.any(m) else None
     return out
 
 
@@ -86,9 +87,24 @@ def run_metrics(t: np.ndarray, eta: np.ndarray, t_ref: np.ndarray, eta_d: np.nda
         dur = max(float(t_cmd[-1] - t_cmd[0]), 1e-9)
         tv = np.sum(np.abs(np.diff(wrench, axis=0)), axis=0) / dur
         res['effort'] = float(np.sum(np.sum(wrench[1:] ** 2, axis=1) * np.diff(t_cmd)))
-        res['chattering_per_s'] = dict(zip(('X', 'Y', 'Z', 'N'), map(float, tv)))
+        res['chattering_per_s'] = _per_axis(tv)
         res['chattering_total_per_s'] = float(np.sum(tv))
+        res['wrench_max_abs'] = _per_axis(np.max(np.abs(wrench), axis=0))
+        m = None if window is None else (t_cmd >= window[0]) & (t_cmd <= window[1])
+        if m is not None and np.count_nonzero(m) > 1:
+            # the commands inside the window: how quiet the vehicle is once it should rest
+            uw, tw = wrench[m], t_cmd[m]
+            res['wrench_window'] = {
+                'rms': _per_axis(np.sqrt(np.mean(uw ** 2, axis=0))),
+                'peak_to_peak': _per_axis(np.ptp(uw, axis=0)),
+                'chattering_per_s': _per_axis(np.sum(np.abs(np.diff(uw, axis=0)), axis=0) /
+                                              max(float(tw[-1] - tw[0]), 1e-9))}
     return res
+
+
+def _per_axis(v: np.ndarray) -> Dict[str, float]:
+    """A wrench's four values by axis name."""
+    return dict(zip(('X', 'Y', 'Z', 'N'), map(float, v)))
 
 
 def table(res: Dict[str, Any]) -> str:
@@ -104,6 +120,10 @@ def table(res: Dict[str, Any]) -> str:
         ch = res['chattering_per_s']
         lines.append(f"effort {res['effort']:.1f} N^2 s; chattering [N/s]: "
                      + ', '.join(f'{k} {v:.2f}' for k, v in ch.items()))
+    if 'wrench_window' in res:
+        w = res['wrench_window']
+        lines.append('commands in the window, RMS / peak-to-peak [N, N m]: ' + ', '.join(
+            f"{k} {w['rms'][k]:.4f} / {w['peak_to_peak'][k]:.4f}" for k in w['rms']))
     return '\n'.join(lines)
 
 
