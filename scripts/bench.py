@@ -5,7 +5,8 @@ Prints the real-time factor of headless case 1 and the per-step cost of the plan
 controller. It also gives the speed-up over the naive reference model (core/reference.py) in
 the same process. For the ROS graph it prints the control-loop latency (state published to
 command received, as seen by the recorder) p50/p99 in lockstep and real time, the highest
-control rate with under 1 % missed periods, and the recorder's zero-loss throughput. Nothing
+control rate with under 1 % missed periods, and the recorder's own zero-loss capacity (a
+publisher faster than the graph, every message counted in the file). Nothing
 here gates CI; the numbers are ratios and percentiles of this machine, this run.
 It times a Monte-Carlo sweep (1000 runs of case 1, 200 with --quick) and compares eight
 real-time vehicles in vehicle containers with one process per node.
@@ -138,6 +139,69 @@ def _graph_run(mode: str, rate: float, duration: float, out: str) -> dict:
             'rate': rate_got, 'msgs': len(bag.messages), 'wall': wall}
 
 
+def _record_at(rate: float, seconds: float, out: str, domain: int) -> tuple:
+    """Publish PoseStamped at ``rate`` [msgs/s] for ``seconds`` into a recorder process (a
+    publisher faster than any graph); (sent, in the file, achieved rate [msgs/s])."""
+    import subprocess
+    import rclpy
+    from auv_afhsmc.core.bag import read_bag
+    from auv_afhsmc.ros import convert
+    from auv_afhsmc.ros.graph import TOPICS
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+    rec = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.ros.recorder_node', '--ros-args',
+                            '-p', f'output:={out}', '-p', "topics:=['/load']"], env=env,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    rclpy.init(domain_id=domain)
+    node = rclpy.create_node('load')
+    cls, qos = TOPICS['pose']
+    pub = node.create_publisher(cls, '/load', qos)
+    sent = 0
+    try:
+        deadline = time.monotonic() + 30
+        while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        msg = convert.pose_msg(0.0, [1.0, 2.0, 3.0, 0.4])
+        t0 = time.monotonic()
+        while True:
+            now = time.monotonic() - t0
+            if now >= seconds:
+                break
+            while sent < now * rate:
+                msg.header.stamp = convert.to_time(sent / rate)
+                pub.publish(msg)
+                sent += 1
+            time.sleep(0.0005)
+        achieved = sent / (time.monotonic() - t0)
+        pub.wait_for_all_acked()
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+        rec.terminate()
+        rec.wait(60)
+    got = sum(1 for m in read_bag(out).messages if m.topic == '/load')
+    return sent, got, achieved
+
+
+def recorder_capacity(quick: bool) -> None:
+    """The recorder's own zero-loss capacity: the highest publish rate of which every message
+    is in the file (reliable QoS, as the graph's state topics)."""
+    seconds = 2.0 if quick else 5.0
+    best = None
+    with tempfile.TemporaryDirectory() as tmp:
+        for k, rate in enumerate((2000.0, 5000.0, 10000.0, 20000.0, 40000.0)):
+            sent, got, achieved = _record_at(rate, seconds, os.path.join(tmp, f'{k}.mcap'),
+                                             200 + (os.getpid() + k) % 30)
+            lost = sent - got
+            print(f'recorder at {achieved:.0f} msgs/s offered: {got} of {sent} in the file'
+                  f'{"" if lost == 0 else f" ({lost} lost)"}')
+            if lost or achieved < 0.95 * rate:
+                break
+            best = achieved
+    print(f'recorder zero-loss capacity: '
+          f'{"below the lowest rate tried" if best is None else f"at least {best:.0f} msgs/s"}'
+          f' (the lockstep graph of one vehicle sends about 1000)')
+
+
 def graph(quick: bool) -> None:
     dur = 8.0 if quick else 20.0
     with tempfile.TemporaryDirectory() as tmp:
@@ -147,9 +211,6 @@ def graph(quick: bool) -> None:
             extra = '' if mode == 'lockstep' else f'; missed periods {100 * r["missed"]:.2f} %'
             print(f'{mode} 100 Hz: state -> command latency p50 {p50:.2f} ms, '
                   f'p99 {p99:.2f} ms{extra}')
-            if mode == 'lockstep':
-                print(f'recorder throughput (lockstep, no message lost): '
-                      f'{r["msgs"] / r["wall"]:.0f} msgs/s over {r["wall"]:.1f} s')
         best = None
         for rate in (100.0, 200.0, 400.0, 800.0):
             r = _graph_run('realtime', rate, dur, os.path.join(tmp, f'rt{rate:.0f}.mcap'))
@@ -193,6 +254,7 @@ def main() -> int:
     sweep(a.quick)
     if not a.no_graph:
         graph(a.quick)
+        recorder_capacity(a.quick)
     return 0
 
 

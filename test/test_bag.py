@@ -199,8 +199,8 @@ def test_a_rosbag2_folder_reads_its_listed_files_in_order_or_says_what_is_wrong(
     folder.mkdir()
     for name in ('run_2.mcap', 'run_10.mcap'):
         (folder / name).write_bytes(data)
-    info = {'rosbag2_bagfile_information': {'relative_file_paths': ['run_10.mcap',
-                                                                   'run_2.mcap']}}
+    files = ['run_10.mcap', 'run_2.mcap']
+    info = {'rosbag2_bagfile_information': {'relative_file_paths': files}}
     (folder / 'metadata.yaml').write_text(yaml.safe_dump(info))
     got = read_bag(str(folder))
     assert [m.data for m in got.messages] == want + want and got.damaged is None

@@ -1,6 +1,5 @@
 """Generality of the controller (issue 3): seeded random draws of set-points, model error and
-currents. The cases the present guidance does not yet meet are strict xfails: they must fail
-today, and they turn into errors the day they pass, so the marker cannot outlive the fix."""
+currents, each held to its figure (none is marked as expected to fail)."""
 import numpy as np
 import pytest
 

@@ -54,8 +54,8 @@ def test_waypoints_not_a_multiple_of_four_are_refused():
 
 
 def test_a_waypoint_mission_is_flown_to_its_last_waypoint():
-    """Through the first waypoint and to the second, a 90 degree turn away. Within the switch
-    radius only: the endgame after a long turn is not yet precise (test_generality xfail)."""
+    """Through the first waypoint and to the second, a 90 degree turn away, within the switch
+    radius of each."""
     cfg = run_config('case1', overrides={'trajectory': {
         'case': 'waypoints', 'waypoints': WPS, 'waypoint_radius': 0.5}})
     r = simulate(cfg, 150.0)
