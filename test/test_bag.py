@@ -213,3 +213,33 @@ def test_a_rosbag2_folder_reads_its_listed_files_in_order_or_says_what_is_wrong(
         (folder / 'metadata.yaml').write_text(yaml.safe_dump(info))
         with pytest.raises(BagError, match=why):
             read_bag(str(folder))
+
+
+def test_the_packed_chunk_index_writes_the_same_file_and_keeps_little(tmp_path):
+    """The summary's chunk index, one entry a chunk, is kept packed: the file is byte for byte
+    the mcap writer's own, and what is kept a chunk is a small part of its dict of offsets."""
+    import tracemalloc
+    from mcap.reader import make_reader
+    from auv_afhsmc.core.bag import BagWriter
+    topics = [f'/auv{k}/{t}' for k in range(1, 5) for t in ('pose', 'twist', 'odom', 'cmd')]
+    files = {}
+    kept = {}
+    for compact in (False, True):
+        (tmp_path / str(compact)).mkdir()
+        path = tmp_path / str(compact) / 'run.mcap'        # the same name: the same metadata
+        w = BagWriter(str(path), chunk_size=4096, compact_index=compact)
+        for t in topics:
+            w.add_topic(t, 'geometry_msgs/msg/PoseStamped')
+        tracemalloc.start()
+        before = tracemalloc.get_traced_memory()[0]
+        for i in range(40000):
+            w.write(topics[i % len(topics)], bytes(200), i * 1000, i * 1000)
+        kept[compact] = tracemalloc.get_traced_memory()[0] - before
+        tracemalloc.stop()
+        w.close()
+        files[compact] = path.read_bytes()
+    assert files[True] == files[False]
+    with open(tmp_path / 'True' / 'run.mcap', 'rb') as f:
+        chunks = make_reader(f).get_summary().chunk_indexes
+    assert len(chunks) > 1500 and all(c.message_index_offsets for c in chunks)
+    assert kept[True] < 0.25 * kept[False], kept

@@ -13,9 +13,11 @@ import re
 import struct
 import sys
 from typing import Any, Dict, Iterator, List, Mapping, NamedTuple, Optional, Sequence, Tuple
+import zlib
 
 from mcap.exceptions import McapError
-from mcap.records import Channel, DataEnd, Message, Schema
+from mcap.data_stream import RecordBuilder
+from mcap.records import Channel, ChunkIndex, DataEnd, Message, Schema
 from mcap.stream_reader import CRCValidationError, StreamReader
 from mcap.writer import CompressionType, Writer
 import yaml
@@ -153,6 +155,35 @@ def qos_yaml(profiles: Sequence[Mapping[str, Any]]) -> str:
 
 
 # --- writing -------------------------------------------------------------------------------
+class PackedIndex:
+    """The chunk index entries of a summary kept as their serialized records, compressed in
+    one stream (an entry's offsets are mostly zero bytes): what the summary writes of them,
+    without an object and a dict of offsets per chunk."""
+
+    def __init__(self) -> None:
+        self._zip = zlib.compressobj(6)
+        self._parts: List[bytes] = []
+
+    def add(self, record: Any) -> None:
+        """Append a record (anything with ``write(RecordBuilder)``)."""
+        builder = RecordBuilder()
+        record.write(builder)
+        part = self._zip.compress(builder.end())
+        if part:
+            self._parts.append(part)
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes kept [bytes]."""
+        return sum(len(p) for p in self._parts)
+
+    def write(self, stream: RecordBuilder) -> None:
+        """Write every record added, in order (once: the stream is closed after)."""
+        self._parts.append(self._zip.flush())
+        stream.write(zlib.decompress(b''.join(self._parts)))
+        self._parts = []
+
+
 class BagWriter:
     """Writes a rosbag2-compatible MCAP file (profile ``ros2``, zstd chunks).
 
@@ -161,11 +192,19 @@ class BagWriter:
     cut short before that is still readable up to its last complete chunk, and chunks are
     flushed to disk as they complete.
 
+    The summary's chunk index has to be kept until the file is closed, one entry a chunk. The
+    mcap writer keeps each as an object with a dict of offsets per channel (about 2.4 KB a chunk
+    with 36 channels: 12 MB over a 30 min fleet soak); this writer packs each entry into its
+    serialized record, compressed, as soon as the chunk is written (:class:`PackedIndex`), so
+    the file is the same byte for byte and the memory grows far slower. ``~/split`` starts a
+    new index.
+
     :param chunk_size: bytes per chunk before compression; smaller loses less on a crash.
+    :param compact_index: pack the chunk index as described (False: the mcap writer's own).
     """
 
     def __init__(self, path: str, chunk_size: int = 256 * 1024,
-                 compression: str = 'zstd') -> None:
+                 compression: str = 'zstd', compact_index: bool = True) -> None:
         self.path = str(path)
         Path(self.path).parent.mkdir(parents=True, exist_ok=True)
         self._file = open(self.path, 'wb')
@@ -188,6 +227,9 @@ class BagWriter:
         self._start: Optional[int] = None
         self._end = 0
         self._closed = False
+        # the mcap writer's list of chunk index entries (None: not packed)
+        self._indexes: Optional[list] = getattr(self._writer, '_Writer__chunk_indices', None) \
+            if compact_index else None
 
     def __enter__(self) -> 'BagWriter':
         return self
@@ -244,8 +286,24 @@ class BagWriter:
             self._file.flush()   # a chunk was completed (with this message): put it on disk
             self.on_disk = sum(self.counts.values())
             self.open_since = None
+            self._pack_indexes()
         self._start = log_time if self._start is None else min(self._start, log_time)
         self._end = max(self._end, log_time)
+
+    def _pack_indexes(self) -> None:
+        """Move the chunk index entries written since the last call into the packed index,
+        which stands first in the writer's list (it holds every older entry, in order)."""
+        if self._indexes is None:
+            return
+        if not self._indexes or not isinstance(self._indexes[0], PackedIndex):
+            self._indexes.insert(0, PackedIndex())
+        packed = self._indexes[0]
+        for entry in self._indexes[1:]:
+            if not isinstance(entry, ChunkIndex):
+                return              # not the layout this was written for: leave it alone
+        for entry in self._indexes[1:]:
+            packed.add(entry)
+        del self._indexes[1:]
 
     def add_metadata(self, name: str, values: Mapping[str, str]) -> None:
         """An MCAP metadata record (string to string)."""
