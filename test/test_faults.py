@@ -1,6 +1,7 @@
 """Storage faults over real processes: the recorder against a file-size limit (RLIMIT_FSIZE, as
 a full disk fails a write), alone and under the bring-up; and what a SIGKILL of the recorder
 loses, bounded by its open chunk."""
+import contextlib
 import os
 import re
 import resource
@@ -41,49 +42,61 @@ def _recorder_status(arrays):
     return None
 
 
-def test_a_recorder_past_its_file_size_limit_says_so_once_keeps_its_chunks_and_exits_1(
-        short_run, tmp_path):
-    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-    import rclpy
-    env = _env(1, tmp_path)
-    out = tmp_path / 'full.mcap'
+@contextlib.contextmanager
+def _recording(short_run, env, out, chunk_size, rate, limited=False):
+    """A recorder process (under the file-size limit when ``limited``) taking ``short_run``
+    played at ``rate``, and a tester node gathering /diagnostics: (recorder, node, arrays)."""
+    from diagnostic_msgs.msg import DiagnosticArray
     rec = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.ros.recorder_node', '--ros-args',
-                            '-p', f'output:={out}', '-p', 'chunk_size:=8192'], env=env,
+                            '-p', f'output:={out}', '-p', f'chunk_size:={chunk_size}'], env=env,
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                           preexec_fn=_limited)
+                           preexec_fn=_limited if limited else None)
     player = None
-    with ros_tester(int(env['ROS_DOMAIN_ID']), 'storage_tester') as node:
+    with ros_tester(int(env['ROS_DOMAIN_ID']), 'fault_tester') as node:
         diags = []
         node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 50)
         try:
             wait_output(rec, 'ready', 30)
             player = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.cli', 'play',
-                                       str(short_run), '--wait', '5', '--rate', '4'], env=env,
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-            deadline = time.monotonic() + 60
-            while rec.poll() is None and time.monotonic() < deadline:
-                rclpy.spin_once(node, timeout_sec=0.05)
-            for _ in range(20):                 # the last diagnostics still on their way
-                rclpy.spin_once(node, timeout_sec=0.05)
-            log = rec.stdout.read().decode(errors='replace')
+                                       str(short_run), '--wait', '5', '--rate', str(rate)],
+                                      env=env, stdout=subprocess.DEVNULL,
+                                      stderr=subprocess.DEVNULL)
+            yield rec, node, diags
         finally:
             stop(rec)
             if player is not None:
                 stop(player)
+
+
+def test_a_recorder_past_its_file_size_limit_says_so_once_keeps_its_chunks_and_exits_1(
+        short_run, tmp_path):
+    from diagnostic_msgs.msg import DiagnosticStatus
+    import rclpy
+    env = _env(1, tmp_path)
+    out = tmp_path / 'full.mcap'
+    with _recording(short_run, env, out, 8192, 4, limited=True) as (rec, node, diags):
+        deadline = time.monotonic() + 60
+        while rec.poll() is None and time.monotonic() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        for _ in range(20):                 # the last diagnostics still on their way
+            rclpy.spin_once(node, timeout_sec=0.05)
+        log = rec.stdout.read().decode(errors='replace')
     assert rec.returncode == 1, log
     assert 'Traceback' not in log, log
     errors = [ln for ln in log.splitlines() if 'cannot write' in ln]
     # one error on the log (and the same as the exit line), the reason and what was kept
     assert len({e.split('recorder: ', 1)[1] for e in errors}) == 1, errors
     assert 'File too large' in errors[0], errors
-    kept = int(re.search(r'keeps the (\d+) messages', errors[0]).group(1))
+    kept = int(re.search(r'keeps at least the (\d+) messages', errors[0]).group(1))
     st = _recorder_status(diags)
     assert st is not None and st.level == DiagnosticStatus.ERROR, st
     assert 'cannot write' in st.message and 'File too large' in st.message, st.message
-    # the file keeps every chunk completed before the fault, and nothing else
+    # the file keeps every chunk completed before the fault (and the one whose index the
+    # fault cut, if it is whole), all of it what was written
     assert out.stat().st_size <= LIMIT
     got = read_bag(str(out))
-    assert got.truncated and len(got.messages) == kept > 100, (len(got.messages), kept)
+    assert got.truncated and kept > 100, (got.truncated, kept)
+    assert kept <= len(got.messages) <= kept + 8192 // 100, (len(got.messages), kept)
     want = read_bag(str(short_run)).messages
     _prefix_of([m for m in got.messages if m.topic != '/diagnostics'], want)
 
@@ -110,38 +123,22 @@ def test_the_bringup_stops_the_vehicles_when_its_recorder_hits_a_full_file(tmp_p
 def test_a_recorder_killed_loses_at_most_its_open_chunk(short_run, tmp_path):
     """SIGKILL: no chance to finalize. The file keeps every message its last /diagnostics
     counted as written less those it counted in the open chunk (the bound, with its span)."""
-    from diagnostic_msgs.msg import DiagnosticArray
     import rclpy
     env = _env(3, tmp_path)
     out = tmp_path / 'killed.mcap'
-    rec = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.ros.recorder_node', '--ros-args',
-                            '-p', f'output:={out}', '-p', 'chunk_size:=16384'], env=env,
-                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    player = None
-    with ros_tester(int(env['ROS_DOMAIN_ID']), 'kill_tester') as node:
-        diags = []
-        node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 50)
-        try:
-            wait_output(rec, 'ready', 30)
-            player = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.cli', 'play',
-                                       str(short_run), '--wait', '5', '--rate', '1'], env=env,
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-            deadline = time.monotonic() + 30
-            values = {}
-            while time.monotonic() < deadline:
-                rclpy.spin_once(node, timeout_sec=0.05)
-                st = _recorder_status(diags)
-                if st is not None:
-                    values = {kv.key: kv.value for kv in st.values}
-                    if int(values['messages written']) > 300 and \
-                            int(values['messages in the open chunk']) > 0:
-                        break
-            rec.send_signal(signal.SIGKILL)
-            rec.wait(10)
-        finally:
-            stop(rec)
-            if player is not None:
-                stop(player)
+    with _recording(short_run, env, out, 16384, 1) as (rec, node, diags):
+        deadline = time.monotonic() + 30
+        values = {}
+        while time.monotonic() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.05)
+            st = _recorder_status(diags)
+            if st is not None:
+                values = {kv.key: kv.value for kv in st.values}
+                if int(values['messages written']) > 300 and \
+                        int(values['messages in the open chunk']) > 0:
+                    break
+        rec.send_signal(signal.SIGKILL)
+        rec.wait(10)
     written = int(values['messages written'])
     open_chunk = int(values['messages in the open chunk'])
     span = float(values['open chunk span [s]'])

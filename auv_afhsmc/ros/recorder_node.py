@@ -276,8 +276,9 @@ class RecorderNode(Node):
         /diagnostics, the file left with every chunk completed before, and the node stops
         (status 1), so its supervisor (the bring-up) stops the vehicles rather than run them
         unrecorded."""
+        # (a chunk may be whole on disk although the index after it failed: at least these)
         self.failed = (f'cannot write {self.writer.path}: {exc.strerror or exc}; the file keeps '
-                       f'the {self.writer.on_disk} messages of its complete chunks')
+                       f'at least the {self.writer.on_disk} messages of its complete chunks')
         self.writer.abandon()
         self.get_logger().error(f'recorder: {self.failed}')
         self.diagnostics.publish_final()
