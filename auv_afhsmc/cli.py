@@ -36,7 +36,8 @@ def _run_args(p: argparse.ArgumentParser) -> None:
                    help='simulated seconds (default: 120 for case1, 700 for case2)')
     p.add_argument('--output', default=None, help='recording path (default runs/<case>.mcap)')
     p.add_argument('--law', default=None, help='controller law (afhsmc, hsmc, smc, pid)')
-    p.add_argument('--seed', type=int, default=None, help='seed of every random process')
+    p.add_argument('--seed', type=argtypes.count(0), default=None,
+                   help='seed of every random process')
     mode = p.add_mutually_exclusive_group()
     mode.add_argument('--lockstep', dest='mode', action='store_const', const='lockstep')
     mode.add_argument('--realtime', dest='mode', action='store_const', const='realtime')

@@ -185,7 +185,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument('--runs', type=argtypes.count(1), default=20,
                    help='draws (each run by every law)')
     p.add_argument('--laws', default='afhsmc,hsmc', help='comma-separated laws')
-    p.add_argument('--seed', type=int, default=0)
+    p.add_argument('--seed', type=argtypes.count(0), default=0)
     p.add_argument('--duration', type=argtypes.positive, default=120.0,
                    help='simulated seconds per run')
     p.add_argument('--workers', type=argtypes.count(1), default=os.cpu_count() or 1)

@@ -196,13 +196,35 @@ NUMBERS = st.one_of(st.floats(allow_nan=True, allow_infinity=True).map(repr),
                     st.integers(-10**6, 10**6).map(str), st.text(max_size=6))
 
 
-@given(st.sampled_from([('sim', '--duration'), ('sim', '--seed'), ('sweep', '--runs'),
-                        ('sweep', '--duration'), ('sweep', '--spread'),
-                        ('bringup', '--vehicles'), ('play', '--rate')]), NUMBERS)
-def test_fuzz_command_line_numbers_parse_or_are_refused(option, value):
+def _cli_options():
+    """Every sub-command's options that take a value, from the parser itself:
+    (sub-command, flag, nargs, the check its type names)."""
+    import argparse
     from auv_afhsmc.cli import build_parser
-    command, flag = option
-    argv = [command] + (['x.mcap'] if command == 'play' else []) + [flag, value]
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return [(name, a.option_strings[-1], a.nargs, getattr(a.type, '__name__', str(a.type)))
+            for name, sp in sorted(sub.choices.items()) for a in sp._actions
+            if a.option_strings and a.type is not None]
+
+
+CLI_OPTIONS = _cli_options()
+
+
+def _taken_as_checked(kind, v):
+    """A value the parser took satisfies what its type's name says."""
+    if kind.startswith('integer >='):
+        return isinstance(v, int) and v >= int(kind.split('>=')[1])
+    assert isinstance(v, float) and math.isfinite(v), v
+    return {'positive': v > 0, 'non_negative': v >= 0}.get(kind, True)
+
+
+@given(st.sampled_from(CLI_OPTIONS), st.lists(NUMBERS, min_size=1, max_size=2))
+def test_fuzz_command_line_numbers_parse_or_are_refused(option, values):
+    from auv_afhsmc.cli import build_parser
+    command, flag, nargs, kind = option
+    values = values * (nargs or 1)
+    argv = [command] + (['x.mcap'] if command in ('play', 'report') else []) + \
+        [flag, *values[:nargs or 1]]
 
     def run():
         try:
@@ -211,12 +233,8 @@ def test_fuzz_command_line_numbers_parse_or_are_refused(option, value):
             assert exc.code == 2
             return
         v = getattr(a, flag.lstrip('-').replace('-', '_'))
-        # what is taken is a finite number, in range for the option
-        assert math.isfinite(v)
-        if flag in ('--duration', '--rate', '--runs', '--vehicles'):
-            assert v > 0
-        if flag == '--spread':
-            assert v >= 0
+        for x in (v if nargs else [v]):         # what is taken is in range for the option
+            assert _taken_as_checked(kind, x), (flag, x)
     _oracle('command line', run)
 
 
