@@ -180,7 +180,7 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
         cls, qos = TOPICS['setpoint']
         sp = node.create_publisher(cls, '/auv/setpoint', qos)
         sp.publish(convert.pose_msg(0.0, [5.0, 2.0, -2.0, 0.5]))
-        latest = {'t': -1.0}
+        latest = {'t': -1.0, 'fresh': True}
 
         def on_cmd(msg):
             if runs:
@@ -188,7 +188,12 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
                                     convert.wrench_from_msg(msg))
 
         def on_pose(msg):
-            latest['t'] = max(latest['t'], convert.from_time(msg.header.stamp))
+            t = convert.from_time(msg.header.stamp)
+            # a restarted plant's run counts from its own first states, not from the killed
+            # plant's last ones still on their way
+            if latest['fresh'] or t < 0.5:
+                latest['fresh'] = True
+                latest['t'] = max(latest['t'], t)
         for rel, cb in (('cmd_wrench', on_cmd), ('pose', on_pose)):
             node.create_subscription(TOPICS[rel][0], f'/auv/{rel}', cb, TOPICS[rel][1])
 
@@ -207,14 +212,16 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
             spin_for(5.0)                              # the controller waits, with no state
             for k in range(2):
                 runs.append({})
-                latest['t'] = -1.0
+                latest.update(t=-1.0, fresh=False)
                 plants.append(_node('plant_node', env, '-p', 'mode:=lockstep'))
                 if k == 0:
                     spin_until(lambda: latest['t'] >= 1.0 - 1e-9, 90, 'the first second')
                     assert call_service(node, SetBool, '/auv/plant/pause',
                                         SetBool.Request(data=True)).success
-                    spin_for(2.0)                      # the clock stands still
+                    spin_for(0.3)                      # what was on its way
                     stalled = latest['t']
+                    spin_for(2.0)                      # the clock stands still
+                    assert latest['t'] == stalled, (latest['t'], stalled)
                     assert call_service(node, SetBool, '/auv/plant/pause',
                                         SetBool.Request(data=False)).success
                 spin_until(lambda: latest['t'] >= 2.0 - 1e-9, 90, f'run {k + 1} to t = 2 s')
@@ -232,7 +239,7 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
         assert run.get(0.0) is not None, f'run {k + 1}: no command for t = 0'
         w = np.array([run[t] for t in sorted(run)])
         assert np.isfinite(w).all() and (np.abs(w[:, [0, 2, 3]]) <= limits + 1e-9).all()
-    assert 0.95 <= stalled < 1.1
+    assert stalled >= 1.0 - 1e-9
     common = [t for t in sorted(runs[0]) if t <= 2.0 and t in runs[1]]
     assert len(common) >= 200, len(common)
     for t in common:            # the restarted run is a fresh run; the stall changed nothing

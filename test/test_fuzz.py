@@ -368,7 +368,9 @@ def test_fuzz_topics_never_stop_the_graph_or_give_a_bad_command(live_graph, case
             live_graph['pubs'][topic].publish(build(t))
         seen['cmds'].clear()
         # the graph goes on: the lockstep plant advances, which needs a command each period
-        assert _advance(live_graph, 0.03, 10.0), f'the graph stopped at t = {seen["t"]:.2f} s'
+        assert _advance(live_graph, 0.03, 10.0), \
+            f'the graph stopped at t = {seen["t"]:.2f} s after {seen.get("last")}'
+        seen['last'] = (topic, dt, burst, build(t))
         cmds = np.array(seen['cmds'])
         assert len(cmds) and np.isfinite(cmds).all(), 'a NaN/Inf command'
         assert (np.abs(cmds[:, [0, 2, 3]]) <= live_graph['limits'] + 1e-9).all(), \

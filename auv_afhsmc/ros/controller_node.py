@@ -20,7 +20,8 @@ compute the same commands.
 A state whose time goes back by more than two periods (a plant restarted under the running
 controller, a reset clock, a replay that loops) starts a new run: the law is reset, so nothing
 winds up across the jump, and that state gets its command at once; one a little older than the
-last is out of order and dropped.
+last is out of order and dropped, unless it is offered again (a lockstep plant waiting for its
+command behind a stray state stamped ahead of it), which starts a new run too.
 
 Bad input never reaches the law: a NaN/Inf state or a state older than ``state_timeout`` gives
 a zero wrench with the reason in ``status`` (and the log, once per episode); a set-point with
@@ -96,6 +97,7 @@ class ControllerNode(Node):
         self.ref_dot = np.zeros(4)
         self.last_stamp: Optional[float] = None   # stamp of the last command [s]
         self.restarts = 0                         # times the state went back in time
+        self.dropped_t = float('nan')             # stamp of the last state dropped as old [s]
         self.status = control.STATUS_OK
         self.enabled = True
         self.sent = 0                             # commands sent
@@ -165,8 +167,12 @@ class ControllerNode(Node):
     def _offer(self, t: float, eta: np.ndarray, nu: np.ndarray) -> None:
         """A state of time t: control now if it is a new period's."""
         if self.state is not None and t < self.state[0] - 1e-9:
-            if t > self.state[0] - JUMP_BACK * self.period:
+            if t > self.state[0] - JUMP_BACK * self.period and abs(t - self.dropped_t) > 1e-9:
+                self.dropped_t = t
                 return             # older than what we have: out of order, dropped
+            # far older (the clock went back), or a state dropped as out of order offered
+            # again: its source insists on its time, and the newer state was the stray one (a
+            # message stamped ahead of the plant would otherwise stall a lockstep graph)
             self._restart(t)
         self.state = (t, eta, nu)
         # a new period's state (the lockstep plant waits for its command), or the same state
