@@ -101,6 +101,9 @@ def test_nan_and_stale_state_give_a_zero_wrench_and_control_comes_back(graph):
     diving = w[2] > 0.0
     _feed(node, pubs, got, _is(got, STATUS_BAD_STATE), eta=(np.nan, 0.0, 0.0, 0.0))
     _feed(node, pubs, got, _is(got, STATUS_OK, diving))
+    # finite but absurd (the fuzzer's 1e300 m gave a NaN command): refused the same
+    _feed(node, pubs, got, _is(got, STATUS_BAD_STATE), eta=(1e300, 0.0, 0.0, 0.0))
+    _feed(node, pubs, got, _is(got, STATUS_OK, diving))
     # the state stops: stale after 0.5 s, and zero until then or since
     _feed(node, pubs, got, _is(got, STATUS_STALE), state=False)
     # a NaN set-point is refused and the last good one is kept: fifty commands later still

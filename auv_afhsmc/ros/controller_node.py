@@ -23,11 +23,13 @@ winds up across the jump, and that state gets its command at once; one a little 
 last is out of order and dropped, unless it is offered again (a lockstep plant waiting for its
 command behind a stray state stamped ahead of it), which starts a new run too.
 
-Bad input never reaches the law: a NaN/Inf state or a state older than ``state_timeout`` gives
-a zero wrench with the reason in ``status`` (and the log, once per episode); a set-point with
-NaN/Inf, an absurd value or a frame other than ``odom`` is rejected with a warning and the last
-good one is kept. Gains and the nominal model change at run time (validated; the law is rebuilt
-and its integrators and adaptation reset); ``rate`` needs a restart.
+Bad input never reaches the law: a NaN/Inf state, one out of range (beyond 100 km or 100 m/s),
+or a state older than ``state_timeout`` gives a zero wrench with the reason in ``status`` (and
+the log, once per episode), and so does a command the law gives as NaN/Inf (the law then
+starts afresh); a set-point with NaN/Inf, an absurd value or a frame other than ``odom`` is
+rejected with a warning and the last good one is kept. Gains and the nominal model change at
+run time (validated; the law is rebuilt and its integrators and adaptation reset); ``rate``
+needs a restart.
 """
 from __future__ import annotations
 
@@ -49,10 +51,12 @@ from ..core.trajectory import extrapolate
 
 #: a set-point farther than this from the origin is refused as absurd [m]
 SETPOINT_LIMIT = 1.0e4
+#: a state beyond these is refused as absurd: position [m], velocities [m/s, rad/s]
+STATE_LIMITS = (1.0e5, 1.0e2)
 #: parameters that need a restart
 RESTART = ('rate', 'min_subscribers', 'state_topic')
 STATUS_TEXT = {control.STATUS_NO_SETPOINT: 'no set-point yet',
-               control.STATUS_BAD_STATE: 'state has NaN/Inf',
+               control.STATUS_BAD_STATE: 'state has NaN/Inf or is out of range',
                control.STATUS_STALE: 'state is stale',
                control.STATUS_DISABLED: 'disabled (~/enable)'}
 #: the diagnostics level of each status
@@ -66,6 +70,12 @@ STATUS_LEVEL = {control.STATUS_OK: diagnostics.OK,
 #: a state older than the last by more than this many control periods is a clock that went
 #: back (a new run), not a message out of order [-]
 JUMP_BACK = 2.0
+
+
+def plausible(eta: np.ndarray, nu: np.ndarray) -> bool:
+    """A state the law may take: finite, and inside :data:`STATE_LIMITS`."""
+    return convert.finite(eta, nu) and bool(np.all(np.abs(eta[:3]) <= STATE_LIMITS[0])) and \
+        bool(np.all(np.abs(nu) <= STATE_LIMITS[1]))
 
 
 def check_setpoint(frame: str, values: np.ndarray) -> Optional[str]:
@@ -270,7 +280,7 @@ class ControllerNode(Node):
         if not self.enabled:
             self._safe(control.STATUS_DISABLED, t)
             return
-        if not convert.finite(eta, nu):
+        if not plausible(eta, nu):
             self._safe(control.STATUS_BAD_STATE, t)
             return
         if self.ref is None:
@@ -282,6 +292,14 @@ class ControllerNode(Node):
             return
         ref = extrapolate(self.ref, self.ref_dot, t - self.ref_t)
         out = self.law.step(t, eta, nu, ref, self.ref_dot)
+        if not convert.finite(out.wrench):
+            # never sent: the law is started afresh (its state may hold the NaN) and the
+            # actuators get zero, as for a bad state
+            self.get_logger().error('controller: the law gave a NaN/Inf command; it starts '
+                                    'afresh')
+            self.law.reset()
+            self._safe(control.STATUS_BAD_STATE, t)
+            return
         self._report(control.STATUS_OK)
         self._send(t, out)
 
