@@ -44,6 +44,21 @@ def wait_output(proc: subprocess.Popen, needle: str, timeout: float = 30.0) -> s
     return out.decode(errors='replace')
 
 
+def start_recorder(out, env, *params, preexec_fn=None) -> subprocess.Popen:
+    """A recorder process writing ``out`` (``params``: more ``-p name:=value``), once it has
+    said it is ready; its stdout (with stderr) stays a pipe for the test to read."""
+    import sys
+    proc = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.ros.recorder_node', '--ros-args',
+                             '-p', f'output:={out}', *params], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, preexec_fn=preexec_fn)
+    try:
+        wait_output(proc, 'ready', 30)
+    except AssertionError:
+        stop(proc)
+        raise
+    return proc
+
+
 def spin_until(node, cond, timeout: float = 30.0, what: str = 'the event') -> None:
     """Spin ``node`` until ``cond()`` holds: the event a test waits for, not a fixed time, so a
     loaded machine cannot flake it; an AssertionError after ``timeout`` wall seconds."""

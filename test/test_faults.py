@@ -13,7 +13,7 @@ import time
 import numpy as np
 
 from auv_afhsmc.core.bag import read_bag
-from procs import ros_tester, stop, wait_output
+from procs import ros_tester, spin_until, start_recorder, stop
 
 LIMIT = 96 * 1024        # bytes a process may write to any one file [bytes]
 
@@ -47,16 +47,13 @@ def _recording(short_run, env, out, chunk_size, rate, limited=False):
     """A recorder process (under the file-size limit when ``limited``) taking ``short_run``
     played at ``rate``, and a tester node gathering /diagnostics: (recorder, node, arrays)."""
     from diagnostic_msgs.msg import DiagnosticArray
-    rec = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.ros.recorder_node', '--ros-args',
-                            '-p', f'output:={out}', '-p', f'chunk_size:={chunk_size}'], env=env,
-                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                           preexec_fn=_limited if limited else None)
     player = None
     with ros_tester(int(env['ROS_DOMAIN_ID']), 'fault_tester') as node:
         diags = []
         node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 50)
+        rec = start_recorder(out, env, '-p', f'chunk_size:={chunk_size}',
+                             preexec_fn=_limited if limited else None)
         try:
-            wait_output(rec, 'ready', 30)
             player = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.cli', 'play',
                                        str(short_run), '--wait', '5', '--rate', str(rate)],
                                       env=env, stdout=subprocess.DEVNULL,
@@ -104,6 +101,10 @@ def test_a_recorder_past_its_file_size_limit_says_so_once_keeps_its_chunks_and_e
 def test_the_bringup_stops_the_vehicles_when_its_recorder_hits_a_full_file(tmp_path):
     env = _env(2, tmp_path)
     out = tmp_path / 'fleet.mcap'
+    # the limit holds for every process of the graph: the kernels' cache must be written
+    # before (an edited core compiles them anew, and numba's cache write would hit it first)
+    subprocess.run([sys.executable, '-m', 'auv_afhsmc.core.jit'], check=True, timeout=600,
+                   capture_output=True)
     res = subprocess.run([sys.executable, '-m', 'auv_afhsmc.cli', 'bringup', '--case', 'case1',
                           '--duration', '300', '--lockstep', '--output', str(out)], env=env,
                          capture_output=True, text=True, timeout=240, preexec_fn=_limited)
@@ -197,12 +198,9 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
         for rel, cb in (('cmd_wrench', on_cmd), ('pose', on_pose)):
             node.create_subscription(TOPICS[rel][0], f'/auv/{rel}', cb, TOPICS[rel][1])
 
-        def spin_until(cond, timeout, what):
-            end = time.monotonic() + timeout
-            while not cond():
-                assert time.monotonic() < end, f'{what} not within {timeout} s'
-                assert ctl.poll() is None, 'the controller exited'
-                rclpy.spin_once(node, timeout_sec=0.02)
+        def until(cond, timeout, what):
+            spin_until(node, lambda: cond() or ctl.poll() is not None, timeout, what)
+            assert ctl.poll() is None, 'the controller exited'
 
         def spin_for(seconds):
             end = time.monotonic() + seconds
@@ -215,7 +213,7 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
                 latest.update(t=-1.0, fresh=False)
                 plants.append(_node('plant_node', env, '-p', 'mode:=lockstep'))
                 if k == 0:
-                    spin_until(lambda: latest['t'] >= 1.0 - 1e-9, 90, 'the first second')
+                    until(lambda: latest['t'] >= 1.0 - 1e-9, 90, 'the first second')
                     assert call_service(node, SetBool, '/auv/plant/pause',
                                         SetBool.Request(data=True)).success
                     spin_for(0.3)                      # what was on its way
@@ -224,7 +222,7 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
                     assert latest['t'] == stalled, (latest['t'], stalled)
                     assert call_service(node, SetBool, '/auv/plant/pause',
                                         SetBool.Request(data=False)).success
-                spin_until(lambda: latest['t'] >= 2.0 - 1e-9, 90, f'run {k + 1} to t = 2 s')
+                until(lambda: latest['t'] >= 2.0 - 1e-9, 90, f'run {k + 1} to t = 2 s')
                 if k == 0:
                     stop(plants[0])
                     plants[0].send_signal(signal.SIGKILL)

@@ -9,19 +9,7 @@ from collections import Counter
 import pytest
 
 from auv_afhsmc.core.bag import read_bag
-from procs import ros_tester, stop, wait_output
-
-
-def _recorder(out, env, *params):
-    cmd = [sys.executable, '-m', 'auv_afhsmc.ros.recorder_node', '--ros-args',
-           '-p', f'output:={out}', *params]
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    try:
-        wait_output(proc, 'ready', 30)
-    except AssertionError:
-        stop(proc)
-        raise
-    return proc
+from procs import ros_tester, start_recorder, stop
 
 
 def _play(path, env, *extra):
@@ -35,7 +23,7 @@ def _env(offset):
 
 def _replay_and_record(src, out, offset, *extra, rec_params=()):
     env = _env(offset)
-    rec = _recorder(out, env, *rec_params)
+    rec = start_recorder(out, env, *rec_params)
     try:
         res = _play(src, env, *extra)
         assert res.returncode == 0, res.stderr
@@ -104,7 +92,7 @@ def test_player_refuses_missing_or_foreign_files_in_one_line(tmp_path, content):
 def test_recorder_killed_mid_run_leaves_a_readable_prefix(short_run, tmp_path):
     env = _env(4)
     out = tmp_path / 'killed.mcap'
-    rec = _recorder(out, env, '-p', 'chunk_size:=4096')
+    rec = start_recorder(out, env, '-p', 'chunk_size:=4096')
     try:
         player = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.cli', 'play',
                                    str(short_run), '--wait', '5', '--rate', '2'], env=env,

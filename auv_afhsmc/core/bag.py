@@ -172,11 +172,6 @@ class PackedIndex:
         if part:
             self._parts.append(part)
 
-    @property
-    def nbytes(self) -> int:
-        """Bytes kept [bytes]."""
-        return sum(len(p) for p in self._parts)
-
     def write(self, stream: RecordBuilder) -> None:
         """Write every record added, in order (once: the stream is closed after)."""
         self._parts.append(self._zip.flush())
@@ -243,6 +238,16 @@ class BagWriter:
         open chunk stays in memory until it completes); the whole file once closed."""
         return os.path.getsize(self.path) if self._closed else self._file.tell()
 
+    @property
+    def in_open_chunk(self) -> int:
+        """Messages in the open chunk, still in memory: what a crash would lose now [-]."""
+        return sum(self.counts.values()) - self.on_disk
+
+    @property
+    def open_span(self) -> float:
+        """Log time from the open chunk's first message to the last one written [s]."""
+        return 0.0 if self.open_since is None else (self._end - self.open_since) * 1e-9
+
     def has_topic(self, topic: str) -> bool:
         """Whether a channel for ``topic`` exists."""
         return topic in self._channels
@@ -297,12 +302,11 @@ class BagWriter:
             return
         if not self._indexes or not isinstance(self._indexes[0], PackedIndex):
             self._indexes.insert(0, PackedIndex())
-        packed = self._indexes[0]
-        for entry in self._indexes[1:]:
-            if not isinstance(entry, ChunkIndex):
-                return              # not the layout this was written for: leave it alone
-        for entry in self._indexes[1:]:
-            packed.add(entry)
+        new = self._indexes[1:]
+        if not all(isinstance(entry, ChunkIndex) for entry in new):
+            return                  # not the layout this was written for: leave it alone
+        for entry in new:
+            self._indexes[0].add(entry)
         del self._indexes[1:]
 
     def add_metadata(self, name: str, values: Mapping[str, str]) -> None:

@@ -186,8 +186,7 @@ class PlayerNode(Node):
         ``timeout`` [s] in all), so none is lost when the player exits; services are served
         meanwhile. Returns whether all were acknowledged."""
         deadline = time.monotonic() + timeout
-        outputs = list(self.pubs.values()) + ([self.clock_pub] if self.clock_pub else [])
-        pending = list(outputs)
+        pending = list(self.pubs.values()) + ([self.clock_pub] if self.clock_pub else [])
         while pending and time.monotonic() < deadline:
             pending = [p for p in pending
                        if not p.wait_for_all_acked(Duration(nanoseconds=10_000_000))]

@@ -92,7 +92,6 @@ class RecorderNode(Node):
         self.skipped_paused = 0
         self.dropped = 0
         self.failed = ''                      # why the storage failed (then nothing is written)
-        self.last_received = 0                # log time of the last message taken [ns]
         self.channels: Dict[str, Tuple[str, List[Any]]] = {}   # topic -> type, offered QoS
         self.writer = self._open(self.values['output'])
         self.subs: Dict[str, Any] = {}
@@ -183,9 +182,8 @@ class RecorderNode(Node):
             'messages skipped (paused)': self.skipped_paused, 'messages dropped': self.dropped,
             'paused': self.paused,
             # what a crash would lose now: the open chunk, still in memory
-            'messages in the open chunk': written - self.written_before - self.writer.on_disk,
-            'open chunk span [s]': 0.0 if self.writer.open_since is None else
-            max(0.0, (self.last_received - self.writer.open_since) * 1e-9)}
+            'messages in the open chunk': self.writer.in_open_chunk,
+            'open chunk span [s]': self.writer.open_span}
         if self.failed:
             return diagnostics.ERROR, self.failed, values
         if self.dropped:
@@ -259,12 +257,11 @@ class RecorderNode(Node):
         if self.paused:
             self.skipped_paused += 1
             return
-        # publish time = the header stamp (read from the bytes), else the log time
-        stamp = cdr_stamp(data) if self.stamped[topic] else None
         if self.failed:
             self.dropped += 1
             return
-        self.last_received = max(self.last_received, log_time)
+        # publish time = the header stamp (read from the bytes), else the log time
+        stamp = cdr_stamp(data) if self.stamped[topic] else None
         try:
             self.writer.write(topic, data, log_time, log_time if stamp is None else stamp)
         except OSError as exc:
@@ -319,8 +316,7 @@ class RecorderNode(Node):
         if self.side is not None:
             self.side.destroy_node()
         if self.failed:
-            sys.stderr.write(f'recorder: {self.failed}\n')
-            return
+            return                 # told on the log and in the exit line; nothing to finalize
         self.writer.close()
         total = self.written_before + sum(self.writer.counts.values())
         where = self.values['output'] if not self.split_index else \
