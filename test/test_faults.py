@@ -162,7 +162,7 @@ def _node(module, env, *params):
 def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_controller(
         tmp_path, call_service):
     """The controller starts 5 s before any plant; the lockstep plant then runs to t = 2 s,
-    is paused at t = 1 s for 2 s (its clock stalls) and resumed; then it is killed and a new
+    is paused at about t = 1 s for 2 s (its clock stalls) and resumed; then it is killed and a new
     plant starts at t = 0 under the running controller (the time goes back). Each run's
     commands are those of a fresh controller, bit for bit: nothing winds up across a stall or
     a jump, nothing is NaN or past the limits, and every state has its command within the
@@ -181,22 +181,20 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
         cls, qos = TOPICS['setpoint']
         sp = node.create_publisher(cls, '/auv/setpoint', qos)
         sp.publish(convert.pose_msg(0.0, [5.0, 2.0, -2.0, 0.5]))
-        latest = {'t': -1.0, 'fresh': True}
 
         def on_cmd(msg):
             if runs:
                 runs[-1].setdefault(round(convert.from_time(msg.header.stamp), 6),
                                     convert.wrench_from_msg(msg))
+        node.create_subscription(TOPICS['cmd_wrench'][0], '/auv/cmd_wrench', on_cmd,
+                                 TOPICS['cmd_wrench'][1])
 
-        def on_pose(msg):
-            t = convert.from_time(msg.header.stamp)
-            # a restarted plant's run counts from its own first states, not from the killed
-            # plant's last ones still on their way
-            if latest['fresh'] or t < 0.5:
-                latest['fresh'] = True
-                latest['t'] = max(latest['t'], t)
-        for rel, cb in (('cmd_wrench', on_cmd), ('pose', on_pose)):
-            node.create_subscription(TOPICS[rel][0], f'/auv/{rel}', cb, TOPICS[rel][1])
+        def done(t_end):
+            # a run's progress is told by its own commands: one stamped in the last 0.1 s
+            # before t_end (the killed plant's last commands, still on their way, are stamped
+            # 2 s and after; a pose subscription could miss a new plant's first states while
+            # it is being discovered)
+            return any(t_end - 0.1 <= t < t_end + 1e-9 for t in runs[-1])
 
         def until(cond, timeout, what):
             spin_until(node, lambda: cond() or ctl.poll() is not None, timeout, what)
@@ -210,22 +208,27 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
             spin_for(5.0)                              # the controller waits, with no state
             for k in range(2):
                 runs.append({})
-                latest.update(t=-1.0, fresh=False)
                 plants.append(_node('plant_node', env, '-p', 'mode:=lockstep'))
                 if k == 0:
-                    until(lambda: latest['t'] >= 1.0 - 1e-9, 90, 'the first second')
+                    until(lambda: done(1.0), 90, 'the first second')
                     assert call_service(node, SetBool, '/auv/plant/pause',
                                         SetBool.Request(data=True)).success
                     spin_for(0.3)                      # what was on its way
-                    stalled = latest['t']
+                    stalled = max(runs[0])
                     spin_for(2.0)                      # the clock stands still
-                    assert latest['t'] == stalled, (latest['t'], stalled)
+                    assert max(runs[0]) == stalled, (max(runs[0]), stalled)
                     assert call_service(node, SetBool, '/auv/plant/pause',
                                         SetBool.Request(data=False)).success
-                until(lambda: latest['t'] >= 2.0 - 1e-9, 90, f'run {k + 1} to t = 2 s')
+                until(lambda: done(2.0), 90, f'run {k + 1} to t = 2 s')
                 if k == 0:
                     stop(plants[0])
                     plants[0].send_signal(signal.SIGKILL)
+        except AssertionError:
+            for p in [*plants, ctl]:       # what the nodes said, shown with the failure
+                stop(p)
+                print(p.args[2], p.stdout.read().decode(errors='replace'))
+            print('commands received per run:', [len(r) for r in runs])
+            raise
         finally:
             for p in plants:
                 stop(p)
@@ -237,7 +240,7 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
         assert run.get(0.0) is not None, f'run {k + 1}: no command for t = 0'
         w = np.array([run[t] for t in sorted(run)])
         assert np.isfinite(w).all() and (np.abs(w[:, [0, 2, 3]]) <= limits + 1e-9).all()
-    assert stalled >= 1.0 - 1e-9
+    assert stalled >= 0.9 - 1e-9
     common = [t for t in sorted(runs[0]) if t <= 2.0 and t in runs[1]]
     assert len(common) >= 200, len(common)
     for t in common:            # the restarted run is a fresh run; the stall changed nothing
