@@ -94,10 +94,10 @@ def test_lockstep_bringup_matches_the_headless_sim(tmp_path, mcap_validate):
 
 def test_lockstep_bringup_of_case2_tracks_as_the_headless_sim(tmp_path):
     """The moving set-point over DDS (/auv/setpoint_twist) and the tracking guidance: the
-    graph's path over 100 s is the headless run's within 2 mm, waves and current included.
-    Both carry the 20 Hz set-point forward by its rate; which sample of its rate a period
-    sees still depends on DDS timing (measured gaps 0.02-0.5 mm; 0.9-1.7 mm with the set-point
-    held as it came)."""
+    graph's path over 100 s is the headless run's to float round-off, waves and current
+    included. The trajectory node sends each 20 Hz sample ahead of its time, so every period
+    uses the sample the headless run uses, whatever the DDS timing (measured: 1e-14 m; with
+    each sample sent at its time, 0.02-4 mm, as the state or the set-point came first)."""
     config, out = _lockstep_case1(tmp_path, 'case2', 100.0, 37, case='case2')
     t_pose, eta = _clip(*load_run(out)['pose'], 100.0)
     ref = simulate(config, 100.0)
@@ -105,7 +105,7 @@ def test_lockstep_bringup_of_case2_tracks_as_the_headless_sim(tmp_path):
     assert np.all(np.abs(ref.t[idx] - t_pose) < 1e-6)
     assert len(t_pose) > 9000
     gap = np.abs(eta - ref.eta[idx])
-    assert np.max(gap[:, :3]) < 2e-3 and np.max(gap[:, 3]) < 2e-3, np.max(gap, axis=0)
+    assert np.max(gap) < 1e-9, np.max(gap, axis=0)
 
 
 def test_lockstep_bringup_of_case1_meets_the_controller_figures(tmp_path):

@@ -6,7 +6,8 @@ import pytest
 
 from auv_afhsmc.core.config import run_config
 from auv_afhsmc.core.simulation import simulate
-from auv_afhsmc.core.trajectory import extrapolate, HOLD_HORIZON, Trajectory
+from auv_afhsmc.core.trajectory import extrapolate, HOLD_HORIZON, PREVIEW, ReferenceBuffer, \
+    Trajectory
 
 WPS = [6.0, 0.0, -2.0, 0.0, 6.0, 6.0, -2.0, 1.57]
 
@@ -90,4 +91,86 @@ def test_the_trajectory_node_listens_to_the_pose_only_for_waypoints():
         assert node.pose_sub is None and 'trajectory' not in listeners()
     finally:
         node.destroy_node()
+        rclpy.try_shutdown()
+
+
+def test_the_reference_buffer_gives_the_sample_due_at_a_states_time():
+    """A sample sent ahead is used from its stamp on, with the rate of its own stamp, whatever
+    came first; one stamped beyond HOLD_HORIZON ahead is due at once; a jump back keeps the
+    set-point in use."""
+    buf = ReferenceBuffer()
+    assert not buf
+    buf.add_pose(0.0, [1.0, 0, 0, 0])
+    buf.add_pose(0.05, [2.0, 0, 0, 0])          # sent a period ahead
+    buf.add_rate(0.05, [0.2, 0, 0, 0])          # its rate came before the rate of stamp 0
+    buf.add_rate(0.0, [0.1, 0, 0, 0])
+    for t, (stamp, x, rate) in ((0.0, (0.0, 1.0, 0.1)), (0.04, (0.0, 1.0, 0.1)),
+                                (0.05, (0.05, 2.0, 0.2)), (0.07, (0.05, 2.0, 0.2))):
+        s, eta_d, eta_d_dot = buf.due(t)
+        assert (s, eta_d[0], eta_d_dot[0]) == (stamp, x, rate), t
+    # the first sample of a clock a little ahead: the newest, as nothing else is there
+    only = ReferenceBuffer()
+    only.add_pose(0.3, [3.0, 0, 0, 0])
+    assert only.due(0.0)[0] == 0.3 and not np.any(only.due(0.0)[2])
+    # a clock of its own (a wall-clock stamp on a sim-time graph): due at once
+    buf.add_pose(0.05 + 2 * HOLD_HORIZON, [4.0, 0, 0, 0])
+    assert buf.due(0.06)[1][0] == 4.0
+    buf.add_pose(0.07, [5.0, 0, 0, 0])           # a sample within the horizon replaces it
+    assert buf.due(0.07)[1][0] == 5.0 and buf.due(0.065)[1][0] == 4.0
+    # a new run (the time went back from 5.05 s to 0): the set-point in use, stamped then
+    old = ReferenceBuffer()
+    for stamp, x in ((5.0, 1.0), (5.05, 2.0), (5.1, 3.0)):
+        old.add_pose(stamp, [x, 0, 0, 0])
+        old.add_rate(stamp, [x / 10, 0, 0, 0])
+    old.restart(0.0, 5.05)
+    s, eta_d, eta_d_dot = old.due(0.0)
+    assert (s, eta_d[0], eta_d_dot[0]) == (0.0, 2.0, 0.2) and len(old.poses) == 1
+    # ... unless the new timeline's samples came first: they are kept, the old ones dropped
+    old.add_pose(6.0, [9.0, 0, 0, 0])
+    for stamp, x in ((0.0, 4.0), (0.05, 5.0)):
+        old.add_pose(stamp, [x, 0, 0, 0])
+    old.restart(0.0, 6.0)
+    assert [s for s, _ in old.poses] == [0.0, 0.0, 0.05] and old.due(0.0)[1][0] == 4.0
+
+
+def test_the_trajectory_node_sends_a_time_reference_a_period_ahead():
+    """Case 2 at 20 Hz: each sample once, stamped on the grid k / rate, received up to
+    PREVIEW before its time."""
+    import os
+    import time
+
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    from auv_afhsmc.ros import convert
+    from auv_afhsmc.ros.graph import TOPICS
+    from auv_afhsmc.ros.trajectory_node import TrajectoryNode
+    rclpy.init(domain_id=100 + os.getpid() % 50)
+    got = []
+    node = None
+    try:
+        listener = rclpy.create_node('listener', namespace='auv')
+        listener.create_subscription(
+            TOPICS['setpoint'][0], 'setpoint',
+            lambda m: got.append((convert.from_time(m.header.stamp), time.time())),
+            TOPICS['setpoint'][1])
+        node = TrajectoryNode(parameter_overrides=[
+            Parameter('case', Parameter.Type.STRING, 'case2')])
+        ex = SingleThreadedExecutor()
+        for n in (node, listener):
+            ex.add_node(n)
+        end = time.monotonic() + 30.0
+        while len(got) < 12 and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.05)
+        assert len(got) >= 12, got
+        stamps = np.array([g[0] for g in got])
+        ahead = np.array([g[0] - g[1] for g in got])
+        assert np.allclose(stamps / 0.05, np.round(stamps / 0.05), atol=1e-4), stamps
+        assert np.allclose(np.diff(stamps), 0.05, atol=1e-4), stamps
+        assert PREVIEW - 0.1 < np.max(ahead) < PREVIEW + 0.01, ahead
+        listener.destroy_node()
+    finally:
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()

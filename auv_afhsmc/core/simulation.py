@@ -2,8 +2,9 @@
 
 Each control period k at t_k = k * control_period:
 1. the plant's output at t_k (pose, twist, applied wrench, disturbance);
-2. the trajectory publishes when its period is due; the controller uses the latest reference
-   (as the controller node does with the last /auv/setpoint);
+2. the trajectory's sample of the last tick k / rate at or before t_k (the controller node
+   takes the same one: the trajectory node sends it ahead, and ``ReferenceBuffer`` uses it
+   once due);
 3. the law computes the command, the plant holds it and integrates to t_{k+1}.
 """
 from __future__ import annotations

@@ -5,8 +5,9 @@ and its world-frame rate [m/s, rad/s] (the feed-forward; zero for set-points).
 """
 from __future__ import annotations
 
+from collections import deque
 import math
-from typing import Any, Dict, Mapping, Optional, Tuple
+from typing import Any, Deque, Dict, Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -157,3 +158,81 @@ class Trajectory:
         if self.case in ('case1', 'setpoint'):
             return KIND_FIXED, self.reference(0.0)[0]
         return None
+
+
+#: stamps this close are one sample's [s]
+SAME_STAMP = 1.0e-6
+#: how far ahead the trajectory node sends a reference of time alone [s]: a lockstep graph's
+#: controller has each sample before the state of its time even when the node lags behind
+#: the clock (measured: up to 0.22 s behind on a loaded machine)
+PREVIEW = 0.5
+
+
+class ReferenceBuffer:
+    """The last set-points (``setpoint``) and rates (``setpoint_twist``) a controller received,
+    and the one due at a state's time.
+
+    A generator may send a sample ahead of its time: the trajectory node sends each one up to
+    :data:`PREVIEW` early, so that in a lockstep graph it is there before the state of its
+    time, and which sample a period uses does not hang on DDS timing. A sample is due once the state's
+    time reaches its stamp, or at once when stamped more than :data:`HOLD_HORIZON` ahead (a
+    clock of its own: a user's wall-clock stamp on a sim-time graph). The newest due sample to
+    arrive is used (a sample that arrives is meant to replace what came before), with the rate
+    of the same stamp if one came, else the newest due rate; with none due, the newest.
+    """
+
+    SIZE = 64
+
+    def __init__(self) -> None:
+        self.poses: Deque[Tuple[float, np.ndarray]] = deque(maxlen=self.SIZE)
+        self.rates: Deque[Tuple[float, np.ndarray]] = deque(maxlen=self.SIZE)
+
+    def __bool__(self) -> bool:
+        """Whether any set-point came."""
+        return bool(self.poses)
+
+    def add_pose(self, stamp: float, eta_d: np.ndarray) -> None:
+        """A set-point eta_d [m, rad] stamped ``stamp`` [s]."""
+        self.poses.append((float(stamp), np.array(eta_d, dtype=float)))
+
+    def add_rate(self, stamp: float, eta_d_dot: np.ndarray) -> None:
+        """A set-point rate eta_d_dot (world frame) [m/s, rad/s] stamped ``stamp`` [s]."""
+        self.rates.append((float(stamp), np.array(eta_d_dot, dtype=float)))
+
+    @staticmethod
+    def _due(items: Deque[Tuple[float, np.ndarray]], t: float
+             ) -> Optional[Tuple[float, np.ndarray]]:
+        for stamp, v in reversed(items):
+            if stamp <= t + SAME_STAMP or stamp > t + HOLD_HORIZON:
+                return stamp, v
+        return items[-1] if items else None
+
+    def due(self, t: float) -> Tuple[float, np.ndarray, np.ndarray]:
+        """(stamp [s], eta_d [m, rad], eta_d_dot [m/s, rad/s]) of the set-point due at ``t``
+        [s]; a set-point must have come (``bool(buffer)``)."""
+        stamp, eta_d = self._due(self.poses, t)
+        for s, v in reversed(self.rates):
+            if abs(s - stamp) <= SAME_STAMP:
+                return stamp, eta_d, v
+        rate = self._due(self.rates, t)
+        return stamp, eta_d, (rate[1] if rate is not None else np.zeros(4))
+
+    def restart(self, t: float, t_last: float) -> None:
+        """The time went back from ``t_last`` to ``t`` [s] (a new run): the samples of the new
+        timeline (stamped within :data:`HOLD_HORIZON` of ``t``) are kept; with none, the
+        set-point and rate in use at ``t_last``, stamped no later than ``t``."""
+        if not self.poses:
+            return
+        near = [(s, v) for s, v in self.poses if abs(s - t) <= HOLD_HORIZON]
+        if near:
+            rates = [(s, v) for s, v in self.rates if abs(s - t) <= HOLD_HORIZON]
+            self.poses.clear()
+            self.rates.clear()
+            self.poses.extend(near)
+            self.rates.extend(rates)
+            return
+        stamp, eta_d, eta_d_dot = self.due(t_last)
+        self.poses.clear()
+        self.rates.clear()
+        self.add_pose(min(stamp, t), eta_d)
+        self.add_rate(min(stamp, t), eta_d_dot)

@@ -15,7 +15,10 @@ Timing: the law runs once per control period, stamped with the state's time: whe
 of a new period arrives (the lockstep plant publishes it and waits for this command), and on
 a timer at ``rate`` on the node clock (sim time with ``use_sim_time``), which also notices a
 stale state. This is the order of ``core.simulation``, so the headless run and the graph
-compute the same commands.
+compute the same commands. A period uses the set-point due at its state's time
+(``core.trajectory.ReferenceBuffer``): the newest one stamped at or before it, carried to it by
+its rate of the same stamp; the trajectory node sends each sample a period ahead, so the
+choice does not hang on which message DDS delivers first.
 
 A state whose time goes back by more than two periods (a plant restarted under the running
 controller, a reset clock, a replay that loops) starts a new run: the law is reset, so nothing
@@ -47,7 +50,7 @@ from . import convert, diagnostics
 from .graph import DEFAULT_NAMESPACE, TOPICS
 from .node_util import declare_schema, run_node
 from ..core import control
-from ..core.trajectory import extrapolate
+from ..core.trajectory import extrapolate, ReferenceBuffer
 
 #: a set-point farther than this from the origin is refused as absurd [m]
 SETPOINT_LIMIT = 1.0e4
@@ -102,9 +105,8 @@ class ControllerNode(Node):
         self.state: Optional[Tuple[float, np.ndarray, np.ndarray]] = None
         self.pose: Optional[Tuple[float, np.ndarray]] = None
         self.twist: Optional[Tuple[float, np.ndarray]] = None
-        self.ref: Optional[np.ndarray] = None
-        self.ref_t = 0.0                          # stamp of the set-point [s]
-        self.ref_dot = np.zeros(4)
+        self.refs = ReferenceBuffer()             # set-points and rates received
+        self.ref_t = 0.0                          # stamp of the set-point last used [s]
         self.last_stamp: Optional[float] = None   # stamp of the last command [s]
         self.restarts = 0                         # times the state went back in time
         self.dropped_t = float('nan')             # stamp of the last state dropped as old [s]
@@ -199,8 +201,7 @@ class ControllerNode(Node):
         self.law.reset()
         self.last_stamp = None
         self.restarts += 1
-        if self.ref is not None:
-            self.ref_t = min(self.ref_t, t)   # a set-point of the old timeline: held as it is
+        self.refs.restart(t, self.state[0])   # the set-point in use: held as it is
 
     def _accept(self, what: str, frame: str, values: np.ndarray) -> Optional[np.ndarray]:
         """The set-point values, or None (with a warning) when they must be refused."""
@@ -213,13 +214,12 @@ class ControllerNode(Node):
     def _on_setpoint(self, msg: PoseStamped) -> None:
         eta = self._accept('set-point', msg.header.frame_id, convert.pose_from_msg(msg))
         if eta is not None:
-            self.ref = eta
-            self.ref_t = convert.from_time(msg.header.stamp)
+            self.refs.add_pose(convert.from_time(msg.header.stamp), eta)
 
     def _on_setpoint_twist(self, msg: TwistStamped) -> None:
         nu = self._accept('set-point twist', msg.header.frame_id, convert.twist_from_msg(msg))
         if nu is not None:
-            self.ref_dot = nu
+            self.refs.add_rate(convert.from_time(msg.header.stamp), nu)
 
     def _on_enable(self, req: SetBool.Request, res: SetBool.Response) -> SetBool.Response:
         if bool(req.data) != self.enabled:
@@ -245,7 +245,7 @@ class ControllerNode(Node):
         if self.state is None:
             return diagnostics.STALE, 'no state received yet', values
         values['state age [s]'] = now - self.state[0]
-        values['set-point age [s]'] = now - self.ref_t if self.ref is not None else 'none'
+        values['set-point age [s]'] = now - self.ref_t if self.refs else 'none'
         d = self.last_diag
         for name in ('sat_X', 'sat_Z', 'sat_N', 'resting'):
             values[name] = bool(d[control.FIELD_INDEX[name]])
@@ -259,7 +259,7 @@ class ControllerNode(Node):
         now = self.get_clock().now().nanoseconds * 1e-9
         if self.state is None:
             return
-        if self.sent == self.sent_at_tick and self.enabled and self.ref is not None:
+        if self.sent == self.sent_at_tick and self.enabled and self.refs:
             self.missed += 1       # a whole period with a state and no command
         self.sent_at_tick = self.sent
         if not self.enabled:
@@ -283,15 +283,16 @@ class ControllerNode(Node):
         if not plausible(eta, nu):
             self._safe(control.STATUS_BAD_STATE, t)
             return
-        if self.ref is None:
+        if not self.refs:
             # no command at all: a lockstep plant keeps offering t, a realtime plant's watchdog
             # holds zero force, and the run starts exactly when the target is known
             self._report(control.STATUS_NO_SETPOINT)
             self.pub_state.publish(convert.state_msg(
                 control.safe_output(control.STATUS_NO_SETPOINT).diagnostics))
             return
-        ref = extrapolate(self.ref, self.ref_dot, t - self.ref_t)
-        out = self.law.step(t, eta, nu, ref, self.ref_dot)
+        self.ref_t, eta_d, eta_d_dot = self.refs.due(t)
+        out = self.law.step(t, eta, nu, extrapolate(eta_d, eta_d_dot, t - self.ref_t),
+                            eta_d_dot)
         if not convert.finite(out.wrench):
             # never sent: the law is started afresh (its state may hold the NaN) and the
             # actuators get zero, as for a bad state

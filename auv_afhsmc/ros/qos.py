@@ -6,13 +6,16 @@ from typing import Any, Dict
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
 
 from ..core.bag import qos_dict
+from ..core.trajectory import ReferenceBuffer
 
 #: state, commands and diagnostics: every sample matters to the recorder and the lockstep
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
-#: set-points: latched, so a controller started late still gets the current target
-SETPOINT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+#: set-points: latched, so a controller started late still gets the current target; as deep
+#: as the controller's buffer, so that the samples the trajectory node sends ahead in one go
+#: are all delivered (a shallower history lets a new one overwrite one not yet delivered)
+SETPOINT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=ReferenceBuffer.SIZE,
                           reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
 #: routes in: reliable and volatile, so a planner's publisher of either durability matches

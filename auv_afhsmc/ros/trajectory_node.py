@@ -1,6 +1,13 @@
 """``trajectory``: publishes the reference (core.trajectory) as ``setpoint`` and
 ``setpoint_twist`` (the feed-forward rate, world frame) at ``rate`` on the node clock.
 
+A reference of time alone (the cases, a set-point) is sent ahead: at each tick, the samples
+up to ``core.trajectory.PREVIEW`` (0.5 s) ahead not sent yet, each stamped with its time, so
+that a lockstep graph's controller has it before the state of its time even when this node
+lags behind the clock (``core.trajectory.ReferenceBuffer`` takes it when due), and the headless
+run and the graph use the same samples. Samples lie on the grid k / rate of the node clock.
+Waypoints and routes follow the pose, so each of their samples is sent at its time.
+
 The paper's cases, a fixed set-point, or waypoints (advanced when ``pose`` comes within
 ``waypoint_radius``). Parameters change at run time (validated; the generator is rebuilt).
 
@@ -14,6 +21,7 @@ warning, and the route followed goes on. ``/diagnostics`` reports the reference 
 """
 from __future__ import annotations
 
+import math
 import sys
 from typing import Any, Dict, Optional
 
@@ -26,7 +34,7 @@ from std_msgs.msg import Int32
 from . import convert, diagnostics
 from .graph import DEFAULT_NAMESPACE, ROUTE_TOPICS, TOPICS
 from .node_util import declare_schema, run_node
-from ..core.trajectory import check_route, Trajectory, TRAJECTORY
+from ..core.trajectory import check_route, PREVIEW, ReferenceBuffer, Trajectory, TRAJECTORY
 
 
 class TrajectoryNode(Node):
@@ -44,6 +52,7 @@ class TrajectoryNode(Node):
         self.route: Optional[np.ndarray] = None   # the route followed (n x 4), or None
         self.progress = -1                        # the route waypoint steered to
         self.last_ref = np.zeros(4)
+        self.ahead: Optional[int] = None          # the last tick (k of k / rate) sent
         self.pub_progress = self.create_publisher(Int32, 'route_progress',
                                                   ROUTE_TOPICS['route_progress'][1])
         self.create_subscription(Path, 'path', self._on_path, ROUTE_TOPICS['path'][1])
@@ -59,6 +68,7 @@ class TrajectoryNode(Node):
         except ValueError as exc:
             return str(exc)
         self.traj = traj
+        self.ahead = None                         # the next tick sends its own sample too
         if self.route is not None:
             self.get_logger().info('trajectory: parameters changed: the route is dropped')
             self.route = None
@@ -121,6 +131,23 @@ class TrajectoryNode(Node):
 
     def _publish(self) -> None:
         t = self.get_clock().now().nanoseconds * 1e-9
+        if self.traj.case == 'waypoints':
+            self._send(t)                         # follows the pose: the sample of now
+            return
+        period = 1.0 / self.values['rate']
+        tick = round(t / period)
+        ahead = min(max(1, math.ceil(PREVIEW / period - 1e-9)), ReferenceBuffer.SIZE // 2)
+        first = tick
+        if self.ahead is not None and tick - 1 <= self.ahead <= tick + ahead:
+            first = self.ahead + 1                # what is not sent yet (all of it, if late)
+        # else nothing was sent for this tick yet: the start, a change, the clock went back
+        for k in range(first, tick + ahead + 1):
+            self._send(k * period)
+        self.ahead = tick + ahead
+        self.last_ref = self.traj.reference(t)[0]   # the diagnostics tell the one of now
+
+    def _send(self, t: float) -> None:
+        """Publish the reference's sample of time ``t`` [s], stamped ``t``."""
         eta_d, eta_d_dot = self.traj.reference(t, self.eta)
         self.last_ref = eta_d
         if self.route is not None:
