@@ -190,10 +190,9 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
                                  TOPICS['cmd_wrench'][1])
 
         def done(t_end):
-            # a run's progress is told by its own commands: one stamped in the last 0.1 s
-            # before t_end (the killed plant's last commands, still on their way, are stamped
-            # 2 s and after; a pose subscription could miss a new plant's first states while
-            # it is being discovered)
+            # a run's progress is told by its commands: one stamped in the last 0.1 s before
+            # t_end (a pose subscription could miss a new plant's first states while it is
+            # being discovered; a lost command or two must not hang the test)
             return any(t_end - 0.1 <= t < t_end + 1e-9 for t in runs[-1])
 
         def until(cond, timeout, what):
@@ -223,6 +222,7 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
                 if k == 0:
                     stop(plants[0])
                     plants[0].send_signal(signal.SIGKILL)
+                    spin_for(1.0)          # its last commands, still on their way, are run 1's
         except AssertionError:
             for p in [*plants, ctl]:       # what the nodes said, shown with the failure
                 stop(p)

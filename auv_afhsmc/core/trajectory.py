@@ -174,8 +174,8 @@ class ReferenceBuffer:
 
     A generator may send a sample ahead of its time: the trajectory node sends each one up to
     :data:`PREVIEW` early, so that in a lockstep graph it is there before the state of its
-    time, and which sample a period uses does not hang on DDS timing. A sample is due once the state's
-    time reaches its stamp, or at once when stamped more than :data:`HOLD_HORIZON` ahead (a
+    time, and which sample a period uses does not hang on DDS timing. A sample is due once the
+    state's time reaches its stamp, or at once when stamped more than :data:`HOLD_HORIZON` ahead (a
     clock of its own: a user's wall-clock stamp on a sim-time graph). The newest due sample to
     arrive is used (a sample that arrives is meant to replace what came before), with the rate
     of the same stamp if one came, else the newest due rate; with none due, the newest.
