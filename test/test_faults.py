@@ -1,6 +1,6 @@
-"""Storage faults over real processes: the recorder against a file-size limit (RLIMIT_FSIZE, as
-a full disk fails a write), alone and under the bring-up; and what a SIGKILL of the recorder
-loses, bounded by its open chunk."""
+"""Storage faults over real processes: the recorder against a file-size limit (RLIMIT_FSIZE) and
+a full file system (a small tmpfs), alone and under the bring-up; and what a SIGKILL of the
+recorder loses, bounded by its open chunk."""
 import contextlib
 import os
 import re
@@ -11,6 +11,7 @@ import sys
 import time
 
 import numpy as np
+import pytest
 
 from auv_afhsmc.core.bag import read_bag
 from procs import ros_tester, spin_until, start_recorder, stop
@@ -54,6 +55,10 @@ def _recording(short_run, env, out, chunk_size, rate, limited=False):
         rec = start_recorder(out, env, '-p', f'chunk_size:={chunk_size}',
                              preexec_fn=_limited if limited else None)
         try:
+            # the recorder's health is heard before anything is played: a fault before the
+            # tester has matched its /diagnostics would go unseen
+            spin_until(node, lambda: _recorder_status(diags) is not None or
+                       rec.poll() is not None, 60, "the recorder's diagnostics")
             player = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.cli', 'play',
                                        str(short_run), '--wait', '5', '--rate', str(rate)],
                                       env=env, stdout=subprocess.DEVNULL,
@@ -65,13 +70,39 @@ def _recording(short_run, env, out, chunk_size, rate, limited=False):
                 stop(player)
 
 
-def test_a_recorder_past_its_file_size_limit_says_so_once_keeps_its_chunks_and_exits_1(
-        short_run, tmp_path):
+@contextlib.contextmanager
+def _small_disk(path):
+    """A tmpfs of LIMIT bytes mounted at ``path``: a real full disk (ENOSPC); the test is
+    skipped where mounting is not allowed (no CAP_SYS_ADMIN)."""
+    path.mkdir()
+    res = subprocess.run(['mount', '-t', 'tmpfs', '-o', f'size={LIMIT}', 'tmpfs', str(path)],
+                         capture_output=True, text=True)
+    if res.returncode != 0:
+        pytest.skip(f'cannot mount a tmpfs here: {res.stderr.strip()}')
+    try:
+        yield path
+    finally:
+        subprocess.run(['umount', '-l', str(path)], capture_output=True)
+
+
+@pytest.mark.parametrize('fault', ['file size limit', 'full disk'])
+def test_a_recorder_that_cannot_write_says_so_once_keeps_its_chunks_and_exits_1(
+        short_run, tmp_path, fault):
+    """A write fails past RLIMIT_FSIZE (EFBIG, as a quota does) or on a full file system
+    (ENOSPC, a tmpfs of the same size)."""
+    env = _env(1, tmp_path)
+    limited = fault == 'file size limit'
+    why = 'File too large' if limited else 'No space left on device'
+    with contextlib.ExitStack() as stack:
+        folder = tmp_path if limited else stack.enter_context(_small_disk(tmp_path / 'disk'))
+        out = folder / 'full.mcap'
+        _record_until_it_fails(short_run, env, out, limited, why)
+
+
+def _record_until_it_fails(short_run, env, out, limited, why):
     from diagnostic_msgs.msg import DiagnosticStatus
     import rclpy
-    env = _env(1, tmp_path)
-    out = tmp_path / 'full.mcap'
-    with _recording(short_run, env, out, 8192, 4, limited=True) as (rec, node, diags):
+    with _recording(short_run, env, out, 8192, 4, limited=limited) as (rec, node, diags):
         deadline = time.monotonic() + 60
         while rec.poll() is None and time.monotonic() < deadline:
             rclpy.spin_once(node, timeout_sec=0.05)
@@ -83,11 +114,11 @@ def test_a_recorder_past_its_file_size_limit_says_so_once_keeps_its_chunks_and_e
     errors = [ln for ln in log.splitlines() if 'cannot write' in ln]
     # one error on the log (and the same as the exit line), the reason and what was kept
     assert len({e.split('recorder: ', 1)[1] for e in errors}) == 1, errors
-    assert 'File too large' in errors[0], errors
+    assert why in errors[0], errors
     kept = int(re.search(r'keeps at least the (\d+) messages', errors[0]).group(1))
     st = _recorder_status(diags)
     assert st is not None and st.level == DiagnosticStatus.ERROR, st
-    assert 'cannot write' in st.message and 'File too large' in st.message, st.message
+    assert 'cannot write' in st.message and why in st.message, st.message
     # the file keeps every chunk completed before the fault (and the one whose index the
     # fault cut, if it is whole), all of it what was written
     assert out.stat().st_size <= LIMIT
@@ -98,20 +129,30 @@ def test_a_recorder_past_its_file_size_limit_says_so_once_keeps_its_chunks_and_e
     _prefix_of([m for m in got.messages if m.topic != '/diagnostics'], want)
 
 
-def test_the_bringup_stops_the_vehicles_when_its_recorder_hits_a_full_file(tmp_path):
+@pytest.mark.parametrize('fault', ['file size limit', 'full disk'])
+def test_the_bringup_stops_the_vehicles_when_its_recorder_cannot_write(tmp_path, fault):
     env = _env(2, tmp_path)
-    out = tmp_path / 'fleet.mcap'
-    # the limit holds for every process of the graph: the kernels' cache must be written
-    # before (an edited core compiles them anew, and numba's cache write would hit it first)
-    subprocess.run([sys.executable, '-m', 'auv_afhsmc.core.jit'], check=True, timeout=600,
-                   capture_output=True)
+    limited = fault == 'file size limit'
+    with contextlib.ExitStack() as stack:
+        folder = tmp_path if limited else stack.enter_context(_small_disk(tmp_path / 'disk'))
+        _bringup_until_it_fails(env, tmp_path, folder / 'fleet.mcap', limited,
+                                'File too large' if limited else 'No space left on device')
+
+
+def _bringup_until_it_fails(env, tmp_path, out, limited, why):
+    if limited:
+        # the limit holds for every process of the graph: the kernels' cache must be written
+        # before (an edited core compiles them anew, and numba's cache write would hit it)
+        subprocess.run([sys.executable, '-m', 'auv_afhsmc.core.jit'], check=True,
+                       timeout=600, capture_output=True)
     res = subprocess.run([sys.executable, '-m', 'auv_afhsmc.cli', 'bringup', '--case', 'case1',
                           '--duration', '300', '--lockstep', '--output', str(out)], env=env,
-                         capture_output=True, text=True, timeout=240, preexec_fn=_limited)
+                         capture_output=True, text=True, timeout=240,
+                         preexec_fn=_limited if limited else None)
     assert res.returncode == 1, res.stderr
     assert 'Traceback' not in res.stderr, res.stderr
     assert 'node recorder exited with status 1' in res.stderr, res.stderr
-    assert 'File too large' in res.stderr, res.stderr
+    assert why in res.stderr, res.stderr
     # every node of the graph is gone: nothing runs on unrecorded
     left = subprocess.run(['pgrep', '-f', str(tmp_path)], capture_output=True, text=True)
     assert not left.stdout.strip(), left.stdout
@@ -162,7 +203,7 @@ def _node(module, env, *params):
 def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_controller(
         tmp_path, call_service):
     """The controller starts 5 s before any plant; the lockstep plant then runs to t = 2 s,
-    is paused at about t = 1 s for 2 s (its clock stalls) and resumed; then it is killed and a new
+    is paused at t = 1 s for 2 s (its clock stalls) and resumed; then it is killed and a new
     plant starts at t = 0 under the running controller (the time goes back). Each run's
     commands are those of a fresh controller, bit for bit: nothing winds up across a stall or
     a jump, nothing is NaN or past the limits, and every state has its command within the
@@ -190,10 +231,10 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
                                  TOPICS['cmd_wrench'][1])
 
         def done(t_end):
-            # a run's progress is told by its commands: one stamped in the last 0.1 s before
-            # t_end (a pose subscription could miss a new plant's first states while it is
-            # being discovered; a lost command or two must not hang the test)
-            return any(t_end - 0.1 <= t < t_end + 1e-9 for t in runs[-1])
+            # a run's progress is told by its commands: one stamped in the 0.1 s from t_end
+            # (a pose subscription could miss a new plant's first states while it is being
+            # discovered; a lost command or two must not hang the test)
+            return any(t_end - 1e-9 <= t < t_end + 0.1 for t in runs[-1])
 
         def until(cond, timeout, what):
             spin_until(node, lambda: cond() or ctl.poll() is not None, timeout, what)
@@ -240,7 +281,7 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
         assert run.get(0.0) is not None, f'run {k + 1}: no command for t = 0'
         w = np.array([run[t] for t in sorted(run)])
         assert np.isfinite(w).all() and (np.abs(w[:, [0, 2, 3]]) <= limits + 1e-9).all()
-    assert stalled >= 0.9 - 1e-9
+    assert stalled >= 1.0 - 1e-9
     common = [t for t in sorted(runs[0]) if t <= 2.0 and t in runs[1]]
     assert len(common) >= 200, len(common)
     for t in common:            # the restarted run is a fresh run; the stall changed nothing
