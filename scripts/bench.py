@@ -29,6 +29,10 @@ from auv_afhsmc.core.plant import Plant
 from auv_afhsmc.core.reference import naive_rk4
 from auv_afhsmc.core.simulation import simulate
 
+#: the bench's DDS domains (230, 231) lie above the tests' (at most 229), so `make bench`
+#: beside `make test` never shares one with a test graph (the soak has 232)
+BENCH_DOMAIN = 230
+
 
 def per_step(fn, n=2000):
     """Mean wall time of fn() [us]."""
@@ -102,7 +106,7 @@ def _fleet_run(vehicles: int, executor: str, duration: float, out: str,
     (bringup.vehicles_per_process); its missed periods."""
     from auv_afhsmc import bringup
     cfg = run_config('case1', overrides={'plant': {'mode': 'realtime'}})
-    env = dict(os.environ, ROS_DOMAIN_ID=str(200 + os.getpid() % 30),
+    env = dict(os.environ, ROS_DOMAIN_ID=str(BENCH_DOMAIN),
                AUV_AFHSMC_EXECUTOR=executor)
     bringup.run(cfg, duration, out, env=env, vehicles=vehicles, per_process=per_process)
     return _missed(os.path.dirname(out))
@@ -116,7 +120,7 @@ def _graph_run(mode: str, rate: float, duration: float, out: str) -> dict:
     cfg = run_config('case1', overrides={
         'plant': {'mode': mode, 'control_period': 1.0 / rate},
         'controller': {'rate': rate}})
-    env = dict(os.environ, ROS_DOMAIN_ID=str(200 + os.getpid() % 30))
+    env = dict(os.environ, ROS_DOMAIN_ID=str(BENCH_DOMAIN))
     t0 = time.monotonic()
     bringup.run(cfg, duration, out, env=env, wall_log_time=True)
     wall = time.monotonic() - t0
@@ -190,7 +194,7 @@ def recorder_capacity(quick: bool) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for k, rate in enumerate((2000.0, 5000.0, 10000.0, 20000.0, 40000.0)):
             sent, got, achieved = _record_at(rate, seconds, os.path.join(tmp, f'{k}.mcap'),
-                                             200 + (os.getpid() + k) % 30)
+                                             BENCH_DOMAIN + k % 2)
             lost = sent - got
             print(f'recorder at {achieved:.0f} msgs/s offered: {got} of {sent} in the file'
                   f'{"" if lost == 0 else f" ({lost} lost)"}')

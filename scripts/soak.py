@@ -89,7 +89,7 @@ def main(argv: List[str] = None) -> int:
     out_dir.mkdir(parents=True, exist_ok=True)
     rec = out_dir / 'soak.mcap'
     duration = a.minutes * 60.0
-    env = dict(os.environ, ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', '77'))
+    env = dict(os.environ, ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', '232'))
     cmd = [sys.executable, '-m', 'auv_afhsmc.cli', 'bringup', '--case', 'case1', '--realtime',
            '--vehicles', str(a.vehicles), '--duration', str(duration), '--output', str(rec)]
     print(f'soak: {a.vehicles} vehicles in real time for {a.minutes:g} min '

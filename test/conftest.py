@@ -4,7 +4,8 @@ from pathlib import Path
 
 import pytest
 
-# one DDS domain per test process so parallel runs do not cross-talk
+# one DDS domain per test process so parallel runs do not cross-talk; tests keep to 0 .. 229
+# (230-231 are make bench's, 232 make soak's, so they can run beside the suite)
 os.environ.setdefault('ROS_DOMAIN_ID', str(10 + os.getpid() % 200))
 
 
