@@ -27,9 +27,10 @@ do not edit by hand.
 - `make soak` (scripts/soak.py): a fleet in real time with the recorder; memory per process,
   missed periods, the recording whole.
 - The faults `make test` holds over real processes (test/test_faults.py, test/test_bringup.py,
-  test/test_player.py): a recorder past its file-size limit, alone and under the bring-up; a
-  recorder killed (it loses at most its open chunk); a node killed mid-run; a controller started
-  before the plant, a stalled clock and a plant restarted under the controller.
+  test/test_player.py): a recorder past its file-size limit or on a full file system, alone
+  and under the bring-up; a recorder killed (it loses at most its open chunk); a node killed
+  mid-run; a controller started before the plant, a stalled clock and a plant restarted under
+  the controller.
 """
 
 
