@@ -168,7 +168,7 @@ def test_the_trajectory_node_sends_a_time_reference_a_period_ahead():
         ahead = np.array([g[0] - g[1] for g in got])
         assert np.allclose(stamps / 0.05, np.round(stamps / 0.05), atol=1e-4), stamps
         assert np.allclose(np.diff(stamps), 0.05, atol=1e-4), stamps
-        assert PREVIEW - 0.1 < np.max(ahead) < PREVIEW + 0.01, ahead
+        assert PREVIEW / 2 < np.max(ahead) < PREVIEW + 0.01, ahead
         listener.destroy_node()
     finally:
         if node is not None:

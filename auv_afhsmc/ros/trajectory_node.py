@@ -34,7 +34,8 @@ from std_msgs.msg import Int32
 from . import convert, diagnostics
 from .graph import DEFAULT_NAMESPACE, ROUTE_TOPICS, TOPICS
 from .node_util import declare_schema, run_node
-from ..core.trajectory import check_route, PREVIEW, ReferenceBuffer, Trajectory, TRAJECTORY
+from ..core.trajectory import check_route, PREVIEW, ReferenceBuffer, SAME_STAMP, Trajectory, \
+    TRAJECTORY
 
 
 class TrajectoryNode(Node):
@@ -135,7 +136,7 @@ class TrajectoryNode(Node):
             self._send(t)                         # follows the pose: the sample of now
             return
         period = 1.0 / self.values['rate']
-        tick = round(t / period)
+        tick = math.floor((t + SAME_STAMP) / period)   # the last tick at or before now
         ahead = min(max(1, math.ceil(PREVIEW / period - 1e-9)), ReferenceBuffer.SIZE // 2)
         first = tick
         if self.ahead is not None and tick - 1 <= self.ahead <= tick + ahead:
