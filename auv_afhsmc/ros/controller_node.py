@@ -17,8 +17,9 @@ a timer at ``rate`` on the node clock (sim time with ``use_sim_time``), which al
 stale state. This is the order of ``core.simulation``, so the headless run and the graph
 compute the same commands. A period uses the set-point due at its state's time
 (``core.trajectory.ReferenceBuffer``): the newest one stamped at or before it, carried to it by
-its rate of the same stamp; the trajectory node sends each sample a period ahead, so the
-choice does not hang on which message DDS delivers first.
+its rate of the same stamp; the trajectory node sends each sample up to
+``core.trajectory.PREVIEW`` (0.5 s) ahead, so the choice does not hang on which message DDS
+delivers first.
 
 A state whose time goes back by more than two periods (a plant restarted under the running
 controller, a reset clock, a replay that loops) starts a new run: the law is reset, so nothing
