@@ -281,7 +281,7 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
         assert run.get(0.0) is not None, f'run {k + 1}: no command for t = 0'
         w = np.array([run[t] for t in sorted(run)])
         assert np.isfinite(w).all() and (np.abs(w[:, [0, 2, 3]]) <= limits + 1e-9).all()
-    assert stalled >= 1.0 - 1e-9
+    assert 1.0 - 1e-9 <= stalled < 1.1, stalled
     common = [t for t in sorted(runs[0]) if t <= 2.0 and t in runs[1]]
     assert len(common) >= 200, len(common)
     for t in common:            # the restarted run is a fresh run; the stall changed nothing
