@@ -202,8 +202,8 @@ def _node(module, env, *params):
 
 def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_controller(
         tmp_path, call_service):
-    """The controller starts 5 s before any plant; the lockstep plant then runs to t = 2 s,
-    is paused at t = 1 s for 2 s (its clock stalls) and resumed; then it is killed and a new
+    """The controller starts 5 s before any plant; the lockstep plant is paused once it is past
+    t = 1 s, for 2 s (its clock stalls), resumed and run for 1 s more; then it is killed and a new
     plant starts at t = 0 under the running controller (the time goes back). Each run's
     commands are those of a fresh controller, bit for bit: nothing winds up across a stall or
     a jump, nothing is NaN or past the limits, and every state has its command within the
@@ -251,15 +251,20 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
                 plants.append(_node('plant_node', env, '-p', 'mode:=lockstep'))
                 if k == 0:
                     until(lambda: done(1.0), 90, 'the first second')
-                    assert call_service(node, SetBool, '/auv/plant/pause',
-                                        SetBool.Request(data=True)).success
+                    # a lockstep plant runs as fast as its loop, so where the pause lands is
+                    # told by the plant's reply, not by when it was asked
+                    res = call_service(node, SetBool, '/auv/plant/pause',
+                                       SetBool.Request(data=True))
+                    assert res.success, res.message
+                    paused_at = float(res.message.split('t = ')[1].split()[0])
                     spin_for(0.3)                      # what was on its way
                     stalled = max(runs[0])
                     spin_for(2.0)                      # the clock stands still
                     assert max(runs[0]) == stalled, (max(runs[0]), stalled)
                     assert call_service(node, SetBool, '/auv/plant/pause',
                                         SetBool.Request(data=False)).success
-                until(lambda: done(2.0), 90, f'run {k + 1} to t = 2 s')
+                    t_end = round(paused_at, 2) + 1.0
+                until(lambda: done(t_end), 90, f'run {k + 1} to t = {t_end:.2f} s')
                 if k == 0:
                     stop(plants[0])
                     plants[0].send_signal(signal.SIGKILL)
@@ -281,8 +286,10 @@ def test_time_faults_a_late_plant_a_stalled_clock_and_a_restart_under_the_contro
         assert run.get(0.0) is not None, f'run {k + 1}: no command for t = 0'
         w = np.array([run[t] for t in sorted(run)])
         assert np.isfinite(w).all() and (np.abs(w[:, [0, 2, 3]]) <= limits + 1e-9).all()
-    assert 1.0 - 1e-9 <= stalled < 1.1, stalled
-    common = [t for t in sorted(runs[0]) if t <= 2.0 and t in runs[1]]
+    # the last command before the stall answers the state the plant paused at: nothing was
+    # integrated past the pause, and the stall came after the first second
+    assert 1.0 - 1e-9 <= stalled and abs(stalled - paused_at) < 1e-6, (stalled, paused_at)
+    common = [t for t in sorted(runs[0]) if t <= t_end and t in runs[1]]
     assert len(common) >= 200, len(common)
     for t in common:            # the restarted run is a fresh run; the stall changed nothing
         assert np.array_equal(runs[0][t], runs[1][t]), t

@@ -139,7 +139,8 @@ class PlantNode(Node):
                     self._advance()         # this period's command came while paused
                 else:
                     self._publish(again=True)   # a lockstep controller answers it
-        res.success, res.message = True, 'paused' if self.paused else 'running'
+        res.success = True
+        res.message = f"{'paused' if self.paused else 'running'} at t = {self.plant.t:.6f} s"
         return res
 
     def _check(self) -> diagnostics.Report:
