@@ -280,8 +280,10 @@ class Graph:
 
 
 def follow_clock(graph: Graph, duration: float, progress: Optional[Callable[[float], None]]
-                 = None, stall_timeout: float = 30.0) -> float:
-    """Spin a small node on the clock(s) until every vehicle's sim time reaches ``duration``;
+                 = None, stall_timeout: float = 30.0,
+                 stop_when: Optional[Callable[[], bool]] = None) -> float:
+    """Spin a small node on the clock(s) until every vehicle's sim time reaches ``duration``,
+    or until ``stop_when()`` is true (a mission's own end, checked every 0.1 s at most);
     returns the slowest vehicle's time.
 
     A fleet's clocks are followed one at a time, each until it reaches ``duration``: every
@@ -311,6 +313,8 @@ def follow_clock(graph: Graph, duration: float, progress: Optional[Callable[[flo
             sub = node.create_subscription(Clock, topic, lambda m, c=topic: on_clock(m, c),
                                            CLOCK_QOS)
             while clocks[topic][0] < duration - 1e-9:
+                if stop_when is not None and stop_when():
+                    break
                 rclpy.spin_once(node, timeout_sec=0.1)
                 graph.check()
                 t, wall = clocks[topic]
@@ -330,8 +334,10 @@ def run(config: Dict[str, Dict[str, Any]], duration: float, output: str,
         progress: Optional[Callable[[float], None]] = None,
         env: Optional[Dict[str, str]] = None,
         wall_log_time: bool = False, vehicles: int = 1,
-        per_process: Optional[int] = None) -> Dict[str, Optional[int]]:
-    """Run the graph for ``duration`` simulated seconds; returns each node's exit status.
+        per_process: Optional[int] = None,
+        stop_when: Optional[Callable[[], bool]] = None) -> Dict[str, Optional[int]]:
+    """Run the graph for ``duration`` simulated seconds, or until ``stop_when()`` is true;
+    returns each node's exit status.
 
     With ``vehicles`` > 1 the vehicles run in /auv1 .. /auvN, each on its own lockstep clock
     (/auvK/clock), vehicle K started FLEET_SPACING * (K - 1) metres north of the first with its
@@ -352,7 +358,7 @@ def run(config: Dict[str, Dict[str, Any]], duration: float, output: str,
     failure: Optional[NodeFailed] = None
     try:
         graph.start()
-        follow_clock(graph, duration, progress)
+        follow_clock(graph, duration, progress, stop_when=stop_when)
     except NodeFailed as exc:
         failure = exc
     finally:

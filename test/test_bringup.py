@@ -232,22 +232,33 @@ def test_a_route_published_at_run_time_is_followed_replaced_and_a_bad_one_refuse
     """A mission planner's nav_msgs/Path over DDS into the running lockstep graph: a NaN path
     is refused and the route goes on; a second path of 3 waypoints replaces the first mid-run;
     the vehicle passes within 0.3 m of each waypoint it was sent to and ends inside the
-    tolerance at the last; route_progress tells the index steered to."""
+    tolerance at the last; route_progress tells the index steered to. The run ends once B's
+    last waypoint has been held for 5 s (320 s at most)."""
     import threading
     import rclpy
     from geometry_msgs.msg import PoseStamped
     from nav_msgs.msg import Path as PathMsg
     from auv_afhsmc.ros import convert
-    from auv_afhsmc.ros.graph import ROUTE_TOPICS
+    from rclpy.serialization import deserialize_message
+    from auv_afhsmc.ros.graph import ROUTE_TOPICS, TOPICS
     env = dict(os.environ, ROS_DOMAIN_ID=str(150 + (os.getpid() + 61) % 80))
     old = os.environ.get('ROS_DOMAIN_ID')
     os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
     config = run_config('case1', overrides={'plant': {'mode': 'lockstep'}, 'trajectory': {
         'case': 'setpoint', 'setpoint': [0.0, 0.0, -1.0, 0.0]}})
     out = str(tmp_path / 'route.mcap')
-    route_a = [[3.0, 0.0, -1.0, 0.0], [3.0, 3.0, -1.5, 1.57], [0.0, 3.0, -1.0, 3.14]]
-    route_b = [[1.0, 5.0, -2.0, 2.0], [-1.0, 5.0, -2.0, 3.0], [-1.0, 7.0, -1.5, 1.5]]
+    route_a = [[1.5, 0.0, -1.0, 0.0], [1.5, 1.5, -1.25, 1.57], [0.0, 1.5, -1.0, 3.14]]
+    route_b = [[0.5, 2.5, -1.5, 2.0], [-0.5, 2.5, -1.5, 3.0], [-0.5, 3.5, -1.25, 1.5]]
     progress, sent, stop = [], {'nan': False, 'b': False}, threading.Event()
+    held = {'since': None, 'done': threading.Event()}     # B's last waypoint, in sim time
+
+    def on_pose(msg):
+        t, eta = convert.from_time(msg.header.stamp), convert.pose_from_msg(msg)
+        at = bool(progress) and progress[-1] == 2 and sent['b'] and \
+            np.linalg.norm(eta[:3] - np.array(route_b[-1][:3])) <= 0.05
+        held['since'] = (held['since'] if held['since'] is not None else t) if at else None
+        if at and t - held['since'] >= 5.5:
+            held['done'].set()
 
     def path(points):
         msg = PathMsg()
@@ -268,6 +279,7 @@ def test_a_route_published_at_run_time_is_followed_replaced_and_a_bad_one_refuse
         node.create_subscription(ROUTE_TOPICS['route_progress'][0], '/auv/route_progress',
                                  lambda m: progress.append(m.data),
                                  ROUTE_TOPICS['route_progress'][1])
+        node.create_subscription(TOPICS['pose'][0], '/auv/pose', on_pose, TOPICS['pose'][1])
         pub = node.create_publisher(PathMsg, '/auv/path', ROUTE_TOPICS['path'][1])
         try:
             # the trajectory node's subscription (the recorder subscribes too, on discovery)
@@ -294,7 +306,7 @@ def test_a_route_published_at_run_time_is_followed_replaced_and_a_bad_one_refuse
     thread = threading.Thread(target=planner)
     thread.start()
     try:
-        codes = bringup.run(config, 320.0, out, env=env)
+        codes = bringup.run(config, 320.0, out, env=env, stop_when=held['done'].is_set)
     finally:
         stop.set()
         thread.join(30)
@@ -302,8 +314,10 @@ def test_a_route_published_at_run_time_is_followed_replaced_and_a_bad_one_refuse
             os.environ['ROS_DOMAIN_ID'] = old
     assert all(c in (0, -2) for c in codes.values()), codes
     assert sent['nan'] and sent['b'], progress[-10:]
-    run = load_run(out)
-    t, eta = run['pose']
+    poses = [m for m in read_bag(out).messages if m.topic == '/auv/pose']    # poses alone
+    msgs = [deserialize_message(m.data, PoseStamped) for m in poses]
+    t = np.array([convert.from_time(m.header.stamp) for m in msgs])
+    eta = np.array([convert.pose_from_msg(m) for m in msgs])
     for wp in route_a[:2] + route_b:
         d = np.linalg.norm(eta[:, :3] - np.array(wp[:3]), axis=1)
         assert d.min() <= 0.3, (wp, d.min())
