@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv test demo bench lint fuzz soak clean
+.PHONY: venv test demo bench lint fuzz soak docs clean
 
 venv: $(STAMP)
 
@@ -33,6 +33,9 @@ soak: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python scripts/bench.py
+
+docs: $(STAMP)
+	$(BIN)/python -m auv_afhsmc.paramdoc
 
 lint: $(STAMP)
 	$(BIN)/flake8 auv_afhsmc test scripts launch setup.py

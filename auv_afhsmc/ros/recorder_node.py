@@ -53,7 +53,7 @@ RECORDER: Dict[str, schema.Param] = {
                                     'under this namespace (comma-separated for a fleet, whose '
                                     'vehicles each have <ns>/clock), with their known types '
                                     'and QoS (empty: discovery only)', schema.text),
-    'chunk_size': schema.Param(262144, 'bytes per MCAP chunk before compression',
+    'chunk_size': schema.Param(262144, 'size of an MCAP chunk before compression [B]',
                                schema.integer),
     'batch_period': schema.Param(0.0, 'take the messages every this many seconds of steady '
                                  'time instead of one callback each (0: a callback each); a '
