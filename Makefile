@@ -14,7 +14,7 @@ $(STAMP): requirements.txt setup.py scripts/build_interfaces.sh
 	$(BIN)/python -m pip install --quiet -r requirements.txt
 	bash scripts/build_interfaces.sh $(VENV)
 	$(BIN)/python -m pip install --quiet --no-deps -e .
-	$(BIN)/python -m auv_afhsmc.core.jit
+	$(BIN)/python -m auv_afhsmc.core.warmup
 	touch $(STAMP)
 
 test: $(STAMP)

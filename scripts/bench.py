@@ -23,7 +23,7 @@ import numpy as np
 
 from auv_afhsmc.core import jit
 from auv_afhsmc.core.config import run_config
-from auv_afhsmc.core.control import make_law
+from auv_afhsmc.core.laws import make_law
 from auv_afhsmc.core.dynamics import pack_vehicle, rk4_kernel
 from auv_afhsmc.core.plant import Plant
 from auv_afhsmc.core.reference import naive_rk4

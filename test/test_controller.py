@@ -6,7 +6,8 @@ import pytest
 
 from auv_afhsmc.core import fuzzy
 from auv_afhsmc.core.config import run_config
-from auv_afhsmc.core.control import FIELD_INDEX, make_law
+from auv_afhsmc.core.control import FIELD_INDEX
+from auv_afhsmc.core.laws import make_law
 from auv_afhsmc.core.guidance import GuidanceParams, pivot_point, ThrustDirectionGuidance, \
     turn_drift
 from auv_afhsmc.core.metrics import run_metrics

@@ -143,7 +143,7 @@ def _bringup_until_it_fails(env, tmp_path, out, limited, why):
     if limited:
         # the limit holds for every process of the graph: the kernels' cache must be written
         # before (an edited core compiles them anew, and numba's cache write would hit it)
-        subprocess.run([sys.executable, '-m', 'auv_afhsmc.core.jit'], check=True,
+        subprocess.run([sys.executable, '-m', 'auv_afhsmc.core.warmup'], check=True,
                        timeout=600, capture_output=True)
     res = subprocess.run([sys.executable, '-m', 'auv_afhsmc.cli', 'bringup', '--case', 'case1',
                           '--duration', '300', '--lockstep', '--output', str(out)], env=env,

@@ -17,7 +17,7 @@ import pytest
 
 from auv_afhsmc.core.bag import BagError, read_bag
 from auv_afhsmc.core.config import run_config
-from auv_afhsmc.core.control import make_law
+from auv_afhsmc.core.laws import make_law
 from auv_afhsmc.core.plant import Plant
 
 settings.register_profile('ci', max_examples=40, derandomize=True, deadline=None,

@@ -6,10 +6,11 @@ import pytest
 from auv_afhsmc.core import schema
 from auv_afhsmc.core.config import plant_vehicle, run_config, vehicles
 from auv_afhsmc.core.control import channel_lags, CONTROLLER, depth_rate, FIELD_INDEX, \
-    make_law, reaching_rates
+    reaching_rates
 from auv_afhsmc.core.dynamics import pack_vehicle
 from auv_afhsmc.core.family import as_overrides, ENVELOPE, family
 from auv_afhsmc.core.integrators import rk4_step
+from auv_afhsmc.core.laws import make_law
 from auv_afhsmc.core.metrics import criteria
 from auv_afhsmc.core.rest import coast_kernel, drift_kernel, N_REST_STATE, rest_kernel, \
     rest_params, RestParams, resting_kernel

@@ -436,27 +436,8 @@ CONTROLLER.update({
 })
 
 
-def laws() -> Dict[str, type]:
-    """The available laws by name (the sliding laws import this module, hence the late import)."""
-    from .sliding import HsmcLaw, SlidingLaw, SmcLaw
-    return {'pid': PidLaw, 'afhsmc': SlidingLaw, 'hsmc': HsmcLaw, 'smc': SmcLaw}
-
-
 def controller_schema() -> Dict[str, schema.Param]:
     """All controller parameters: the gains above and the nominal model ``model.*``."""
     out = dict(CONTROLLER)
     out.update({f'model.{k}': v for k, v in schema.VEHICLE.items()})
     return out
-
-
-def make_law(params: Optional[Mapping[str, Any]] = None) -> ControlLaw:
-    """Build the law named by ``law`` from controller parameters (defaults for the rest).
-
-    :raises ValueError: on a bad or unknown parameter.
-    """
-    p = schema.resolve(controller_schema(), params or {})
-    model = VehicleParams.from_dict(schema.section(p, 'model'))
-    available = laws()
-    if p['law'] not in available:
-        raise ValueError(f"parameter law: {p['law']!r} is not available")
-    return available[p['law']](model, p, 1.0 / p['rate'])

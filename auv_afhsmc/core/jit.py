@@ -8,8 +8,9 @@ slower. The classes of the core (``Plant``, the control laws, the guidance) are 
 around these kernels, so the headless simulator, its compiled loop and the ROS nodes all run
 the same code.
 
-``python -m auv_afhsmc.core.jit`` compiles every kernel once (``make venv`` does it), so no
-node pays the compile time at start-up.
+``python -m auv_afhsmc.core.warmup`` compiles every kernel once (``make venv`` does it), so no
+node pays the compile time at start-up; it lies in the top layer of the core, since it runs
+a closed loop, and this module stays at the bottom.
 
 The cache. numba keys a cached function on its own source file only, so a kernel that calls a
 kernel of another module (the loop calls the law, the law the guidance) would keep the old
@@ -94,26 +95,3 @@ def njit(func: Callable[..., Any]) -> Callable[..., Any]:
         return numba.njit(cache=True, nogil=True)(func)
     finally:
         numba.config.CACHE_DIR = old
-
-
-def warm() -> float:
-    """Compile (or load from the cache) every kernel by running a short closed loop [s]."""
-    import time
-
-    from .config import run_config
-    from .simulation import simulate
-    t0 = time.perf_counter()
-    for law in ('afhsmc', 'pid'):
-        simulate(run_config('case1', overrides={'controller': {'law': law}}), 0.05)
-        simulate(run_config('case1', overrides={'controller': {'law': law}}), 0.05,
-                 hook=lambda rec: None)
-    return time.perf_counter() - t0
-
-
-if __name__ == '__main__':
-    where = f', cache {cache_dir()}' if ENABLED else ''
-    print(f'kernels ready ({"numba" if ENABLED else "pure Python"}) in {warm():.1f} s{where}')
-    if ENABLED:
-        old = prune_caches()
-        if old:
-            print(f'removed {len(old)} cache(s) of earlier sources')

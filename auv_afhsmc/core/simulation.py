@@ -14,11 +14,11 @@ from typing import Any, Callable, Dict, List, Mapping, Optional
 
 import numpy as np
 
-from .control import ControlLaw, ControlOutput, KIND_PID, LawParams, make_law, pid_kernel, \
-    STATE_FIELDS
+from .control import ControlLaw, ControlOutput, KIND_PID, LawParams, pid_kernel, STATE_FIELDS
 from .dynamics import measure_kernel
 from .guidance import GuidanceParams
 from .jit import njit
+from .laws import make_law
 from .plant import advance_kernel, command_kernel, Plant, PlantOutput
 from .sliding import sliding_kernel
 from .trajectory import extrapolate, extrapolate_kernel, reference_kernel, Trajectory

@@ -51,6 +51,7 @@ from . import convert, diagnostics
 from .graph import DEFAULT_NAMESPACE, TOPICS
 from .node_util import declare_schema, run_node
 from ..core import control
+from ..core.laws import make_law
 from ..core.trajectory import extrapolate, ReferenceBuffer
 
 #: a set-point farther than this from the origin is refused as absurd [m]
@@ -101,7 +102,7 @@ class ControllerNode(Node):
         super().__init__('controller', **kwargs)
         self.params_schema = control.controller_schema()
         self.values = declare_schema(self, self.params_schema, self._on_change)
-        self.law = control.make_law(self.values)
+        self.law = make_law(self.values)
         self.period = 1.0 / float(self.values['rate'])
         self.state: Optional[Tuple[float, np.ndarray, np.ndarray]] = None
         self.pose: Optional[Tuple[float, np.ndarray]] = None
@@ -148,7 +149,7 @@ class ControllerNode(Node):
             if new[k] != self.values[k]:
                 return f'{k} cannot change while running (restart the controller)'
         try:
-            law = control.make_law(new)
+            law = make_law(new)
         except ValueError as exc:
             return str(exc)
         self.law = law
