@@ -125,3 +125,58 @@ def test_the_checks_see_an_upward_import_a_ros_one_and_a_loop(tmp_path, monkeypa
         except AssertionError as exc:
             failed.append(str(exc))
     assert any(message in f for f in failed), failed
+
+
+def _index_names(tree):
+    """Names used in subscripts, alone or in an offset (``a[NAME]``, ``a[NAME + i]``,
+    ``a[NAME:NAME + 3]``, ``a[NAME, i]``)."""
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Subscript):
+            for sub in ast.walk(node.slice):
+                if isinstance(sub, ast.Name) and sub.id.lstrip('_').isupper():
+                    out.add(sub.id)
+    return out
+
+
+def _literal_ints(tree):
+    """Module-level names bound to integers typed in: ``A = 7``, ``A, B = 1, 2``,
+    ``A, B = range(2)``."""
+    out = {}
+    for node in tree.body:
+        if not isinstance(node, ast.Assign):
+            continue
+        for target in node.targets:
+            names = [target] if isinstance(target, ast.Name) else \
+                list(target.elts) if isinstance(target, ast.Tuple) else []
+            value = node.value
+            typed = (isinstance(value, ast.Constant) and type(value.value) is int) or \
+                (isinstance(value, ast.Tuple) and all(
+                    isinstance(v, ast.Constant) and type(v.value) is int for v in value.elts)) \
+                or (isinstance(value, ast.Call) and getattr(value.func, 'id', '') == 'range') \
+                or (isinstance(value, ast.BinOp) and any(
+                    isinstance(v, ast.Constant) for v in (value.left, value.right)))
+            if typed:
+                out.update({n.id: node.lineno for n in names if isinstance(n, ast.Name)})
+    return out
+
+
+def test_no_index_into_a_packed_array_is_typed_by_hand():
+    """Every index constant the kernels use comes from a :class:`core.layout.Layout`."""
+    files = sorted(p for p in CORE.rglob('*.py') if '__pycache__' not in p.parts)
+    trees = {p: ast.parse(p.read_text()) for p in files}
+    used = set().union(*(_index_names(t) for t in trees.values()))
+    typed = [f'core/{p.relative_to(CORE)}:{line} {name}' for p, t in trees.items()
+             for name, line in sorted(_literal_ints(t).items()) if name in used]
+    assert not typed, typed
+
+
+def test_the_typed_index_check_sees_one(tmp_path, monkeypatch):
+    import shutil
+    copy = tmp_path / 'core'
+    shutil.copytree(CORE, copy, ignore=shutil.ignore_patterns('__pycache__'))
+    f = copy / 'dynamics.py'
+    f.write_text(f.read_text() + '\n\n_X_HAND = 7\n\n\ndef _f(a):\n    return a[_X_HAND + 1]\n')
+    monkeypatch.setattr(sys.modules[__name__], 'CORE', copy)
+    with pytest.raises(AssertionError, match='dynamics.py:[0-9]+ _X_HAND'):
+        test_no_index_into_a_packed_array_is_typed_by_hand()

@@ -4,7 +4,7 @@ metrics and bag I/O. Nothing here imports rclpy.
 Its modules lie in layers, each importing only from its own layer or the ones below it, and
 never in a loop (``test/test_layers.py`` reads every import and holds this):
 
-0. the parameter schema, the JIT, the integrators, bag I/O;
+0. the parameter schema, the JIT, the packed arrays' layouts, the integrators, bag I/O;
 1. the vehicle and its dynamics, the environment;
 2. the guidance (the package ``guidance``), the fuzzy systems, the rest band;
 3. the control laws (``control``, ``sliding``) and their registry (``laws``);
@@ -16,7 +16,7 @@ Above the core: the ROS nodes (``auv_afhsmc.ros``) and the command line.
 
 #: the core's modules by layer, bottom first (a package stands for all of its modules)
 LAYERS = (
-    ('schema', 'jit', 'integrators', 'bag'),
+    ('schema', 'jit', 'layout', 'integrators', 'bag'),
     ('vehicle', 'dynamics', 'reference', 'disturbance'),
     ('guidance', 'fuzzy', 'rest'),
     ('control', 'sliding', 'laws'),

@@ -21,7 +21,10 @@ from .guidance import floats, guidance_kernel, GuidanceParams, may_rest_kernel, 
     PARAMETERS as GUIDANCE_PARAMETERS, pivot_point, sway_mass, ThrustDirectionGuidance, \
     turn_drift
 from .jit import njit
+from .layout import Layout
 from .guidance import line_constants
+from .guidance.params import O_COAST, O_CROSS_TRACK, O_DIST, O_PSI_REF, O_R_REF, O_REVERSE, \
+    O_U_DOT_REF, O_U_REF
 from .rest import N_REST_STATE, PARAMETERS as REST_PARAMETERS, rest_kernel, rest_params, \
     RestParams, resting_kernel
 from .vehicle import VehicleParams
@@ -41,25 +44,31 @@ STATE_FIELDS = (
                                          # 4 disabled (the controller node's ~/enable)
     'resting',                           # 1 in the dead band at a fixed set-point (rest.py)
 )
-FIELD_INDEX = {n: i for i, n in enumerate(STATE_FIELDS)}
+DIAGNOSTICS = Layout('controller/state', STATE_FIELDS)
+FIELD_INDEX = dict(DIAGNOSTICS.offsets)
 STATUS_OK, STATUS_NO_SETPOINT, STATUS_BAD_STATE, STATUS_STALE, STATUS_DISABLED = 0, 1, 2, 3, 4
 
 
 #: STATE_FIELDS positions, for the kernels
 (D_S_U, D_S_Z, D_S_R, D_S_V, D_SX, D_SZ, D_SN, D_FUZZY_K, D_ADAPTIVE_NORM, D_SAT_X, D_SAT_Z,
  D_SAT_N, D_U_REF, D_R_REF, D_PSI_REF, D_DIST, D_CROSS_TRACK, D_REVERSE,
- D_STATUS, D_RESTING) = range(len(STATE_FIELDS))
-#: Layout of a law's state vector (``ControlLaw.state``): the sliding laws' integrals, the
-#: previous period's yaw reference and heading error, the surge-limited flag, the fuzzy weight
-#: and the adaptive weights (3 x 3, one row per channel X, Z, N); the PID's integrals and
-#: saturation flags (surge, depth, yaw)
-(L_INT_U, L_INT_R, L_PREV_SET, L_PREV_R, L_PREV_E, L_LIMITED, L_KF) = range(7)
-L_THETA = 7
-L_PID_INT = 16
-L_PID_SAT = 19
-L_PID_RREF = 22              # the last yaw-rate reference [rad/s] and whether it is set (0/1)
-L_REST = 24                  # the rest state (rest.N_REST_STATE)
-N_LAW_STATE = L_REST + N_REST_STATE
+ D_STATUS, D_RESTING) = (DIAGNOSTICS.at(f) for f in DIAGNOSTICS.names)
+#: Layout of a law's state vector (``ControlLaw.state``)
+LAW_STATE = Layout('law state', (
+    'int_u', 'int_r',        # sliding laws: integrals of the surge and yaw-rate errors
+    'prev_set',              # whether the previous period's values below are set (0/1)
+    'prev_r', 'prev_e',      # the previous period's yaw reference and heading error
+    'limited',               # the surge was limited last period (0/1)
+    'kf',                    # the fuzzy layer weight k
+    ('theta', 9),            # adaptive weights, 3 x 3, one row per channel X, Z, N
+    ('pid_int', 3),          # PID: integrals of surge, depth and yaw-rate errors
+    ('pid_sat', 3),          # PID: saturation flags of the same
+    ('pid_rref', 2),         # PID: the last yaw-rate reference [rad/s], whether it is set
+    ('rest', N_REST_STATE),  # the rest state (rest.py)
+))
+(L_INT_U, L_INT_R, L_PREV_SET, L_PREV_R, L_PREV_E, L_LIMITED, L_KF, L_THETA, L_PID_INT,
+ L_PID_SAT, L_PID_RREF, L_REST) = (LAW_STATE.at(f) for f in LAW_STATE.names)
+N_LAW_STATE = LAW_STATE.size
 KIND_SLIDING, KIND_PID = 0.0, 1.0
 
 
@@ -138,8 +147,9 @@ def safe_output(status: int) -> ControlOutput:
 @njit
 def guidance_diagnostics_kernel(go: np.ndarray, diag: np.ndarray) -> None:
     """The guidance entries of :data:`STATE_FIELDS` from a guidance output vector."""
-    diag[D_U_REF], diag[D_R_REF], diag[D_PSI_REF] = go[0], go[2], go[3]
-    diag[D_DIST], diag[D_CROSS_TRACK], diag[D_REVERSE] = go[5], go[6], go[7]
+    diag[D_U_REF], diag[D_R_REF], diag[D_PSI_REF] = go[O_U_REF], go[O_R_REF], go[O_PSI_REF]
+    diag[D_DIST], diag[D_CROSS_TRACK] = go[O_DIST], go[O_CROSS_TRACK]
+    diag[D_REVERSE] = go[O_REVERSE]
 
 
 @njit
@@ -168,13 +178,13 @@ def pid_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple, gs
         return
     guidance_kernel(gp, geo, gs, eta, nu, eta_d, eta_d_dot, ls[L_PID_SAT] != 0.0, go)
     # the origin's surge reference: the pivot's plus the swing r y_P of the origin
-    u_ref = go[0] + nu[3] * lp.py
-    err = (u_ref - nu[0], eta_d[2] - eta[2], go[2] - nu[3])
+    u_ref = go[O_U_REF] + nu[3] * lp.py
+    err = (u_ref - nu[0], eta_d[2] - eta[2], go[O_R_REF] - nu[3])
     derr = (0.0, lp.kd_z * (eta_d_dot[2] - nu[2]), 0.0)
     # the accelerations fed forward: the guidance's surge rate, and the yaw reference's
-    r_dot = (go[2] - ls[L_PID_RREF]) / lp.dt if ls[L_PID_RREF + 1] != 0.0 else 0.0
-    ls[L_PID_RREF], ls[L_PID_RREF + 1] = go[2], 1.0
-    ff = (lp.m_u * go[1], 0.0, lp.m_r * r_dot)         # the nominal M_11, M_44
+    r_dot = (go[O_R_REF] - ls[L_PID_RREF]) / lp.dt if ls[L_PID_RREF + 1] != 0.0 else 0.0
+    ls[L_PID_RREF], ls[L_PID_RREF + 1] = go[O_R_REF], 1.0
+    ff = (lp.m_u * go[O_U_DOT_REF], 0.0, lp.m_r * r_dot)         # the nominal M_11, M_44
     kp, ki = (lp.kp_u, lp.kp_z, lp.kp_r), (lp.ki_u, lp.ki_z, lp.ki_r)
     lim = (lp.lim_x, lp.lim_z, lp.lim_n)
     out = np.empty(3)
@@ -188,7 +198,7 @@ def pid_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple, gs
         # conditional integration: no wind-up while an input is saturated
         if not sat:
             ls[L_PID_INT + i] += err[i] * lp.dt
-    if go[8] != 0.0:
+    if go[O_COAST] != 0.0:
         out[0] = 0.0                        # turning on the spot: the propeller off
     wrench[0], wrench[1], wrench[2], wrench[3] = out[0], 0.0, out[1], out[2]
     finish_kernel(lp, ls, gs, geo, vp, eta, nu, eta_d, eta_d_dot, go, wrench, diag)

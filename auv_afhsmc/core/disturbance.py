@@ -14,6 +14,7 @@ import numpy as np
 
 from . import schema
 from .jit import njit
+from .layout import Layout
 
 
 @dataclass(frozen=True)
@@ -45,9 +46,16 @@ class EnvironmentParams:
                    velocity_std=p['noise.velocity_std'], seed=p['seed'])
 
 
-#: Layout of :meth:`Environment.packed`: speed, direction, vertical, gm_sigma, gm_tau, k (the
-#: sinusoids per DOF), then the amplitudes (4), the frequencies (4 k) and the phases (4 k).
-_K, _AMP, _OMEGA = 5, 6, 10
+#: Layout of :meth:`Environment.packed`: the current [m/s, rad, m/s], its Gauss-Markov
+#: variation [m/s, s], k (the sinusoids per DOF) and the amplitudes [N, N m], then the
+#: frequencies (4 k) [rad/s] and the phases (4 k) [rad]
+ENV_PACK = Layout('packed environment', (
+    'speed', 'direction', 'vertical', 'gm_sigma', 'gm_tau', 'k', ('amp', 4), ('waves', -1)))
+_SPEED, _DIRECTION, _VERTICAL, _GM_SIGMA, _GM_TAU, _K, _AMP, _OMEGA = (
+    ENV_PACK.at(f) for f in ENV_PACK.names)
+#: Layout of :attr:`Environment.state`: the variation v [m/s] and its time t_v [s]
+ENV_STATE = Layout('environment state', ('v', 't_v'))
+_V, _T_V = (ENV_STATE.at(f) for f in ENV_STATE.names)
 
 
 @njit
@@ -56,21 +64,21 @@ def env_advance_kernel(ep: np.ndarray, es: np.ndarray, t: float, z: float) -> No
 
     The exact discretisation of ``dv = -v/tau dt + sigma sqrt(2/tau) dW``.
     """
-    dt = t - es[1]
-    if dt > 0.0 and ep[3] > 0.0:
-        phi = math.exp(-dt / ep[4])
-        es[0] = phi * es[0] + ep[3] * math.sqrt(1.0 - phi * phi) * z
-    es[1] = max(es[1], t)
+    dt = t - es[_T_V]
+    if dt > 0.0 and ep[_GM_SIGMA] > 0.0:
+        phi = math.exp(-dt / ep[_GM_TAU])
+        es[_V] = phi * es[_V] + ep[_GM_SIGMA] * math.sqrt(1.0 - phi * phi) * z
+    es[_T_V] = max(es[_T_V], t)
 
 
 @njit
 def env_input_kernel(ep: np.ndarray, es: np.ndarray, t: float, u: np.ndarray, n: int) -> None:
     """The environment part of the plant input at time ``t``: ``u[n:n + 3]`` the current in the
     world frame [m/s], ``u[n + 3:n + 7]`` the wave force in the body frame [N, N m]."""
-    speed = max(0.0, ep[0] + es[0])
-    u[n] = speed * math.cos(ep[1])
-    u[n + 1] = speed * math.sin(ep[1])
-    u[n + 2] = ep[2]
+    speed = max(0.0, ep[_SPEED] + es[_V])
+    u[n] = speed * math.cos(ep[_DIRECTION])
+    u[n + 1] = speed * math.sin(ep[_DIRECTION])
+    u[n + 2] = ep[_VERTICAL]
     k = int(ep[_K])
     phase0 = _OMEGA + 4 * k
     for i in range(4):
@@ -96,13 +104,15 @@ class Environment:
         omega = 2.0 * math.pi / (params.wave_period * rng.uniform(0.6, 1.4, (4, k)))
         phase = rng.uniform(0.0, 2.0 * math.pi, (4, k))
         amp = np.asarray(params.wave_amplitude, dtype=float) / math.sqrt(k)
-        self.packed = np.concatenate(([params.current_speed, params.current_direction,
-                                       params.current_vertical, params.gm_sigma, params.gm_tau,
-                                       k], amp, omega.ravel(), phase.ravel()))
+        self.packed = ENV_PACK.pack({
+            'speed': params.current_speed, 'direction': params.current_direction,
+            'vertical': params.current_vertical, 'gm_sigma': params.gm_sigma,
+            'gm_tau': params.gm_tau, 'k': k, 'amp': amp,
+            'waves': np.concatenate((omega.ravel(), phase.ravel()))})
         self.packed.setflags(write=False)
         self.rng_current = np.random.default_rng([params.seed, 1])
         self._rng_noise = np.random.default_rng([params.seed, 2])
-        self.state = np.zeros(2)
+        self.state = np.zeros(ENV_STATE.size)
         self._u = np.zeros(7)
         p = params
         self._noisy = not (p.position_std == 0.0 and p.yaw_std == 0.0 and p.velocity_std == 0.0)
@@ -116,12 +126,12 @@ class Environment:
 
     def advance(self, t: float) -> None:
         """Move the Gauss-Markov current variation to time ``t`` [s]."""
-        z = self.draws(1)[0] if t > self.state[1] else 0.0
+        z = self.draws(1)[0] if t > self.state[_T_V] else 0.0
         env_advance_kernel(self.packed, self.state, float(t), z)
 
     def current(self) -> np.ndarray:
         """Current velocity in the world frame [Vx, Vy, Vz] [m/s] at the last advanced time."""
-        env_input_kernel(self.packed, self.state, self.state[1], self._u, 0)
+        env_input_kernel(self.packed, self.state, self.state[_T_V], self._u, 0)
         return self._u[:3].copy()
 
     def waves(self, t: float) -> np.ndarray:

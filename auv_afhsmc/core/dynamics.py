@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from .jit import njit
+from .layout import Layout
 from .vehicle import VehicleParams
 
 N_ETA = 4
@@ -96,21 +97,29 @@ def nu_c_dot(nu: np.ndarray, nu_c: np.ndarray) -> np.ndarray:
     return np.array([r * nu_c[1], -r * nu_c[0], 0.0, 0.0])
 
 
-#: Layout of :func:`pack_vehicle` (offsets into the packed vector; n actuators)
-_N, _DVR, _Z0, _MRB, _MA, _MINV, _M, _DLIN, _DQUAD, _B = 0, 1, 2, 3, 19, 35, 51, 67, 71, 75
+#: Layout of :func:`pack_vehicle`: the model's matrices row-major, then the actuators' n
+#: columns (:data:`ACTUATORS`)
+VEHICLE_PACK = Layout('packed vehicle', (
+    'n', 'd_vr', 'Z_0', ('M_RB', 16), ('M_A', 16), ('M_inv', 16), ('M', 16), ('d_lin', 4),
+    ('d_quad', 4), ('actuators', -1)))
+#: the actuators' part of it, offsets in units of n: B (4 x n), B_pinv (n x 4), limits, lags
+ACTUATORS = Layout('actuators per actuator', (('B', 4), ('B_pinv', 4), 'limits', 'lag'))
+_N, _DVR, _Z0, _MRB, _MA, _MINV, _M, _DLIN, _DQUAD, _B = (
+    VEHICLE_PACK.at(f) for f in ('n', 'd_vr', 'Z_0', 'M_RB', 'M_A', 'M_inv', 'M', 'd_lin',
+                                 'd_quad', 'actuators'))
+_A_BPINV, _A_LIMITS, _A_LAG = (ACTUATORS.at(f) for f in ('B_pinv', 'limits', 'lag'))
 
 
 def pack_vehicle(p: VehicleParams) -> np.ndarray:
-    """The parameters the kernels need as one read-only float vector, built once per object.
-
-    Layout: n, d_vr, Z_0, M_RB (16), M_A (16), M_inv (16), M (16), d_lin (4), d_quad (4), then
-    B (4 n), B_pinv (4 n), limits (n), lag (n), all row-major.
-    """
+    """The parameters the kernels need as one read-only float vector (:data:`VEHICLE_PACK`),
+    built once per object."""
     c = p.__dict__.get('_packed')
     if c is None:
-        c = np.concatenate(([p.n_act, p.d_vr, p.Z_0], p.M_RB.ravel(), p.M_A.ravel(),
-                            p.M_inv.ravel(), p.M.ravel(), p.d_lin, p.d_quad, p.B.ravel(),
-                            p.B_pinv.ravel(), p.limits, p.lag)).astype(float)
+        # the columns in ACTUATORS' order, each field n times its size
+        tail = np.concatenate([np.ravel(getattr(p, f)) for f in ACTUATORS.names])
+        c = VEHICLE_PACK.pack({'n': p.n_act, 'd_vr': p.d_vr, 'Z_0': p.Z_0, 'M_RB': p.M_RB,
+                               'M_A': p.M_A, 'M_inv': p.M_inv, 'M': p.M, 'd_lin': p.d_lin,
+                               'd_quad': p.d_quad, 'actuators': tail})
         c.setflags(write=False)
         object.__setattr__(p, '_packed', c)    # a cache on the frozen dataclass
     return c
@@ -184,8 +193,8 @@ def rhs_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, out: np.ndarray) ->
     """
     n = int(vp[_N])
     b0 = _B
-    lim0 = _B + 8 * n
-    lag0 = lim0 + n
+    lim0 = _B + _A_LIMITS * n
+    lag0 = _B + _A_LAG * n
     psi = x[3]
     cs, sn = math.cos(psi), math.sin(psi)
     vc0, vc1, vc2 = u[n], u[n + 1], u[n + 2]
@@ -231,7 +240,7 @@ def command_kernel(wrench: np.ndarray, vp: np.ndarray, u: np.ndarray) -> None:
     """Actuator commands ``u[:n]`` for a generalized force through the least-squares inverse
     of B [N, N m]."""
     n = int(vp[_N])
-    bp = _B + 4 * n                          # B_pinv in pack_vehicle
+    bp = _B + _A_BPINV * n
     for j in range(n):
         a = 0.0
         for i in range(4):
@@ -277,28 +286,35 @@ def _hydro_kernel(vp: np.ndarray, nu: np.ndarray, nuc0: float, nuc1: float, nuc2
         out[i] = -neg[i]
 
 
+#: Rows of :func:`measure_kernel`'s output (each a 4-vector)
+MEASUREMENT = Layout('measurement rows', ('eta', 'nu', 'applied', 'disturbance', 'eta_true'))
+M_ETA, M_NU, M_APPLIED, M_DISTURBANCE, M_ETA_TRUE = (
+    MEASUREMENT.at(f) for f in MEASUREMENT.names)
+N_MEASUREMENT = MEASUREMENT.size
+
+
 @njit
 def measure_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, noise: np.ndarray,
                    out: np.ndarray) -> None:
-    """What the plant publishes, into the rows of ``out`` (5 x 4).
+    """What the plant publishes, into the rows of ``out`` (:data:`MEASUREMENT`, 5 x 4).
 
     Rows: measured eta (plus ``noise[:4]``, yaw wrapped), measured nu (plus ``noise[4:]``),
     the wrench the actuators produce, the environmental wrench (:func:`disturbance_wrench`)
     and the noise-free eta.
     """
     n = int(vp[_N])
-    lim0 = _B + 8 * n
+    lim0 = _B + _A_LIMITS * n
     for i in range(4):
-        out[4, i] = x[i]
-        out[0, i] = x[i] + noise[i]
-        out[1, i] = x[4 + i] + noise[4 + i]
-        out[2, i] = 0.0
-    out[0, 3] = wrap_kernel(out[0, 3])
+        out[M_ETA_TRUE, i] = x[i]
+        out[M_ETA, i] = x[i] + noise[i]
+        out[M_NU, i] = x[4 + i] + noise[4 + i]
+        out[M_APPLIED, i] = 0.0
+    out[M_ETA, 3] = wrap_kernel(out[M_ETA, 3])
     for j in range(n):
         lim = vp[lim0 + j]
-        o = x[8 + j] if vp[lim0 + n + j] > 0.0 else min(max(u[j], -lim), lim)
+        o = x[8 + j] if vp[_B + _A_LAG * n + j] > 0.0 else min(max(u[j], -lim), lim)
         for i in range(4):
-            out[2, i] += vp[_B + i * n + j] * o
+            out[M_APPLIED, i] += vp[_B + i * n + j] * o
     # waves plus what the current adds: the relative-flow forces minus those in still water
     nu = x[4:8]
     cs, sn = math.cos(x[3]), math.sin(x[3])
@@ -310,8 +326,8 @@ def measure_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, noise: np.ndarr
     r = nu[3]
     ncd0, ncd1 = r * nuc1, -r * nuc0
     for i in range(4):
-        out[3, i] = (u[n + 3 + i] + still[i] - moving[i] + vp[_MA + 4 * i] * ncd0
-                     + vp[_MA + 4 * i + 1] * ncd1)
+        out[M_DISTURBANCE, i] = (u[n + 3 + i] + still[i] - moving[i]
+                                 + vp[_MA + 4 * i] * ncd0 + vp[_MA + 4 * i + 1] * ncd1)
 
 
 def disturbance_wrench(x: np.ndarray, u: np.ndarray, p: VehicleParams) -> np.ndarray:

@@ -11,8 +11,8 @@ import numpy as np
 
 from . import schema
 from .disturbance import env_advance_kernel, env_input_kernel, Environment, EnvironmentParams
-from .dynamics import command_kernel, measure_kernel, pack_vehicle, rk4_kernel, state_vector, \
-    wrap_angle, wrap_kernel
+from .dynamics import _N, command_kernel, measure_kernel, MEASUREMENT, pack_vehicle, rk4_kernel, \
+    state_vector, wrap_angle, wrap_kernel
 from .jit import njit
 from .vehicle import VehicleParams
 
@@ -37,7 +37,7 @@ def advance_kernel(x: np.ndarray, u: np.ndarray, t: float, n: int, h: float, vp:
     The environment (state ``es``, normal draws ``z``, one per step) is sampled at the start of
     each step and at the end, into ``u[n_act:]``. ``x`` is not modified.
     """
-    na = int(vp[0])
+    na = int(vp[_N])
     for i in range(n):
         if i > 0:
             env_advance_kernel(ep, es, t, z[i - 1])
@@ -109,7 +109,6 @@ class Plant:
 
     def output(self) -> PlantOutput:
         """The state and forces at the current time."""
-        out = np.empty((5, 4))
+        out = np.empty((MEASUREMENT.size, 4))
         measure_kernel(self.x, self._u, self.packed, self.env.noise_draws(1)[0], out)
-        return PlantOutput(t=self.t, eta=out[0], nu=out[1], applied=out[2],
-                           disturbance=out[3], eta_true=out[4])
+        return PlantOutput(t=self.t, **{f: out[MEASUREMENT.at(f)] for f in MEASUREMENT.names})

@@ -34,8 +34,9 @@ from typing import Any, Dict, NamedTuple, Tuple
 import numpy as np
 
 from . import schema
-from .dynamics import command_kernel, rk4_kernel, wrap_kernel
+from .dynamics import _N, command_kernel, rk4_kernel, wrap_kernel
 from .jit import njit
+from .layout import Layout
 from .vehicle import VehicleParams
 
 #: Controller parameters ``rest.*``
@@ -84,10 +85,15 @@ class RestParams(NamedTuple):
     k_n: float = 1.0
 
 
-#: Layout of the rest state (in the law's state vector): resting (0/1), the low-passed |X|,
-#: |Z|, |N| command, the set-point the rest began at, the X, Z, N the actuators still apply
-#: (the command through their nominal lags)
-N_REST_STATE = 11
+#: Layout of the rest state (in the law's state vector)
+REST_STATE = Layout('rest state', (
+    'resting',             # 1 while at rest
+    ('command_lp', 3),     # the low-passed |X|, |Z|, |N| command [N, N m]
+    ('setpoint', 4),       # the set-point the rest began at
+    ('applied', 3),        # the X, Z, N the actuators still apply (through their nominal lags)
+))
+S_RESTING, S_CMD, S_SETPOINT, S_APPLIED = (REST_STATE.at(f) for f in REST_STATE.names)
+N_REST_STATE = REST_STATE.size
 
 
 def rest_params(model: VehicleParams, limits: np.ndarray, lags: Tuple[float, float, float],
@@ -136,7 +142,7 @@ def drift_kernel(rp: Any, vp: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d
     the X, Z, N they still apply (``applied``) and dying out through their lags. Unlike the
     per-DOF coast distance this has the couplings: a yaw rate that decays through a CG offset
     or an added-mass cross term leaves a sway."""
-    n = int(vp[0])
+    n = int(vp[_N])
     x = np.zeros(8 + n)
     x[:4], x[4:8] = eta, nu
     w = np.zeros(4)
@@ -166,14 +172,15 @@ def resting_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray,
     stepped at all (its integrals, adaptation and guidance state keep their values until it
     resumes) and the command is zero. A set-point that moves or changes, or an error past
     ``rest.exit`` bands, ends the rest."""
-    if st[0] == 0.0:
+    if st[S_RESTING] == 0.0:
         return False
     moving = moving_kernel(eta_d_dot)
     far = max(abs(eta[0] - eta_d[0]), abs(eta[1] - eta_d[1]), abs(eta[2] - eta_d[2])) > \
         rp.exit * rp.band or abs(wrap_kernel(eta[3] - eta_d[3])) > rp.exit * rp.band_psi
-    changed = eta_d[0] != st[4] or eta_d[1] != st[5] or eta_d[2] != st[6] or eta_d[3] != st[7]
+    sp = st[S_SETPOINT:S_SETPOINT + 4]
+    changed = eta_d[0] != sp[0] or eta_d[1] != sp[1] or eta_d[2] != sp[2] or eta_d[3] != sp[3]
     if moving or far or changed:
-        st[0] = 0.0
+        st[S_RESTING] = 0.0
         return False
     _applied_kernel(rp, st, 0.0, 0.0, 0.0)
     return True
@@ -183,9 +190,9 @@ def resting_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray,
 def _applied_kernel(rp: Any, st: np.ndarray, x: float, z: float, n: float) -> None:
     """The X, Z, N [N, N m] the actuators apply, as the command (x, z, n) through their
     nominal first-order lags."""
-    st[8] += (x - st[8]) * rp.k_x
-    st[9] += (z - st[9]) * rp.k_z
-    st[10] += (n - st[10]) * rp.k_n
+    st[S_APPLIED] += (x - st[S_APPLIED]) * rp.k_x
+    st[S_APPLIED + 1] += (z - st[S_APPLIED + 1]) * rp.k_z
+    st[S_APPLIED + 2] += (n - st[S_APPLIED + 2]) * rp.k_n
 
 
 @njit
@@ -199,9 +206,9 @@ def rest_kernel(rp: Any, st: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np
     ``st`` the rest state (:data:`N_REST_STATE`), ``wrench`` the law's command [N, N m].
     """
     k = rp.k_lp
-    st[1] += (abs(wrench[0]) - st[1]) * k
-    st[2] += (abs(wrench[2]) - st[2]) * k
-    st[3] += (abs(wrench[3]) - st[3]) * k
+    st[S_CMD] += (abs(wrench[0]) - st[S_CMD]) * k
+    st[S_CMD + 1] += (abs(wrench[2]) - st[S_CMD + 1]) * k
+    st[S_CMD + 2] += (abs(wrench[3]) - st[S_CMD + 2]) * k
     if rp.band <= 0.0 or not allowed or moving_kernel(eta_d_dot):
         _applied_kernel(rp, st, wrench[0], wrench[2], wrench[3])
         return False
@@ -213,13 +220,15 @@ def rest_kernel(rp: Any, st: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np
     near = abs(ex) + c_xy <= rp.band and abs(ey) + c_xy <= rp.band and \
         abs(ez) + coast_kernel(nu[2], rp.m_w, rp.d_w, rp.q_w, h) <= rp.band and \
         e_psi + coast_kernel(nu[3], rp.m_r, rp.d_r, rp.q_r, h) <= rp.band_psi
-    quiet = abs(st[1]) <= rp.force * rp.lim_x and abs(st[2]) <= rp.force * rp.lim_z and \
-        abs(st[3]) <= rp.force * rp.lim_n
-    if not (near and quiet and drift_kernel(rp, vp, eta, nu, eta_d, st[8:11])):
+    cmd = st[S_CMD:S_CMD + 3]
+    quiet = abs(cmd[0]) <= rp.force * rp.lim_x and abs(cmd[1]) <= rp.force * rp.lim_z and \
+        abs(cmd[2]) <= rp.force * rp.lim_n
+    if not (near and quiet and drift_kernel(rp, vp, eta, nu, eta_d,
+                                            st[S_APPLIED:S_APPLIED + 3])):
         _applied_kernel(rp, st, wrench[0], wrench[2], wrench[3])
         return False
     _applied_kernel(rp, st, 0.0, 0.0, 0.0)
-    st[0] = 1.0
-    st[4], st[5], st[6], st[7] = eta_d[0], eta_d[1], eta_d[2], eta_d[3]
+    st[S_RESTING] = 1.0
+    st[S_SETPOINT:S_SETPOINT + 4] = eta_d[:4]
     wrench[:] = 0.0
     return True

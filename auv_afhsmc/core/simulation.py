@@ -15,15 +15,26 @@ from typing import Any, Callable, Dict, List, Mapping, Optional
 import numpy as np
 
 from .control import ControlLaw, ControlOutput, KIND_PID, LawParams, pid_kernel, STATE_FIELDS
-from .dynamics import measure_kernel
+from .dynamics import M_APPLIED, M_DISTURBANCE, M_ETA, M_ETA_TRUE, M_NU, measure_kernel, \
+    N_MEASUREMENT
 from .guidance import GuidanceParams
 from .jit import njit
 from .laws import make_law
+from .layout import Layout
 from .plant import advance_kernel, command_kernel, Plant, PlantOutput
 from .sliding import sliding_kernel
 from .trajectory import extrapolate, extrapolate_kernel, reference_kernel, Trajectory
 
 StepHook = Callable[['StepRecord'], None]
+
+#: Layout of :func:`run_kernel`'s ``loop``, carried over between its calls
+LOOP = Layout('loop state', (
+    'held',          # a reference is held (0/1)
+    'next_ref',      # when the next reference is due [s]
+    't',             # the plant's time [s]
+    't_ref',         # the held reference's time [s]
+))
+_HELD, _NEXT_REF, _T, _T_REF = (LOOP.at(f) for f in LOOP.names)
 
 
 @dataclass
@@ -66,11 +77,11 @@ def run_kernel(k0: int, k1: int, period: float, nsub: int, h: float, lp: LawPara
     The same steps as the Python loop, with the same kernels: the plant's output (noise row
     ``noise[k]``), the reference when due, the law, the command, and the plant's advance (the
     current's draws ``gm_z[k nsub:(k + 1) nsub]``) except after the last period. ``loop``
-    holds [reference held (0/1), next reference time, plant time, the reference's time]; it,
-    x, u and the states carry over between calls. The law gets the held reference carried
-    forward to t by its rate (:func:`trajectory.extrapolate`), as the controller node does.
+    (:data:`LOOP`), x, u and the states carry over between calls. The law gets the held
+    reference carried forward to t by its rate (:func:`trajectory.extrapolate`), as the
+    controller node does.
     """
-    meas = np.empty((5, 4))
+    meas = np.empty((N_MEASUREMENT, 4))
     eta_x = np.empty(4)
     go = np.zeros(9)
     wrench = np.zeros(4)
@@ -78,24 +89,25 @@ def run_kernel(k0: int, k1: int, period: float, nsub: int, h: float, lp: LawPara
     for k in range(k0, k1):
         t = k * period
         measure_kernel(x, u, vp, noise[k], meas)
-        if loop[0] == 0.0 or t >= loop[1] - 1e-9:
+        if loop[_HELD] == 0.0 or t >= loop[_NEXT_REF] - 1e-9:
             reference_kernel(ref_kind, ref_fixed, t, eta_d, eta_d_dot)
-            loop[0] = 1.0
-            loop[1] += ref_period
-            loop[3] = t
-        extrapolate_kernel(eta_d, eta_d_dot, t - loop[3], eta_x)
+            loop[_HELD] = 1.0
+            loop[_NEXT_REF] += ref_period
+            loop[_T_REF] = t
+        extrapolate_kernel(eta_d, eta_d_dot, t - loop[_T_REF], eta_x)
+        eta, nu = meas[M_ETA], meas[M_NU]
         if lp.kind == KIND_PID:
-            pid_kernel(lp, ls, gp, geo, gs, vm, meas[0], meas[1], eta_x, eta_d_dot, go, wrench,
+            pid_kernel(lp, ls, gp, geo, gs, vm, eta, nu, eta_x, eta_d_dot, go, wrench,
                        rec_diag[k])
         else:
-            sliding_kernel(lp, ls, gp, geo, gs, vm, meas[0], meas[1], eta_x, eta_d_dot, go,
+            sliding_kernel(lp, ls, gp, geo, gs, vm, eta, nu, eta_x, eta_d_dot, go,
                            wrench, rec_diag[k])
         command_kernel(wrench, vp, u)
-        rec_eta[k], rec_nu[k], rec_eta_d[k] = meas[4], meas[1], eta_d
-        rec_wrench[k], rec_applied[k], rec_dist[k] = wrench, meas[2], meas[3]
+        rec_eta[k], rec_nu[k], rec_eta_d[k] = meas[M_ETA_TRUE], nu, eta_d
+        rec_wrench[k], rec_applied[k], rec_dist[k] = wrench, meas[M_APPLIED], meas[M_DISTURBANCE]
         if k < steps:
-            xn, loop[2] = advance_kernel(x, u, loop[2], nsub, h, vp, ep, es,
-                                         gm_z[k * nsub:(k + 1) * nsub])
+            xn, loop[_T] = advance_kernel(x, u, loop[_T], nsub, h, vp, ep, es,
+                                          gm_z[k * nsub:(k + 1) * nsub])
             x[:] = xn
 
 
@@ -138,7 +150,7 @@ def _simulate_compiled(config, plant: Plant, law: ControlLaw, traj: Trajectory, 
     rec = {k: np.zeros((n, 4)) for k in ('eta', 'nu', 'eta_d', 'wrench', 'applied',
                                          'disturbance')}
     rec['diagnostics'] = np.zeros((n, len(STATE_FIELDS)))
-    loop = np.array([0.0, 0.0, plant.t, 0.0])
+    loop = LOOP.pack({'held': 0.0, 'next_ref': 0.0, 't': plant.t, 't_ref': 0.0})
     eta_d, eta_d_dot = np.zeros(4), np.zeros(4)
     g = law.guidance
     x = plant.x.copy()
@@ -151,7 +163,7 @@ def _simulate_compiled(config, plant: Plant, law: ControlLaw, traj: Trajectory, 
                    rec['applied'], rec['disturbance'], rec['diagnostics'])
         if progress is not None:
             progress(k0 * period)
-    plant.x, plant.t = x, loop[2]
+    plant.x, plant.t = x, loop[_T]
     return SimResult(t=np.arange(n) * period, config=dict(config), **rec)
 
 

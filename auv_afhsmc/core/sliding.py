@@ -41,9 +41,10 @@ from .control import (ControlLaw, D_ADAPTIVE_NORM, D_FUZZY_K, D_S_R, D_S_U, D_S_
                       rest_start_kernel,
                       L_INT_U, L_KF, L_LIMITED, L_PREV_E, L_PREV_R, L_PREV_SET, L_THETA,
                       LawParams)
-from .dynamics import _B, _M, _N, nominal_forces_kernel, wrap_kernel
+from .dynamics import _A_LIMITS, _B, _M, _N, nominal_forces_kernel, wrap_kernel
 from .fuzzy import basis_kernel, layer_weight_kernel
 from .guidance import guidance_kernel, GuidanceParams
+from .guidance.params import O_U_REF, O_U_DOT_REF, O_R_REF, O_PSI_REF, O_V_REF, O_COAST
 from .jit import njit
 from .vehicle import VehicleParams
 
@@ -129,7 +130,7 @@ def _allocate_kernel(lp: LawParams, vp: np.ndarray, nu: np.ndarray, acc_u: float
         A[4, 4 + cols[0]] = 1.0                    # the propeller off
         rhs[4, 0] = rhs[4, 1] = 0.0
     sol = _solve_kernel(A, rhs)
-    lim0 = _B + 8 * n
+    lim0 = _B + _A_LIMITS * n
     lo, hi = -math.inf, math.inf
     for j in range(n):
         a1 = sol[4 + j, 1]
@@ -194,7 +195,8 @@ def sliding_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple
         return
     dt = lp.dt
     guidance_kernel(gp, geo, gs, eta, nu, eta_d, eta_d_dot, ls[L_LIMITED] != 0.0, go)
-    u_ref, du_r, r_ref, psi_ref, v_ref = go[0], go[1], go[2], go[3], go[4]
+    u_ref, du_r, r_ref = go[O_U_REF], go[O_U_DOT_REF], go[O_R_REF]
+    psi_ref, v_ref = go[O_PSI_REF], go[O_V_REF]
     u, v, w, r = nu[0], nu[1], nu[2], nu[3]
     # reference rates: the surge one from the guidance, the yaw one by a bounded difference
     e_psi = wrap_kernel(eta[3] - psi_ref)
@@ -245,7 +247,7 @@ def sliding_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple
     n = int(vp[_N])
     a = np.empty(n)
     limited = np.zeros(3, dtype=np.bool_)
-    _allocate_kernel(lp, vp, nu, acc_u, acc_w, acc_S, beta, go[8] != 0.0, a, limited)
+    _allocate_kernel(lp, vp, nu, acc_u, acc_w, acc_S, beta, go[O_COAST] != 0.0, a, limited)
     ls[L_LIMITED] = 1.0 if limited[0] else 0.0
     # integrals and adaptation, frozen while a channel is limited (no wind-up)
     if not limited[0]:

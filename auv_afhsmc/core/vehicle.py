@@ -11,8 +11,11 @@ from typing import Any, Mapping
 import numpy as np
 
 from . import schema
+from .layout import Layout
 
-U, V, W, R = 0, 1, 2, 3
+#: the body velocity nu's components (the rows and columns of the 4 x 4 matrices)
+NU = Layout('nu', ('u', 'v', 'w', 'r'))
+U, V, W, R = (NU.at(f) for f in NU.names)
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ import numpy as np
 
 from ..jit import njit
 from .line import line_kernel, LineConstants
-from .layout import (_INT_X, _INT_Y, _LINE, N_OUT, N_STATE, _X_CMD)
+from .layout import _INT_X, _INT_Y, _LINE, Geometry, N_OUT, N_STATE, _X_CMD
 from .params import floats, GuidanceOutput, GuidanceParams, output_of
 from .thrust import thrust_kernel
 
@@ -17,14 +17,14 @@ def guidance_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarr
                     nu: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray, hold: bool,
                     go: np.ndarray) -> None:
     """One guidance period into ``go`` (GuidanceOutput's fields in order): the line-of-sight
-    guidance for a vehicle with damped sway (``geo[10]``), else the thrust direction.
+    guidance for a vehicle with damped sway (``geo.line``), else the thrust direction.
 
     :param geo: :attr:`ThrustDirectionGuidance.geo`, the nominal model's numbers; ``gs`` the
         state, updated.
     :param hold: freeze the integral this period (the surge input is saturated).
     """
-    if geo[10] != 0.0:
-        line_kernel(geo[11], gs[_LINE:], eta, nu, eta_d, eta_d_dot, gs[_X_CMD], go)
+    if geo.line != 0.0:
+        line_kernel(geo.lc, gs[_LINE:], eta, nu, eta_d, eta_d_dot, gs[_X_CMD], go)
     else:
         thrust_kernel(p, geo, gs, eta, nu, eta_d, eta_d_dot, hold, go)
 
@@ -64,9 +64,9 @@ class ThrustDirectionGuidance:
         #: the line-of-sight guidance's constants, None: the thrust direction steers
         self.line = line
         lc = line if line is not None else LineConstants()
-        self.geo = (self.mass, self.dt, self.pivot[0], self.pivot[1], self.drift,
-                    d[0], d[1], d[2], d[3], float(sway_mass), 0.0 if line is None else 1.0,
-                    LineConstants(*(float(v) for v in lc)))
+        self.geo = Geometry(self.mass, self.dt, self.pivot[0], self.pivot[1], self.drift,
+                            d[0], d[1], d[2], d[3], float(sway_mass),
+                            0.0 if line is None else 1.0, LineConstants(*(float(v) for v in lc)))
         self.reset()
 
     def reset(self) -> None:

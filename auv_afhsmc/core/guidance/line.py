@@ -75,7 +75,9 @@ import numpy as np
 
 from ..dynamics import wrap_kernel
 from ..jit import njit
+from ..layout import Layout
 from .model import _pivot_at
+from .params import set_output_kernel
 
 #: the guidance state's fields, in order (a float vector): the plan's key set-point (set flag,
 #: x, y, psi), the phase, the waypoint, the surge reference (and whether it is set), the
@@ -87,10 +89,11 @@ from .model import _pivot_at
 FIELDS = ('key_set', 'key_x', 'key_y', 'key_psi', 'phase', 'wp_x', 'wp_y', 'u_ref',
           'u_ref_set', 'n_re', 'goal_s', 'arrived', 'x_lp', 'cur_x', 'cur_y', 'cur_on',
           'cur_t', 'u_prev', 'udot_lp', 'line_psi')
+STATE = Layout('line guidance state', FIELDS)
 (KEY_SET, KEY_X, KEY_Y, KEY_PSI, PHASE, WP_X, WP_Y, UREF, UREF_SET, N_RE,
  GOAL_S, ARRIVED, X_LP, CUR_X, CUR_Y, CUR_ON, CUR_T, U_PREV, UDOT_LP,
- LINE_PSI) = range(len(FIELDS))
-N_STATE = len(FIELDS)
+ LINE_PSI) = (STATE.at(f) for f in STATE.names)
+N_STATE = STATE.size
 #: phases
 APPROACH, FINAL, PURSUIT = 0.0, 1.0, 2.0
 #: a plan whose final heading is more than this off the bearing to the target turns at the
@@ -340,5 +343,5 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
     u_dot = (u_ref - gs[UREF]) / lc.dt
     gs[UREF] = u_ref
     r_ref = max(-lc.r_max, min(lc.r_max, lc.k_psi * e_psi))
-    go[0], go[1], go[2], go[3], go[4] = u_ref, u_dot, r_ref, psi_ref, nu[1]
-    go[5], go[6], go[7], go[8] = dist, c, 1.0 if reverse else 0.0, 0.0
+    set_output_kernel(go, u_ref, u_dot, r_ref, psi_ref, nu[1], dist, c,
+                      1.0 if reverse else 0.0, 0.0)

@@ -2,12 +2,14 @@
 from __future__ import annotations
 
 from collections import namedtuple
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any, Callable, Tuple
 
 import numpy as np
 
 from .. import schema
+from ..jit import njit
+from ..layout import Layout
 
 
 #: The guidance's gains, the controller parameters ``guidance.<name>``: (name, default,
@@ -173,10 +175,26 @@ class GuidanceOutput:
     coast: bool = False  # turning on the spot before a leg: the surge input is zero
 
 
+#: Layout of the guidance output vector (the kernels' ``go``): GuidanceOutput's fields in order
+OUTPUT = Layout('guidance output', tuple(f.name for f in fields(GuidanceOutput)))
+(O_U_REF, O_U_DOT_REF, O_R_REF, O_PSI_REF, O_V_REF, O_DIST, O_CROSS_TRACK, O_REVERSE,
+ O_COAST) = (OUTPUT.at(f) for f in OUTPUT.names)
+
+
+@njit
+def set_output_kernel(go: np.ndarray, u_ref: float, u_dot_ref: float, r_ref: float,
+                      psi_ref: float, v_ref: float, dist: float, cross_track: float,
+                      reverse: float, coast: float) -> None:
+    """Write a guidance output vector (:data:`OUTPUT`; flags 0/1)."""
+    go[O_U_REF], go[O_U_DOT_REF], go[O_R_REF], go[O_PSI_REF] = u_ref, u_dot_ref, r_ref, psi_ref
+    go[O_V_REF], go[O_DIST], go[O_CROSS_TRACK] = v_ref, dist, cross_track
+    go[O_REVERSE], go[O_COAST] = reverse, coast
+
+
 def output_of(go: np.ndarray) -> GuidanceOutput:
     """The :class:`GuidanceOutput` of a kernel output vector."""
-    return GuidanceOutput(float(go[0]), float(go[1]), float(go[2]), float(go[3]), float(go[4]),
-                          float(go[5]), float(go[6]), bool(go[7]), bool(go[8]))
+    return GuidanceOutput(**{f.name: (bool if f.type in ('bool', bool) else float)(
+        go[OUTPUT.at(f.name)]) for f in fields(GuidanceOutput)})
 
 
 def floats(a) -> np.ndarray:

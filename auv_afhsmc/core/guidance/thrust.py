@@ -116,7 +116,7 @@ from .layout import (_A_PRED, _CUR, _INT_X, _INT_Y, _KEEP, _KEPT, _KEY_KIND, _KE
                      _UREF, _UREF_SET, _VANE, _WP_SET, _X_CMD, _X_LP)
 from .legs import _leg_kernel
 from .model import _pivot_at
-from .params import GuidanceParams
+from .params import GuidanceParams, set_output_kernel
 from .tracking import _track_kernel
 
 
@@ -131,8 +131,8 @@ def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray
         state, updated.
     :param hold: freeze the integral this period (the surge input is saturated).
     """
-    mass, dt, px, py, drift = geo[0], geo[1], geo[2], geo[3], geo[4]
-    d_u, d_uq, d_v, d_vq, m_v = geo[5], geo[6], geo[7], geo[8], geo[9]
+    mass, dt, px, py, drift = geo.mass, geo.dt, geo.px, geo.py, geo.drift
+    d_u, d_uq, d_v, d_vq, m_v = geo.d_u, geo.d_uq, geo.d_v, geo.d_vq, geo.m_v
     psi = eta[3]
     u, v, r = nu[0], nu[1], nu[3]
     cp, sp = math.cos(psi), math.sin(psi)
@@ -308,8 +308,8 @@ def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray
     gs[_UREF] = min(max(gs[_UREF] + u_dot_ref * dt, u_p - p.u_band), u_p + p.u_band)
     # the sway the field asks for; none while turning on the spot (a pure turn)
     v_ref = v if coast else (-vfx * sp + vfy * cp) - r * px
-    go[0], go[1], go[2], go[3], go[4] = gs[_UREF], u_dot_ref, r_ref, psi_ref, v_ref
-    go[5], go[6], go[7], go[8] = dist, c, gs[_REVERSE], 1.0 if coast else 0.0
+    set_output_kernel(go, gs[_UREF], u_dot_ref, r_ref, psi_ref, v_ref, dist, c, gs[_REVERSE],
+                      1.0 if coast else 0.0)
 
 
 @njit
@@ -322,7 +322,7 @@ def note_wrench_kernel(gs: np.ndarray, geo: Tuple, vp: np.ndarray, nu: np.ndarra
     gs[_X_CMD] = wrench[0]
     if gs[_KEEP] == 0.0:
         return                  # only station keeping estimates the current
-    px, py = geo[2], geo[3]
+    px, py = geo.px, geo.py
     nd = np.empty(4)
     nominal_accel_kernel(vp, nu, wrench, nd)
     # the world acceleration of the pivot across the bow: its body sway rate plus r u_P

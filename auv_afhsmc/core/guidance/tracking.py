@@ -12,7 +12,7 @@ from ..jit import njit
 from .layout import (_T_AR_TAU, _T_ARX, _T_ARY, _T_IC, _T_IS, _T_PH, _T_TIME, _T_VDX, _T_VDY,
                      _TF_VX, _TF_VY, _TF_X, _TF_Y, _TRACK, _UREF, _UREF_SET)
 from .model import _lever
-from .params import GuidanceParams
+from .params import GuidanceParams, set_output_kernel
 
 
 @njit
@@ -38,7 +38,7 @@ def _track_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, psi: float, nu:
     ``err`` is (ex, ey, vx, vy, dist): the pivot's error to its goal [m], its world velocity
     [m/s] and the distance [m].
     """
-    dt, px, py = geo[1], geo[2], geo[3]
+    dt, px, py = geo.dt, geo.px, geo.py
     ex, ey, vx, vy, dist = err
     v, r = nu[1], nu[3]
     tx, ty = math.cos(psid), math.sin(psid)
@@ -129,5 +129,4 @@ def _track_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, psi: float, nu:
         gs[_UREF_SET] = 1.0
     gs[_UREF] = min(max(gs[_UREF] + u_dot_ref * dt, u_p - p.u_band), u_p + p.u_band)
     # no sway shaping: the yaw surface tracks the heading alone
-    go[0], go[1], go[2], go[3], go[4] = gs[_UREF], u_dot_ref, r_ref, psi_ref, v
-    go[5], go[6], go[7], go[8] = dist, c_l, 0.0, 0.0
+    set_output_kernel(go, gs[_UREF], u_dot_ref, r_ref, psi_ref, v, dist, c_l, 0.0, 0.0)
