@@ -20,9 +20,10 @@ from .guidance import floats, guidance_kernel, GuidanceParams, may_rest_kernel, 
     note_wrench_kernel, \
     PARAMETERS as GUIDANCE_PARAMETERS, pivot_point, sway_mass, ThrustDirectionGuidance, \
     turn_drift
-from .jit import njit
+from .jit import FLOATS, FLOATS_RO, function_type, njit, njit_typed, signature
 from .layout import Layout
-from .guidance import line_constants
+from .guidance import line_constants, LineConstants
+from .guidance.layout import Geometry
 from .guidance.params import O_COAST, O_CROSS_TRACK, O_DIST, O_PSI_REF, O_R_REF, O_REVERSE, \
     O_U_DOT_REF, O_U_REF
 from .rest import N_REST_STATE, PARAMETERS as REST_PARAMETERS, rest_kernel, rest_params, \
@@ -69,14 +70,12 @@ LAW_STATE = Layout('law state', (
 (L_INT_U, L_INT_R, L_PREV_SET, L_PREV_R, L_PREV_E, L_LIMITED, L_KF, L_THETA, L_PID_INT,
  L_PID_SAT, L_PID_RREF, L_REST) = (LAW_STATE.at(f) for f in LAW_STATE.names)
 N_LAW_STATE = LAW_STATE.size
-KIND_SLIDING, KIND_PID = 0.0, 1.0
 
 
 class _LawFields(NamedTuple):
     """The law's own constants (:data:`LawParams` adds the dead band's, among them the per-DOF
     force limits of the layout ``lim_x``, ``lim_z``, ``lim_n`` [N, N m])."""
 
-    kind: float = KIND_SLIDING   # which kernel: sliding (0) or PID (1)
     dt: float = 0.01             # control period [s]
     py: float = 0.0              # pivot's body y [m] (guidance.pivot_point)
     om_x: float = 5.0            # reaching rate of the X, Z, N surfaces [1/s] (reaching_rates)
@@ -121,6 +120,21 @@ class _LawFields(NamedTuple):
 LawParams = namedtuple('LawParams', _LawFields._fields + RestParams._fields,  # type: ignore
                        defaults=tuple(_LawFields._field_defaults.values())
                        + tuple(RestParams._field_defaults.values()))
+
+
+#: The signature every law's kernel has: ``kernel(lp, ls, gp, geo, gs, vp, eta, nu, eta_d,
+#: eta_d_dot, go, wrench, diag)`` - the law's constants and state, the guidance's gains,
+#: geometry and state, the packed nominal model (read only), the state and reference, and out
+#: the guidance output, the wrench and the diagnostics. A law's kernel is compiled for it alone
+#: (:data:`law_kernel`), so the compiled loop takes any law's as an argument (:data:`LAW_KERNEL`)
+LAW_SIGNATURE = signature(
+    LawParams(*(float(v) for v in LawParams())), FLOATS,
+    GuidanceParams(*(float(v) for v in GuidanceParams())),
+    Geometry(*([0.0] * (len(Geometry._fields) - 1)),
+             LineConstants(*(float(v) for v in LineConstants()))),
+    FLOATS, FLOATS_RO, FLOATS, FLOATS, FLOATS, FLOATS, FLOATS, FLOATS, FLOATS)
+LAW_KERNEL = function_type(LAW_SIGNATURE)
+law_kernel = njit_typed(LAW_SIGNATURE)
 
 
 @dataclass(frozen=True)
@@ -169,6 +183,20 @@ def rest_start_kernel(lp: LawParams, ls: np.ndarray, eta: np.ndarray, eta_d: np.
 
 
 @njit
+def finish_kernel(lp: LawParams, ls: np.ndarray, gs: np.ndarray, geo: Tuple, vp: np.ndarray,
+                  eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray,
+                  go: np.ndarray, wrench: np.ndarray, diag: np.ndarray) -> None:
+    """What every law does with its command last: whether it comes to rest now
+    (:func:`rest.rest_kernel`, where the guidance's hold may rest), the guidance told the
+    final wrench, and the guidance's diagnostics."""
+    st = ls[L_REST:L_REST + N_REST_STATE]
+    resting = rest_kernel(lp, st, vp, eta, nu, eta_d, eta_d_dot, wrench, may_rest_kernel(gs))
+    note_wrench_kernel(gs, geo, vp, nu, wrench)
+    guidance_diagnostics_kernel(go, diag)
+    diag[D_RESTING] = 1.0 if resting else 0.0
+
+
+@law_kernel
 def pid_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple, gs: np.ndarray,
                vp: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
                eta_d_dot: np.ndarray, go: np.ndarray, wrench: np.ndarray,
@@ -202,20 +230,6 @@ def pid_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple, gs
         out[0] = 0.0                        # turning on the spot: the propeller off
     wrench[0], wrench[1], wrench[2], wrench[3] = out[0], 0.0, out[1], out[2]
     finish_kernel(lp, ls, gs, geo, vp, eta, nu, eta_d, eta_d_dot, go, wrench, diag)
-
-
-@njit
-def finish_kernel(lp: LawParams, ls: np.ndarray, gs: np.ndarray, geo: Tuple, vp: np.ndarray,
-                  eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray,
-                  go: np.ndarray, wrench: np.ndarray, diag: np.ndarray) -> None:
-    """What every law does with its command last: whether it comes to rest now
-    (:func:`rest.rest_kernel`, where the guidance's hold may rest), the guidance told the
-    final wrench, and the guidance's diagnostics."""
-    st = ls[L_REST:L_REST + N_REST_STATE]
-    resting = rest_kernel(lp, st, vp, eta, nu, eta_d, eta_d_dot, wrench, may_rest_kernel(gs))
-    note_wrench_kernel(gs, geo, vp, nu, wrench)
-    guidance_diagnostics_kernel(go, diag)
-    diag[D_RESTING] = 1.0 if resting else 0.0
 
 
 def gain(g: Mapping[str, Any], name: str) -> float:
@@ -288,12 +302,11 @@ def pid_gains(model: VehicleParams, lags: Tuple[float, ...], g: Mapping[str, Any
 
 class ControlLaw:
     """Base class of the laws: the nominal model, the guidance, the period, and the kernel
-    (``kernel(params, state, guidance..., model, eta, nu, eta_d, eta_d_dot, ...)``) that
-    computes one period from the law's constants :attr:`params` and its state :attr:`state`.
+    (:data:`LAW_SIGNATURE`, compiled by :data:`law_kernel`) that computes one period from the
+    law's constants :attr:`params` and its state :attr:`state`.
     """
 
     name = 'base'
-    kind = KIND_SLIDING
     kernel: Any = None
 
     def __init__(self, model: VehicleParams, gains: Mapping[str, Any], dt: float,
@@ -322,7 +335,7 @@ class ControlLaw:
             damping=(model.d_lin[0], model.d_quad[0], model.d_lin[1], model.d_quad[1]),
             sway_mass=sway_mass(model.M_inv), line=line)
         self.model_packed = pack_vehicle(model)
-        values = {'kind': self.kind, 'dt': self.dt, 'py': self.guidance.pivot[1],
+        values = {'dt': self.dt, 'py': self.guidance.pivot[1],
                   'lim_x': self.limits[0], 'lim_z': self.limits[2], 'lim_n': self.limits[3]}
         for name, key in (('phi', 'sliding.phi'), ('k1', 'sliding.k1'), ('k2', 'sliding.k2'),
                           ('lam', 'sliding.lambda'), ('c_v', 'sliding.c_v'),
@@ -375,7 +388,6 @@ class PidLaw(ControlLaw):
     """
 
     name = 'pid'
-    kind = KIND_PID
     kernel = staticmethod(pid_kernel)
 
 

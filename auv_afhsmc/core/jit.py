@@ -95,3 +95,40 @@ def njit(func: Callable[..., Any]) -> Callable[..., Any]:
         return numba.njit(cache=True, nogil=True)(func)
     finally:
         numba.config.CACHE_DIR = old
+
+
+def signature(*args: Any) -> Any:
+    """The numba signature ``void(...)`` of arguments given as samples (their numba type is
+    taken) or as numba types; None without numba."""
+    if numba is None:
+        return None
+    return numba.types.void(*(a if isinstance(a, numba.types.Type) else numba.typeof(a)
+                              for a in args))
+
+
+def function_type(sig: Any) -> Any:
+    """The numba type of a compiled function of signature ``sig`` passed as an argument (a
+    first-class function: one compiled caller for every such function, cached on disk);
+    None without numba."""
+    return None if numba is None else numba.types.FunctionType(sig)
+
+
+def njit_typed(sig: Any) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """:func:`njit` compiled at once for ``sig`` alone (:func:`signature`); a kernel passed to
+    another as a first-class function needs it. Without numba the function is unchanged."""
+    def wrap(func: Callable[..., Any]) -> Callable[..., Any]:
+        if numba is None:
+            return func
+        old = numba.config.CACHE_DIR
+        numba.config.CACHE_DIR = cache_dir()
+        try:
+            return numba.njit(sig, cache=True, nogil=True)(func)
+        finally:
+            numba.config.CACHE_DIR = old
+    return wrap
+
+
+#: numba types of the kernels' float vectors: writable, and read-only (a packed model)
+FLOATS = None if numba is None else numba.types.float64[::1]
+FLOATS_RO = None if numba is None else numba.types.Array(numba.types.float64, 1, 'C',
+                                                         readonly=True)

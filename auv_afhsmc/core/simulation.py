@@ -14,18 +14,23 @@ from typing import Any, Callable, Dict, List, Mapping, Optional
 
 import numpy as np
 
-from .control import ControlLaw, ControlOutput, KIND_PID, LawParams, pid_kernel, STATE_FIELDS
+from .control import ControlLaw, ControlOutput, LAW_KERNEL, LAW_SIGNATURE, LawParams, \
+    STATE_FIELDS
 from .dynamics import M_APPLIED, M_DISTURBANCE, M_ETA, M_ETA_TRUE, M_NU, measure_kernel, \
     N_MEASUREMENT
-from .guidance import GuidanceParams
-from .jit import njit
+from .guidance import GuidanceParams, N_OUT
+from .jit import FLOATS, FLOATS_RO, njit_typed, numba, signature
 from .laws import make_law
 from .layout import Layout
 from .plant import advance_kernel, command_kernel, Plant, PlantOutput
-from .sliding import sliding_kernel
 from .trajectory import extrapolate, extrapolate_kernel, reference_kernel, Trajectory
 
 StepHook = Callable[['StepRecord'], None]
+if numba is not None:
+    from numba.types import float64, int64
+    ROWS, ROWS_RO = float64[:, ::1], numba.types.Array(float64, 2, 'C', readonly=True)
+else:                                       # pragma: no cover - depends on the install
+    float64 = int64 = ROWS = ROWS_RO = None
 
 #: Layout of :func:`run_kernel`'s ``loop``, carried over between its calls
 LOOP = Layout('loop state', (
@@ -63,10 +68,19 @@ class SimResult:
     config: Dict[str, Any] = field(default_factory=dict)
 
 
-@njit
+#: :func:`run_kernel`'s signature: compiled once for every law, whose kernel is an argument
+_RUN_SIGNATURE = signature(
+    int64, int64, float64, int64, float64, LAW_SIGNATURE.args[0], FLOATS,
+    LAW_SIGNATURE.args[2], LAW_SIGNATURE.args[3], FLOATS, LAW_KERNEL, FLOATS_RO, FLOATS_RO,
+    FLOATS, FLOATS, FLOATS_RO, FLOATS, FLOATS_RO, ROWS_RO, int64, FLOATS_RO, float64, FLOATS,
+    FLOATS, FLOATS, ROWS, ROWS, ROWS, ROWS, ROWS, ROWS, ROWS) if LAW_SIGNATURE else None
+
+
+@njit_typed(_RUN_SIGNATURE)
 def run_kernel(k0: int, k1: int, period: float, nsub: int, h: float, lp: LawParams,
-               ls: np.ndarray, gp: GuidanceParams, geo: tuple, gs: np.ndarray, vm: np.ndarray,
-               vp: np.ndarray, x: np.ndarray, u: np.ndarray, ep: np.ndarray, es: np.ndarray,
+               ls: np.ndarray, gp: GuidanceParams, geo: tuple, gs: np.ndarray,
+               law_kernel: Callable, vm: np.ndarray, vp: np.ndarray, x: np.ndarray,
+               u: np.ndarray, ep: np.ndarray, es: np.ndarray,
                gm_z: np.ndarray, noise: np.ndarray, ref_kind: int, ref_fixed: np.ndarray,
                ref_period: float, loop: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray,
                rec_eta: np.ndarray, rec_nu: np.ndarray, rec_eta_d: np.ndarray,
@@ -75,7 +89,8 @@ def run_kernel(k0: int, k1: int, period: float, nsub: int, h: float, lp: LawPara
     """Control periods k0 .. k1 - 1 of :func:`simulate`, compiled, recorded into ``rec_*``.
 
     The same steps as the Python loop, with the same kernels: the plant's output (noise row
-    ``noise[k]``), the reference when due, the law, the command, and the plant's advance (the
+    ``noise[k]``), the reference when due, the law (``law_kernel``, any law's: no branch on the
+    law here), the command, and the plant's advance (the
     current's draws ``gm_z[k nsub:(k + 1) nsub]``) except after the last period. ``loop``
     (:data:`LOOP`), x, u and the states carry over between calls. The law gets the held
     reference carried forward to t by its rate (:func:`trajectory.extrapolate`), as the
@@ -83,7 +98,7 @@ def run_kernel(k0: int, k1: int, period: float, nsub: int, h: float, lp: LawPara
     """
     meas = np.empty((N_MEASUREMENT, 4))
     eta_x = np.empty(4)
-    go = np.zeros(9)
+    go = np.zeros(N_OUT)
     wrench = np.zeros(4)
     steps = rec_eta.shape[0] - 1
     for k in range(k0, k1):
@@ -95,15 +110,10 @@ def run_kernel(k0: int, k1: int, period: float, nsub: int, h: float, lp: LawPara
             loop[_NEXT_REF] += ref_period
             loop[_T_REF] = t
         extrapolate_kernel(eta_d, eta_d_dot, t - loop[_T_REF], eta_x)
-        eta, nu = meas[M_ETA], meas[M_NU]
-        if lp.kind == KIND_PID:
-            pid_kernel(lp, ls, gp, geo, gs, vm, eta, nu, eta_x, eta_d_dot, go, wrench,
-                       rec_diag[k])
-        else:
-            sliding_kernel(lp, ls, gp, geo, gs, vm, eta, nu, eta_x, eta_d_dot, go,
-                           wrench, rec_diag[k])
+        law_kernel(lp, ls, gp, geo, gs, vm, meas[M_ETA], meas[M_NU], eta_x, eta_d_dot, go,
+                   wrench, rec_diag[k])
         command_kernel(wrench, vp, u)
-        rec_eta[k], rec_nu[k], rec_eta_d[k] = meas[M_ETA_TRUE], nu, eta_d
+        rec_eta[k], rec_nu[k], rec_eta_d[k] = meas[M_ETA_TRUE], meas[M_NU], eta_d
         rec_wrench[k], rec_applied[k], rec_dist[k] = wrench, meas[M_APPLIED], meas[M_DISTURBANCE]
         if k < steps:
             xn, loop[_T] = advance_kernel(x, u, loop[_T], nsub, h, vp, ep, es,
@@ -157,9 +167,9 @@ def _simulate_compiled(config, plant: Plant, law: ControlLaw, traj: Trajectory, 
     for k0 in range(0, n, 500):
         k1 = min(n, k0 + 500)
         run_kernel(k0, k1, period, nsub, h, law.params, law.state, g.p, g.geo, g.state,
-                   law.model_packed, plant.packed, x, plant._u, env.packed, env.state, gm_z,
-                   noise, kind[0], kind[1], 1.0 / float(traj.params['rate']), loop, eta_d,
-                   eta_d_dot, rec['eta'], rec['nu'], rec['eta_d'], rec['wrench'],
+                   law.kernel, law.model_packed, plant.packed, x, plant._u, env.packed,
+                   env.state, gm_z, noise, kind[0], kind[1], 1.0 / float(traj.params['rate']),
+                   loop, eta_d, eta_d_dot, rec['eta'], rec['nu'], rec['eta_d'], rec['wrench'],
                    rec['applied'], rec['disturbance'], rec['diagnostics'])
         if progress is not None:
             progress(k0 * period)

@@ -37,7 +37,7 @@ from typing import Any, Mapping, Tuple
 import numpy as np
 
 from .control import (ControlLaw, D_ADAPTIVE_NORM, D_FUZZY_K, D_S_R, D_S_U, D_S_V, D_S_Z,
-                      D_SAT_X, D_SN, D_SX, D_SZ, finish_kernel, L_INT_R,
+                      D_SAT_X, D_SN, D_SX, D_SZ, finish_kernel, L_INT_R, law_kernel,
                       rest_start_kernel,
                       L_INT_U, L_KF, L_LIMITED, L_PREV_E, L_PREV_R, L_PREV_SET, L_THETA,
                       LawParams)
@@ -182,7 +182,7 @@ def _allocate_kernel(lp: LawParams, vp: np.ndarray, nu: np.ndarray, acc_u: float
     limited[0] = limited[0] or abs(au - acc_u) > 1e-9
 
 
-@njit
+@law_kernel
 def sliding_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple, gs: np.ndarray,
                    vp: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
                    eta_d_dot: np.ndarray, go: np.ndarray, wrench: np.ndarray,

@@ -198,5 +198,6 @@ def output_of(go: np.ndarray) -> GuidanceOutput:
 
 
 def floats(a) -> np.ndarray:
-    """A float64 array of ``a`` (no copy when it already is one), as the kernels take it."""
-    return np.asarray(a, dtype=np.float64)
+    """A contiguous float64 array of ``a`` (no copy when it already is one), as the kernels
+    take it."""
+    return np.ascontiguousarray(a, dtype=np.float64)
