@@ -64,7 +64,7 @@ def test_the_law_state_guidance_output_and_geometry_are_their_layouts():
     law = make_law({})
     assert law.state.size == control.LAW_STATE.size == control.N_LAW_STATE
     assert control.LAW_STATE.sizes['rest'] == rest.REST_STATE.size
-    assert law.state[control.L_KF] == law.params.k_fixed     # reset puts the fixed weight there
+    assert law.state[control.L_KF] == law.constant('sliding.k_fixed')   # reset puts it there
     go = np.zeros(gparams.OUTPUT.size)
     gparams.set_output_kernel(go, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 1.0, 0.0)
     out = gparams.output_of(go)

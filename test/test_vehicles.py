@@ -184,7 +184,7 @@ def test_the_depth_rate_keeps_the_heave_loop_stable_against_its_lag():
     worst = 1.0
     for v in family(40, 3):
         law = make_law(run_config('case1', overrides=as_overrides(v))['controller'])
-        T, om, k2 = channel_lags(law.model)[1], law.params.om_z, law.params.k2
+        T, om, k2 = channel_lags(law.model)[1], law.params.om_z, law.constant('sliding.k2')
         roots = np.roots([T, 1.0, om, om * k2])
         worst = min(worst, min(-r.real / abs(r) for r in roots))
     assert worst >= 0.14, worst

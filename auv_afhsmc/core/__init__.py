@@ -7,7 +7,7 @@ never in a loop (``test/test_layers.py`` reads every import and holds this):
 0. the parameter schema, the JIT, the packed arrays' layouts, the integrators, bag I/O;
 1. the vehicle and its dynamics, the environment;
 2. the guidance (the package ``guidance``), the fuzzy systems, the rest band;
-3. the control laws (``control``, ``sliding``) and their registry (``laws``);
+3. the laws' interface (``control``), the laws and their registry (the package ``laws``);
 4. the plant and the trajectories;
 5. the simulation, the run configuration, the metrics, the vehicle family, the kernels' warm-up.
 
@@ -19,7 +19,7 @@ LAYERS = (
     ('schema', 'jit', 'layout', 'integrators', 'bag'),
     ('vehicle', 'dynamics', 'reference', 'disturbance'),
     ('guidance', 'fuzzy', 'rest'),
-    ('control', 'sliding', 'laws'),
+    ('control', 'laws'),
     ('plant', 'trajectory'),
     ('simulation', 'config', 'metrics', 'family', 'warmup'),
 )

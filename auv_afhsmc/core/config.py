@@ -18,7 +18,7 @@ from typing import Any, Dict, Iterable, Mapping, Optional, Tuple
 import yaml
 
 from . import schema
-from .control import controller_schema
+from .laws import controller_schema
 from .trajectory import TRAJECTORY
 from .vehicle import VehicleParams
 

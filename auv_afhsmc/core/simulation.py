@@ -70,15 +70,15 @@ class SimResult:
 
 #: :func:`run_kernel`'s signature: compiled once for every law, whose kernel is an argument
 _RUN_SIGNATURE = signature(
-    int64, int64, float64, int64, float64, LAW_SIGNATURE.args[0], FLOATS,
-    LAW_SIGNATURE.args[2], LAW_SIGNATURE.args[3], FLOATS, LAW_KERNEL, FLOATS_RO, FLOATS_RO,
+    int64, int64, float64, int64, float64, LAW_SIGNATURE.args[0], FLOATS_RO, FLOATS,
+    LAW_SIGNATURE.args[3], LAW_SIGNATURE.args[4], FLOATS, LAW_KERNEL, FLOATS_RO, FLOATS_RO,
     FLOATS, FLOATS, FLOATS_RO, FLOATS, FLOATS_RO, ROWS_RO, int64, FLOATS_RO, float64, FLOATS,
     FLOATS, FLOATS, ROWS, ROWS, ROWS, ROWS, ROWS, ROWS, ROWS) if LAW_SIGNATURE else None
 
 
 @njit_typed(_RUN_SIGNATURE)
 def run_kernel(k0: int, k1: int, period: float, nsub: int, h: float, lp: LawParams,
-               ls: np.ndarray, gp: GuidanceParams, geo: tuple, gs: np.ndarray,
+               lk: np.ndarray, ls: np.ndarray, gp: GuidanceParams, geo: tuple, gs: np.ndarray,
                law_kernel: Callable, vm: np.ndarray, vp: np.ndarray, x: np.ndarray,
                u: np.ndarray, ep: np.ndarray, es: np.ndarray,
                gm_z: np.ndarray, noise: np.ndarray, ref_kind: int, ref_fixed: np.ndarray,
@@ -110,7 +110,7 @@ def run_kernel(k0: int, k1: int, period: float, nsub: int, h: float, lp: LawPara
             loop[_NEXT_REF] += ref_period
             loop[_T_REF] = t
         extrapolate_kernel(eta_d, eta_d_dot, t - loop[_T_REF], eta_x)
-        law_kernel(lp, ls, gp, geo, gs, vm, meas[M_ETA], meas[M_NU], eta_x, eta_d_dot, go,
+        law_kernel(lp, lk, ls, gp, geo, gs, vm, meas[M_ETA], meas[M_NU], eta_x, eta_d_dot, go,
                    wrench, rec_diag[k])
         command_kernel(wrench, vp, u)
         rec_eta[k], rec_nu[k], rec_eta_d[k] = meas[M_ETA_TRUE], meas[M_NU], eta_d
@@ -166,11 +166,12 @@ def _simulate_compiled(config, plant: Plant, law: ControlLaw, traj: Trajectory, 
     x = plant.x.copy()
     for k0 in range(0, n, 500):
         k1 = min(n, k0 + 500)
-        run_kernel(k0, k1, period, nsub, h, law.params, law.state, g.p, g.geo, g.state,
-                   law.kernel, law.model_packed, plant.packed, x, plant._u, env.packed,
-                   env.state, gm_z, noise, kind[0], kind[1], 1.0 / float(traj.params['rate']),
-                   loop, eta_d, eta_d_dot, rec['eta'], rec['nu'], rec['eta_d'], rec['wrench'],
-                   rec['applied'], rec['disturbance'], rec['diagnostics'])
+        run_kernel(k0, k1, period, nsub, h, law.params, law.constants, law.state, g.p, g.geo,
+                   g.state, law.kernel, law.model_packed, plant.packed, x, plant._u,
+                   env.packed, env.state, gm_z, noise, kind[0], kind[1],
+                   1.0 / float(traj.params['rate']), loop, eta_d, eta_d_dot, rec['eta'],
+                   rec['nu'], rec['eta_d'], rec['wrench'], rec['applied'], rec['disturbance'],
+                   rec['diagnostics'])
         if progress is not None:
             progress(k0 * period)
     plant.x, plant.t = x, loop[_T]

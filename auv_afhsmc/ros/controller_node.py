@@ -51,7 +51,7 @@ from . import convert, diagnostics
 from .graph import DEFAULT_NAMESPACE, TOPICS
 from .node_util import declare_schema, run_node
 from ..core import control
-from ..core.laws import make_law
+from ..core.laws import controller_schema, make_law
 from ..core.trajectory import extrapolate, ReferenceBuffer
 
 #: a set-point farther than this from the origin is refused as absurd [m]
@@ -100,7 +100,7 @@ class ControllerNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         kwargs.setdefault('namespace', DEFAULT_NAMESPACE)
         super().__init__('controller', **kwargs)
-        self.params_schema = control.controller_schema()
+        self.params_schema = controller_schema()
         self.values = declare_schema(self, self.params_schema, self._on_change)
         self.law = make_law(self.values)
         self.period = 1.0 / float(self.values['rate'])

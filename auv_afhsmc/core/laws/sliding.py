@@ -32,21 +32,65 @@ still beyond it is held at the limit and the others are solved for the force it 
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Tuple
+from typing import Any, Dict, Mapping, Tuple
 
 import numpy as np
 
-from .control import (ControlLaw, D_ADAPTIVE_NORM, D_FUZZY_K, D_S_R, D_S_U, D_S_V, D_S_Z,
-                      D_SAT_X, D_SN, D_SX, D_SZ, finish_kernel, L_INT_R, law_kernel,
-                      rest_start_kernel,
-                      L_INT_U, L_KF, L_LIMITED, L_PREV_E, L_PREV_R, L_PREV_SET, L_THETA,
-                      LawParams)
-from .dynamics import _A_LIMITS, _B, _M, _N, nominal_forces_kernel, wrap_kernel
-from .fuzzy import basis_kernel, layer_weight_kernel
-from .guidance import guidance_kernel, GuidanceParams
-from .guidance.params import O_U_REF, O_U_DOT_REF, O_R_REF, O_PSI_REF, O_V_REF, O_COAST
-from .jit import njit
-from .vehicle import VehicleParams
+from .. import schema
+from ..control import ControlLaw, D_ADAPTIVE_NORM, D_FUZZY_K, D_S_R, D_S_U, D_S_V, D_S_Z, \
+    D_SAT_X, D_SN, D_SX, D_SZ, depth_rate, finish_kernel, L_INT_R, L_INT_U, L_KF, L_LIMITED, \
+    L_PREV_E, L_PREV_R, L_PREV_SET, L_THETA, law_kernel, LawParams, rest_start_kernel
+from ..dynamics import _A_LIMITS, _B, _M, _N, nominal_forces_kernel, wrap_kernel
+from ..fuzzy import basis_kernel, layer_weight_kernel
+from ..guidance import guidance_kernel, GuidanceParams
+from ..guidance.params import O_COAST, O_PSI_REF, O_R_REF, O_U_DOT_REF, O_U_REF, O_V_REF
+from ..jit import njit
+from ..layout import Layout
+from ..vehicle import VehicleParams
+
+#: the sliding laws' parameters (the reaching gains k, delta, phi and their bounds are every
+#: law's: ``control.CONTROLLER``)
+PARAMETERS: Dict[str, schema.Param] = {
+    'sliding.k1': schema.Param(0.05, 'first-layer gain k1 (Table 3) of surge and yaw [1/s]',
+                               schema.non_negative),
+    'sliding.k2': schema.Param(5.0, 'first-layer gain k2 (Table 3) of depth [1/s]',
+                               schema.positive),
+    'sliding.lambda': schema.Param(1.0, 'second-layer weight lambda of the yaw surface [-]',
+                                   schema.positive),
+    'sliding.c_v': schema.Param(0.2, 'scale of beta = k * lambda * c_v, the sway weight in '
+                                'the yaw surface [s]', schema.non_negative),
+    'sliding.k_fixed': schema.Param(2.5, 'hsmc: fixed layer weight k [-]', schema.positive),
+    'sliding.w_max': schema.Param(1.5, 'depth approach speed limit W of s_z [m/s]',
+                                  schema.positive),
+    'fuzzy.e_scale': schema.Param(0.5, 'normalization of the fuzzy input e (bearing) [rad]',
+                                  schema.positive),
+    'fuzzy.edot_scale': schema.Param(0.5, 'normalization of the fuzzy input e_dot [rad/s]',
+                                     schema.positive),
+    'adaptive.gamma': schema.Param(2.0, 'adaptation rate gamma [1/s^2 per unit of S]',
+                                   schema.non_negative),
+    'adaptive.sigma': schema.Param(0.05, 'leakage (sigma-modification) [1/s]',
+                                   schema.non_negative),
+    'adaptive.scale': schema.Param(0.2, 'normalization of S for the fuzzy basis [unit of S]',
+                                   schema.positive),
+}
+#: their own constants: their parameters' values (``sliding.k2`` bounded by
+#: :func:`control.depth_rate`), the boundary layer phi, and from the variant and the layout
+CONSTANTS = Layout('sliding-law constants', (
+    *PARAMETERS, 'sliding.phi',
+    'hierarchical', 'fuzzy_weight', 'adaptive', 'sgn',   # the variant's flags (0/1)
+    'sway_actuated',       # 1: a sway input (4 actuators)
+    'sigma_v',             # sign of the sway's response to the yaw input
+    'col_x', 'col_z', 'col_n', 'col_y',                  # actuator column of X, Z, N, Y
+))
+_K1, _K2, _LAM, _C_V, _K_FIXED, _W_MAX, _E_SCALE, _EDOT_SCALE, _GAMMA, _SIGMA, _A_SCALE, _PHI = (
+    CONSTANTS.at(f) for f in ('sliding.k1', 'sliding.k2', 'sliding.lambda', 'sliding.c_v',
+                              'sliding.k_fixed', 'sliding.w_max', 'fuzzy.e_scale',
+                              'fuzzy.edot_scale', 'adaptive.gamma', 'adaptive.sigma',
+                              'adaptive.scale', 'sliding.phi'))
+(_HIERARCHICAL, _FUZZY_WEIGHT, _ADAPTIVE, _SGN, _SWAY_ACTUATED, _SIGMA_V, _COL_X, _COL_Z, _COL_N,
+ _COL_Y) = (CONSTANTS.at(f) for f in ('hierarchical', 'fuzzy_weight', 'adaptive', 'sgn',
+                                      'sway_actuated', 'sigma_v', 'col_x', 'col_z', 'col_n',
+                                      'col_y'))
 
 
 @njit
@@ -87,7 +131,7 @@ def _solve_kernel(A: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 @njit
-def _allocate_kernel(lp: LawParams, vp: np.ndarray, nu: np.ndarray, acc_u: float,
+def _allocate_kernel(lp: LawParams, lk: np.ndarray, vp: np.ndarray, nu: np.ndarray, acc_u: float,
                      acc_w: float, acc_S: float, beta: float, coast: bool,
                      a_out: np.ndarray, limited: np.ndarray) -> None:
     """Solve the nominal model and the surface-rate equations for the actuator commands.
@@ -110,8 +154,8 @@ def _allocate_kernel(lp: LawParams, vp: np.ndarray, nu: np.ndarray, acc_u: float
     A[4, 0] = 1.0                                  # u_p_dot = u_dot - y_P r_dot
     A[4, 3] = -lp.py
     A[5, 2] = 1.0                                  # w_dot
-    A[6, 3] = lp.lam                               # lambda r_dot + beta sigma v_dot
-    A[6, 1] = beta * lp.sigma_v
+    A[6, 3] = lk[_LAM]                               # lambda r_dot + beta sigma v_dot
+    A[6, 1] = beta * lk[_SIGMA_V]
     # n(nu) of M nu_dot = B a + n(nu), the nominal model (no current knowledge)
     nom = np.empty(4)
     nominal_forces_kernel(vp, nu, nom)
@@ -120,8 +164,8 @@ def _allocate_kernel(lp: LawParams, vp: np.ndarray, nu: np.ndarray, acc_u: float
     rhs[5, 0] = acc_w
     rhs[6, 0] = acc_S
     rhs[4, 1] = 1.0                                # sensitivity to the surge demand
-    cols = (int(lp.col_x), int(lp.col_z), int(lp.col_n))
-    if lp.sway_actuated != 0.0:
+    cols = (int(lk[_COL_X]), int(lk[_COL_Z]), int(lk[_COL_N]))
+    if lk[_SWAY_ACTUATED] != 0.0:
         A[7, 1] = 1.0
         rhs[7, 0] = -lp.om_x * nu[1]               # sway: damp it (v_ref = 0)
     if coast:
@@ -152,8 +196,8 @@ def _allocate_kernel(lp: LawParams, vp: np.ndarray, nu: np.ndarray, acc_u: float
     rows = np.full(n, -1)
     for i in range(3):
         rows[cols[i]] = 4 + i
-    if lp.sway_actuated != 0.0:
-        rows[int(lp.col_y)] = 7
+    if lk[_SWAY_ACTUATED] != 0.0:
+        rows[int(lk[_COL_Y])] = 7
     fixed = np.zeros(n, dtype=np.bool_)
     for _ in range(n):
         worst, ratio = -1, 0.0
@@ -183,13 +227,14 @@ def _allocate_kernel(lp: LawParams, vp: np.ndarray, nu: np.ndarray, acc_u: float
 
 
 @law_kernel
-def sliding_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple, gs: np.ndarray,
-                   vp: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
-                   eta_d_dot: np.ndarray, go: np.ndarray, wrench: np.ndarray,
+def sliding_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, gp: GuidanceParams, geo: Tuple,
+                   gs: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np.ndarray,
+                   eta_d: np.ndarray, eta_d_dot: np.ndarray, go: np.ndarray, wrench: np.ndarray,
                    diag: np.ndarray) -> None:
     """One period of the sliding laws (module docstring) into ``wrench`` and ``diag``.
 
-    ``ls`` is the law state (layout in ``control.py``), ``vp`` the packed nominal model.
+    ``lk`` are the law's own constants (:data:`CONSTANTS`), ``ls`` the law state (layout in
+    ``control.py``), ``vp`` the packed nominal model.
     """
     if rest_start_kernel(lp, ls, eta, eta_d, eta_d_dot, wrench, diag):
         return
@@ -209,45 +254,45 @@ def sliding_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple
     # first layer (eq. 7)
     e_z = eta[2] - eta_d[2]
     ez_dot = w - eta_d_dot[2]
-    W = lp.w_max
-    th = math.tanh(lp.k2 * e_z / W)
+    W = lk[_W_MAX]
+    th = math.tanh(lk[_K2] * e_z / W)
     # surge of the pivot (guidance.pivot_point): a yaw moment does not accelerate it
     u_p = u - r * lp.py
-    s_u = (u_p - u_ref) + lp.k1 * ls[L_INT_U]
+    s_u = (u_p - u_ref) + lk[_K1] * ls[L_INT_U]
     s_z = ez_dot + W * th
-    s_r = (r - r_ref) + lp.k1 * ls[L_INT_R]
-    s_v = lp.sigma_v * (v - v_ref)
+    s_r = (r - r_ref) + lk[_K1] * ls[L_INT_R]
+    s_v = lk[_SIGMA_V] * (v - v_ref)
     # second layer (eq. 7, 14) with the fuzzy weight (Table 2)
     beta = 0.0
-    if lp.hierarchical != 0.0 and lp.sway_actuated == 0.0:
-        if lp.fuzzy_weight != 0.0:
-            ls[L_KF] = layer_weight_kernel(e_psi / lp.e_scale, de_psi / lp.edot_scale)
-        beta = ls[L_KF] * lp.lam * lp.c_v
-    S = np.array([s_u, s_z, lp.lam * s_r + beta * s_v])
+    if lk[_HIERARCHICAL] != 0.0 and lk[_SWAY_ACTUATED] == 0.0:
+        if lk[_FUZZY_WEIGHT] != 0.0:
+            ls[L_KF] = layer_weight_kernel(e_psi / lk[_E_SCALE], de_psi / lk[_EDOT_SCALE])
+        beta = ls[L_KF] * lk[_LAM] * lk[_C_V]
+    S = np.array([s_u, s_z, lk[_LAM] * s_r + beta * s_v])
     # reaching law in force units, plus the adaptive estimate
     xi = np.empty((3, 3))
-    scale = (1.0, 1.0, lp.lam)
+    scale = (1.0, 1.0, lk[_LAM])
     om = (lp.om_x, lp.om_z, lp.om_n)
     S_dot = np.empty(3)
     for j in range(3):
-        basis_kernel(S[j] / lp.a_scale, xi[j])
+        basis_kernel(S[j] / lk[_A_SCALE], xi[j])
         d_hat = 0.0
-        if lp.adaptive != 0.0:
+        if lk[_ADAPTIVE] != 0.0:
             for i in range(3):
                 d_hat += ls[L_THETA + 3 * j + i] * xi[j, i]
-        if lp.sgn != 0.0:
+        if lk[_SGN] != 0.0:
             sw = 1.0 if S[j] > 0.0 else (-1.0 if S[j] < 0.0 else 0.0)
         else:
-            sw = min(1.0, max(-1.0, S[j] / (lp.phi * scale[j])))
-        S_dot[j] = -om[j] * ((1.0 - lp.share) * S[j] + lp.share * lp.phi * scale[j] * sw) - d_hat
+            sw = min(1.0, max(-1.0, S[j] / (lk[_PHI] * scale[j])))
+        S_dot[j] = -om[j] * ((1.0 - lp.share) * S[j] + lp.share * lk[_PHI] * scale[j] * sw) - d_hat
     # surface-rate equations -> desired accelerations
-    acc_u = S_dot[0] + du_r - lp.k1 * (u_p - u_ref)
-    acc_w = S_dot[1] - lp.k2 * (1.0 - th * th) * ez_dot
-    acc_S = S_dot[2] + lp.lam * (dr_r - lp.k1 * (r - r_ref))
+    acc_u = S_dot[0] + du_r - lk[_K1] * (u_p - u_ref)
+    acc_w = S_dot[1] - lk[_K2] * (1.0 - th * th) * ez_dot
+    acc_S = S_dot[2] + lk[_LAM] * (dr_r - lk[_K1] * (r - r_ref))
     n = int(vp[_N])
     a = np.empty(n)
     limited = np.zeros(3, dtype=np.bool_)
-    _allocate_kernel(lp, vp, nu, acc_u, acc_w, acc_S, beta, go[O_COAST] != 0.0, a, limited)
+    _allocate_kernel(lp, lk, vp, nu, acc_u, acc_w, acc_S, beta, go[O_COAST] != 0.0, a, limited)
     ls[L_LIMITED] = 1.0 if limited[0] else 0.0
     # integrals and adaptation, frozen while a channel is limited (no wind-up)
     if not limited[0]:
@@ -258,8 +303,8 @@ def sliding_kernel(lp: LawParams, ls: np.ndarray, gp: GuidanceParams, geo: Tuple
     for j in range(3):
         for i in range(3):
             k = L_THETA + 3 * j + i
-            if lp.adaptive != 0.0 and not limited[j]:
-                ls[k] += dt * (lp.gamma * S[j] * xi[j, i] - lp.sigma * ls[k])
+            if lk[_ADAPTIVE] != 0.0 and not limited[j]:
+                ls[k] += dt * (lk[_GAMMA] * S[j] * xi[j, i] - lk[_SIGMA] * ls[k])
             norm2 += ls[k] * ls[k]
     for i in range(4):
         acc = 0.0
@@ -285,6 +330,8 @@ class SlidingLaw(ControlLaw):
     adaptive = True
     switching = 'sat'     # boundary layer; 'sgn' is the paper's sign function
     kernel = staticmethod(sliding_kernel)
+    PARAMETERS = PARAMETERS
+    CONSTANTS = CONSTANTS
 
     def __init__(self, model: VehicleParams, gains: Mapping[str, Any], dt: float) -> None:
         B = model.B
@@ -301,12 +348,25 @@ class SlidingLaw(ControlLaw):
         # sign of the unactuated sway's response to the yaw input: keeps lambda g1 + beta g2
         # away from zero (eq. 12-13)
         g_v = model.M_inv[1] @ B[:, cols[3]]
-        super().__init__(model, gains, dt, extra=dict(
+        self._layout = dict(
             hierarchical=float(self.hierarchical), fuzzy_weight=float(self.fuzzy_weight),
             adaptive=float(self.adaptive), sgn=float(self.switching == 'sgn'),
             sway_actuated=float(self.sway_actuated), sigma_v=-1.0 if g_v < 0 else 1.0,
             col_x=float(cols[0]), col_z=float(cols[2]), col_n=float(cols[3]),
-            col_y=float(cols.get(1, 0))))
+            col_y=float(cols.get(1, 0)))
+        super().__init__(model, gains, dt)
+
+    def own_constants(self, lags: Tuple[float, ...], rates: Tuple[float, ...]
+                      ) -> Dict[str, float]:
+        """The variant's flags, the layout's columns, and k2 bounded by the heave lag and the
+        depth surface's reaching rate (:func:`control.depth_rate`)."""
+        return {**self._layout,
+                'sliding.k2': depth_rate(self.parameter('sliding.k2'), lags[1], rates[1])}
+
+    def reset(self) -> None:
+        """Forget integrator, adaptation and guidance state; the layer weight starts fixed."""
+        super().reset()
+        self.state[L_KF] = self.constant('sliding.k_fixed')
 
 
 class HsmcLaw(SlidingLaw):
