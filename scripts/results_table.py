@@ -19,11 +19,13 @@ import numpy as np
 from auv_afhsmc.cli import main as cli_main
 from auv_afhsmc.core.config import plant_vehicle, run_config, vehicles
 from auv_afhsmc.core.family import as_overrides, family, random_setpoint
+from auv_afhsmc.core.laws import LAWS as REGISTERED
 from auv_afhsmc.core.metrics import criteria, CRITERIA, hold
 from auv_afhsmc.core.simulation import simulate
 from auv_afhsmc.report import load_run, metrics_of
 
-LAWS = ('afhsmc', 'hsmc', 'smc', 'pid')
+#: every registered law (core.laws), the default first
+LAWS = tuple(REGISTERED)
 DOFS = ('x', 'y', 'z', 'psi')
 
 

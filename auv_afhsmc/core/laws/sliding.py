@@ -40,11 +40,11 @@ from .. import schema
 from ..control import ControlLaw, D_ADAPTIVE_NORM, D_FUZZY_K, D_S_R, D_S_U, D_S_V, D_S_Z, \
     D_SAT_X, D_SN, D_SX, D_SZ, depth_rate, finish_kernel, L_INT_R, L_INT_U, L_KF, L_LIMITED, \
     L_PREV_E, L_PREV_R, L_PREV_SET, L_THETA, law_kernel, LawParams, rest_start_kernel
-from ..dynamics import _A_LIMITS, _B, _M, _N, nominal_forces_kernel, wrap_kernel
+from ..allocation import actuator_columns, allocate_kernel
+from ..dynamics import _B, _N, wrap_kernel
 from ..fuzzy import basis_kernel, layer_weight_kernel
 from ..guidance import guidance_kernel, GuidanceParams
 from ..guidance.params import O_COAST, O_PSI_REF, O_R_REF, O_U_DOT_REF, O_U_REF, O_V_REF
-from ..jit import njit
 from ..layout import Layout
 from ..vehicle import VehicleParams
 
@@ -91,139 +91,6 @@ _K1, _K2, _LAM, _C_V, _K_FIXED, _W_MAX, _E_SCALE, _EDOT_SCALE, _GAMMA, _SIGMA, _
  _COL_Y) = (CONSTANTS.at(f) for f in ('hierarchical', 'fuzzy_weight', 'adaptive', 'sgn',
                                       'sway_actuated', 'sigma_v', 'col_x', 'col_z', 'col_n',
                                       'col_y'))
-
-
-@njit
-def _solve_kernel(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """x of A x = b (b with several columns) by Gaussian elimination with partial pivoting.
-
-    A and b are not modified. The systems here are 7 x 7 or 8 x 8 and well conditioned.
-    """
-    A = A.copy()
-    x = b.copy()
-    m = A.shape[0]
-    for k in range(m):
-        piv = k
-        for i in range(k + 1, m):
-            if abs(A[i, k]) > abs(A[piv, k]):
-                piv = i
-        if A[piv, k] == 0.0:
-            raise ValueError('singular allocation system')
-        if piv != k:
-            for j in range(m):
-                A[k, j], A[piv, j] = A[piv, j], A[k, j]
-            for j in range(x.shape[1]):
-                x[k, j], x[piv, j] = x[piv, j], x[k, j]
-        for i in range(k + 1, m):
-            f = A[i, k] / A[k, k]
-            if f != 0.0:
-                for j in range(k, m):
-                    A[i, j] -= f * A[k, j]
-                for j in range(x.shape[1]):
-                    x[i, j] -= f * x[k, j]
-    for k in range(m - 1, -1, -1):
-        for j in range(x.shape[1]):
-            acc = x[k, j]
-            for i in range(k + 1, m):
-                acc -= A[k, i] * x[i, j]
-            x[k, j] = acc / A[k, k]
-    return x
-
-
-@njit
-def _allocate_kernel(lp: LawParams, lk: np.ndarray, vp: np.ndarray, nu: np.ndarray, acc_u: float,
-                     acc_w: float, acc_S: float, beta: float, coast: bool,
-                     a_out: np.ndarray, limited: np.ndarray) -> None:
-    """Solve the nominal model and the surface-rate equations for the actuator commands.
-
-    Unknowns z = [nu_dot (4), a (n)]: M nu_dot - B a = n(nu) and one equation per channel.
-    The commands are affine in the surge demand; when an input would exceed its limit the
-    surge demand is moved to the nearest value that keeps every input feasible. ``coast``
-    (the guidance turns on the spot) replaces the surge equation by X = 0.
-    Writes the commands into ``a_out`` and the limited flags of X, Z, N into ``limited``.
-    """
-    n = int(vp[_N])
-    m = 4 + n
-    A = np.zeros((m, m))
-    rhs = np.zeros((m, 2))
-    for i in range(4):
-        for j in range(4):
-            A[i, j] = vp[_M + 4 * i + j]
-        for j in range(n):
-            A[i, 4 + j] = -vp[_B + i * n + j]
-    A[4, 0] = 1.0                                  # u_p_dot = u_dot - y_P r_dot
-    A[4, 3] = -lp.py
-    A[5, 2] = 1.0                                  # w_dot
-    A[6, 3] = lk[_LAM]                               # lambda r_dot + beta sigma v_dot
-    A[6, 1] = beta * lk[_SIGMA_V]
-    # n(nu) of M nu_dot = B a + n(nu), the nominal model (no current knowledge)
-    nom = np.empty(4)
-    nominal_forces_kernel(vp, nu, nom)
-    for i in range(4):
-        rhs[i, 0] = nom[i]
-    rhs[5, 0] = acc_w
-    rhs[6, 0] = acc_S
-    rhs[4, 1] = 1.0                                # sensitivity to the surge demand
-    cols = (int(lk[_COL_X]), int(lk[_COL_Z]), int(lk[_COL_N]))
-    if lk[_SWAY_ACTUATED] != 0.0:
-        A[7, 1] = 1.0
-        rhs[7, 0] = -lp.om_x * nu[1]               # sway: damp it (v_ref = 0)
-    if coast:
-        for j in range(m):
-            A[4, j] = 0.0
-        A[4, 4 + cols[0]] = 1.0                    # the propeller off
-        rhs[4, 0] = rhs[4, 1] = 0.0
-    sol = _solve_kernel(A, rhs)
-    lim0 = _B + _A_LIMITS * n
-    lo, hi = -math.inf, math.inf
-    for j in range(n):
-        a1 = sol[4 + j, 1]
-        if abs(a1) > 1e-12:
-            lim = vp[lim0 + j]
-            b1 = (-lim - sol[4 + j, 0]) / a1
-            b2 = (lim - sol[4 + j, 0]) / a1
-            lo, hi = max(lo, min(b1, b2)), min(hi, max(b1, b2))
-    au = acc_u
-    if lo <= hi:
-        au = min(max(acc_u, lo), hi)
-    # the surge demand may be reduced to zero for the other channels, never reversed
-    au = min(max(au, min(0.0, acc_u)), max(0.0, acc_u))
-    a = np.empty(n)
-    for j in range(n):
-        a[j] = sol[4 + j, 0] + sol[4 + j, 1] * au
-    # an input still beyond its limit is held there and its channel equation dropped, so
-    # the other inputs are solved for the force it really gives (no hidden cancellation)
-    rows = np.full(n, -1)
-    for i in range(3):
-        rows[cols[i]] = 4 + i
-    if lk[_SWAY_ACTUATED] != 0.0:
-        rows[int(lk[_COL_Y])] = 7
-    fixed = np.zeros(n, dtype=np.bool_)
-    for _ in range(n):
-        worst, ratio = -1, 0.0
-        for j in range(n):
-            lim = vp[lim0 + j]
-            if abs(a[j]) > lim + 1e-9 and not fixed[j] and abs(a[j]) / lim > ratio:
-                worst, ratio = j, abs(a[j]) / lim
-        if worst < 0:
-            break
-        fixed[worst] = True
-        row = rows[worst]
-        for j in range(m):
-            A[row, j] = 0.0
-        A[row, 4 + worst] = 1.0
-        rhs[row, 0] = math.copysign(vp[lim0 + worst], a[worst])
-        rhs[row, 1] = 0.0
-        sol = _solve_kernel(A, rhs)
-        for j in range(n):
-            a[j] = sol[4 + j, 0] + sol[4 + j, 1] * au
-    for j in range(n):
-        lim = vp[lim0 + j]
-        a_out[j] = min(max(a[j], -lim), lim)
-    for i in range(3):
-        c = cols[i]
-        limited[i] = fixed[c] or abs(a[c] - a_out[c]) > 1e-9
-    limited[0] = limited[0] or abs(au - acc_u) > 1e-9
 
 
 @law_kernel
@@ -292,7 +159,9 @@ def sliding_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, gp: GuidancePa
     n = int(vp[_N])
     a = np.empty(n)
     limited = np.zeros(3, dtype=np.bool_)
-    _allocate_kernel(lp, lk, vp, nu, acc_u, acc_w, acc_S, beta, go[O_COAST] != 0.0, a, limited)
+    allocate_kernel(vp, nu, acc_u, acc_w, acc_S, beta, lp.py, lk[_LAM], lk[_SIGMA_V], lp.om_x,
+                    lk[_SWAY_ACTUATED], (int(lk[_COL_X]), int(lk[_COL_Z]), int(lk[_COL_N]),
+                                         int(lk[_COL_Y])), go[O_COAST] != 0.0, a, limited)
     ls[L_LIMITED] = 1.0 if limited[0] else 0.0
     # integrals and adaptation, frozen while a channel is limited (no wind-up)
     if not limited[0]:
@@ -334,24 +203,11 @@ class SlidingLaw(ControlLaw):
     CONSTANTS = CONSTANTS
 
     def __init__(self, model: VehicleParams, gains: Mapping[str, Any], dt: float) -> None:
-        B = model.B
-        cols = {dof: int(np.argmax(np.abs(B[dof]))) for dof in (0, 1, 2, 3)
-                if np.any(np.abs(B[dof]) > 1e-9)}
-        if not {0, 2, 3} <= set(cols):
-            raise ValueError('the sliding laws need an actuator layout with surge (X), heave '
-                             '(Z) and yaw (N) inputs')
-        self.sway_actuated = 1 in cols
-        n = model.n_act
-        if n != 3 + int(self.sway_actuated):
-            raise ValueError(f'the sliding laws support 3 (X, Z, N) or 4 (X, Y, Z, N) '
-                             f'actuators, got {n}')
-        # sign of the unactuated sway's response to the yaw input: keeps lambda g1 + beta g2
-        # away from zero (eq. 12-13)
-        g_v = model.M_inv[1] @ B[:, cols[3]]
+        cols, self.sway_actuated, sigma_v = actuator_columns(model, 'the sliding laws')
         self._layout = dict(
             hierarchical=float(self.hierarchical), fuzzy_weight=float(self.fuzzy_weight),
             adaptive=float(self.adaptive), sgn=float(self.switching == 'sgn'),
-            sway_actuated=float(self.sway_actuated), sigma_v=-1.0 if g_v < 0 else 1.0,
+            sway_actuated=float(self.sway_actuated), sigma_v=sigma_v,
             col_x=float(cols[0]), col_z=float(cols[2]), col_n=float(cols[3]),
             col_y=float(cols.get(1, 0)))
         super().__init__(model, gains, dt)

@@ -1,0 +1,177 @@
+"""Allocation of the laws' channel demands through the nominal model to the actuators.
+
+A law asks for a surge rate of the pivot, a heave rate and a yaw-surface rate; the nominal
+model M nu_dot + n(nu) = B a is solved together with those for nu_dot and the actuator
+commands a (the unactuated sway's acceleration is part of the solution), with the saturation
+handled here for every law that uses it (docs/controller.md, "What is implemented").
+"""
+from __future__ import annotations
+
+import math
+from typing import Dict, Tuple
+
+import numpy as np
+
+from .dynamics import _A_LIMITS, _B, _M, _N, nominal_forces_kernel
+from .jit import njit
+from .vehicle import VehicleParams
+
+
+def actuator_columns(model: VehicleParams, who: str = 'this law'
+                     ) -> Tuple[Dict[int, int], bool, float]:
+    """The actuator column that gives most of each DOF's force ({dof: column}), whether sway
+    has an input, and the sign of the sway's response to the yaw input (keeps eq. 12-13's
+    lambda g1 + beta g2 away from zero).
+
+    :raises ValueError: without surge, heave and yaw inputs, or with other than 3 or 4.
+    """
+    B = model.B
+    cols = {dof: int(np.argmax(np.abs(B[dof]))) for dof in (0, 1, 2, 3)
+            if np.any(np.abs(B[dof]) > 1e-9)}
+    if not {0, 2, 3} <= set(cols):
+        raise ValueError(f'{who}: an actuator layout with surge (X), heave (Z) and yaw (N) '
+                         'inputs is needed')
+    sway_actuated = 1 in cols
+    if model.n_act != 3 + int(sway_actuated):
+        raise ValueError(f'{who}: 3 (X, Z, N) or 4 (X, Y, Z, N) actuators are supported, got '
+                         f'{model.n_act}')
+    g_v = model.M_inv[1] @ B[:, cols[3]]
+    return cols, sway_actuated, -1.0 if g_v < 0 else 1.0
+
+
+@njit
+def solve_kernel(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x of A x = b (b with several columns) by Gaussian elimination with partial pivoting.
+
+    A and b are not modified. The systems here are 7 x 7 or 8 x 8 and well conditioned.
+    """
+    A = A.copy()
+    x = b.copy()
+    m = A.shape[0]
+    for k in range(m):
+        piv = k
+        for i in range(k + 1, m):
+            if abs(A[i, k]) > abs(A[piv, k]):
+                piv = i
+        if A[piv, k] == 0.0:
+            raise ValueError('singular allocation system')
+        if piv != k:
+            for j in range(m):
+                A[k, j], A[piv, j] = A[piv, j], A[k, j]
+            for j in range(x.shape[1]):
+                x[k, j], x[piv, j] = x[piv, j], x[k, j]
+        for i in range(k + 1, m):
+            f = A[i, k] / A[k, k]
+            if f != 0.0:
+                for j in range(k, m):
+                    A[i, j] -= f * A[k, j]
+                for j in range(x.shape[1]):
+                    x[i, j] -= f * x[k, j]
+    for k in range(m - 1, -1, -1):
+        for j in range(x.shape[1]):
+            acc = x[k, j]
+            for i in range(k + 1, m):
+                acc -= A[k, i] * x[i, j]
+            x[k, j] = acc / A[k, k]
+    return x
+
+
+@njit
+def allocate_kernel(vp: np.ndarray, nu: np.ndarray, acc_u: float, acc_w: float, acc_S: float,
+                    beta: float, py: float, lam: float, sigma_v: float, om_sway: float,
+                    sway_actuated: float, cols4: Tuple[int, int, int, int], coast: bool,
+                    a_out: np.ndarray, limited: np.ndarray) -> None:
+    """Solve the nominal model and the surface-rate equations for the actuator commands.
+
+    Unknowns z = [nu_dot (4), a (n)]: M nu_dot - B a = n(nu) and one equation per channel.
+    The commands are affine in the surge demand; when an input would exceed its limit the
+    surge demand is moved to the nearest value that keeps every input feasible. ``coast``
+    (the guidance turns on the spot) replaces the surge equation by X = 0.
+    The channel equations: the pivot's surge rate u_dot - y_P r_dot = acc_u (``py`` the
+    pivot's body y [m]), w_dot = acc_w, lam r_dot + beta sigma_v v_dot = acc_S, and with a sway
+    input v_dot = -om_sway v. ``cols4`` are the actuator columns of X, Z, N and Y
+    (:func:`actuator_columns`). Writes the commands into ``a_out`` and the limited flags of X,
+    Z, N into ``limited``.
+    """
+    n = int(vp[_N])
+    m = 4 + n
+    A = np.zeros((m, m))
+    rhs = np.zeros((m, 2))
+    for i in range(4):
+        for j in range(4):
+            A[i, j] = vp[_M + 4 * i + j]
+        for j in range(n):
+            A[i, 4 + j] = -vp[_B + i * n + j]
+    A[4, 0] = 1.0                                  # u_p_dot = u_dot - y_P r_dot
+    A[4, 3] = -py
+    A[5, 2] = 1.0                                  # w_dot
+    A[6, 3] = lam                               # lambda r_dot + beta sigma v_dot
+    A[6, 1] = beta * sigma_v
+    # n(nu) of M nu_dot = B a + n(nu), the nominal model (no current knowledge)
+    nom = np.empty(4)
+    nominal_forces_kernel(vp, nu, nom)
+    for i in range(4):
+        rhs[i, 0] = nom[i]
+    rhs[5, 0] = acc_w
+    rhs[6, 0] = acc_S
+    rhs[4, 1] = 1.0                                # sensitivity to the surge demand
+    cols = (cols4[0], cols4[1], cols4[2])
+    if sway_actuated != 0.0:
+        A[7, 1] = 1.0
+        rhs[7, 0] = -om_sway * nu[1]               # sway: damp it (v_ref = 0)
+    if coast:
+        for j in range(m):
+            A[4, j] = 0.0
+        A[4, 4 + cols[0]] = 1.0                    # the propeller off
+        rhs[4, 0] = rhs[4, 1] = 0.0
+    sol = solve_kernel(A, rhs)
+    lim0 = _B + _A_LIMITS * n
+    lo, hi = -math.inf, math.inf
+    for j in range(n):
+        a1 = sol[4 + j, 1]
+        if abs(a1) > 1e-12:
+            lim = vp[lim0 + j]
+            b1 = (-lim - sol[4 + j, 0]) / a1
+            b2 = (lim - sol[4 + j, 0]) / a1
+            lo, hi = max(lo, min(b1, b2)), min(hi, max(b1, b2))
+    au = acc_u
+    if lo <= hi:
+        au = min(max(acc_u, lo), hi)
+    # the surge demand may be reduced to zero for the other channels, never reversed
+    au = min(max(au, min(0.0, acc_u)), max(0.0, acc_u))
+    a = np.empty(n)
+    for j in range(n):
+        a[j] = sol[4 + j, 0] + sol[4 + j, 1] * au
+    # an input still beyond its limit is held there and its channel equation dropped, so
+    # the other inputs are solved for the force it really gives (no hidden cancellation)
+    rows = np.full(n, -1)
+    for i in range(3):
+        rows[cols[i]] = 4 + i
+    if sway_actuated != 0.0:
+        rows[cols4[3]] = 7
+    fixed = np.zeros(n, dtype=np.bool_)
+    for _ in range(n):
+        worst, ratio = -1, 0.0
+        for j in range(n):
+            lim = vp[lim0 + j]
+            if abs(a[j]) > lim + 1e-9 and not fixed[j] and abs(a[j]) / lim > ratio:
+                worst, ratio = j, abs(a[j]) / lim
+        if worst < 0:
+            break
+        fixed[worst] = True
+        row = rows[worst]
+        for j in range(m):
+            A[row, j] = 0.0
+        A[row, 4 + worst] = 1.0
+        rhs[row, 0] = math.copysign(vp[lim0 + worst], a[worst])
+        rhs[row, 1] = 0.0
+        sol = solve_kernel(A, rhs)
+        for j in range(n):
+            a[j] = sol[4 + j, 0] + sol[4 + j, 1] * au
+    for j in range(n):
+        lim = vp[lim0 + j]
+        a_out[j] = min(max(a[j], -lim), lim)
+    for i in range(3):
+        c = cols[i]
+        limited[i] = fixed[c] or abs(a[c] - a_out[c]) > 1e-9
+    limited[0] = limited[0] or abs(au - acc_u) > 1e-9
