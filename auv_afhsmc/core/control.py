@@ -220,13 +220,16 @@ class ControlLaw:
     A law (a module of ``core/laws/``) gives its name, its kernel, its parameters
     (``PARAMETERS``, a schema section the registry adds to the controller's) and the layout of
     its own constants (``CONSTANTS``): a field named as one of its parameters takes that
-    parameter's value, and :meth:`own_constants` gives the rest (or overrides one).
+    parameter's value, and :meth:`own_constants` gives the rest (or overrides one). State of
+    its own beyond :data:`LAW_STATE` (``STATE``) follows it in :attr:`state`, from
+    :data:`N_LAW_STATE` on.
     """
 
     name = 'base'
     kernel: Any = None
     PARAMETERS: Dict[str, schema.Param] = {}
     CONSTANTS = Layout('no constants of its own', ())
+    STATE = Layout('no state of its own', ())
 
     def __init__(self, model: VehicleParams, gains: Mapping[str, Any], dt: float) -> None:
         self.model = model
@@ -287,7 +290,7 @@ class ControlLaw:
     def reset(self) -> None:
         """Forget integrator, adaptation and guidance state."""
         self.guidance.reset()
-        self.state = np.zeros(N_LAW_STATE)
+        self.state = np.zeros(N_LAW_STATE + self.STATE.size)
 
     def step(self, t: float, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
              eta_d_dot: np.ndarray) -> ControlOutput:
