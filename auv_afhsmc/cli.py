@@ -35,7 +35,9 @@ def _run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument('--duration', type=argtypes.positive, default=None,
                    help='simulated seconds (default: 120 for case1, 700 for case2)')
     p.add_argument('--output', default=None, help='recording path (default runs/<case>.mcap)')
-    p.add_argument('--law', default=None, help='controller law (afhsmc, hsmc, smc, pid)')
+    p.add_argument('--law', default=None,
+                   help='controller law, one of core.laws.LAWS (default afhsmc; '
+                   'docs/parameters.md lists them)')
     p.add_argument('--seed', type=argtypes.count(0), default=None,
                    help='seed of every random process')
     mode = p.add_mutually_exclusive_group()
