@@ -13,11 +13,12 @@ from typing import Any, Dict, Mapping, Optional
 from .. import schema
 from ..control import ControlLaw, CONTROLLER
 from ..vehicle import VehicleParams
+from .ismc import IsmcLaw
 from .pid import PidLaw
 from .sliding import HsmcLaw, SlidingLaw, SmcLaw
 
 #: every law by name, the default first
-LAWS: Dict[str, type] = {law.name: law for law in (SlidingLaw, HsmcLaw, SmcLaw, PidLaw)}
+LAWS: Dict[str, type] = {law.name: law for law in (SlidingLaw, HsmcLaw, SmcLaw, PidLaw, IsmcLaw)}
 
 
 def laws() -> Dict[str, type]:
