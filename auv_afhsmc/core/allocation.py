@@ -175,3 +175,14 @@ def allocate_kernel(vp: np.ndarray, nu: np.ndarray, acc_u: float, acc_w: float, 
         c = cols[i]
         limited[i] = fixed[c] or abs(a[c] - a_out[c]) > 1e-9
     limited[0] = limited[0] or abs(au - acc_u) > 1e-9
+
+
+@njit
+def wrench_kernel(vp: np.ndarray, a: np.ndarray, wrench: np.ndarray) -> None:
+    """The generalized force B a [N, N m] of the actuator commands ``a`` into ``wrench``."""
+    n = int(vp[_N])
+    for i in range(4):
+        acc = 0.0
+        for j in range(n):
+            acc += vp[_B + i * n + j] * a[j]
+        wrench[i] = acc

@@ -8,15 +8,18 @@ from __future__ import annotations
 
 import time
 
-from .config import run_config
 from .jit import cache_dir, ENABLED, prune_caches
-from .simulation import simulate
 
 
 def warm() -> float:
-    """Compile (or load from the cache) every kernel by running a short closed loop [s]."""
+    """Compile (or load from the cache) every kernel by running a short closed loop [s]: the
+    laws' kernels and the compiled loop are compiled for their signatures when their modules
+    are imported, so the time counts the imports too."""
     t0 = time.perf_counter()
-    for law in ('afhsmc', 'pid'):
+    from .config import run_config
+    from .laws import LAWS
+    from .simulation import simulate
+    for law in LAWS:
         simulate(run_config('case1', overrides={'controller': {'law': law}}), 0.05)
         simulate(run_config('case1', overrides={'controller': {'law': law}}), 0.05,
                  hook=lambda rec: None)

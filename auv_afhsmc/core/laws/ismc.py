@@ -30,11 +30,11 @@ from typing import Any, Dict, Mapping, Tuple
 import numpy as np
 
 from .. import schema
-from ..allocation import actuator_columns, allocate_kernel
+from ..allocation import actuator_columns, allocate_kernel, wrench_kernel
 from ..control import ControlLaw, D_S_R, D_S_U, D_S_Z, D_SAT_X, D_SN, D_SX, D_SZ, depth_rate, \
     finish_kernel, L_INT_R, L_INT_U, L_LIMITED, L_PREV_R, L_PREV_SET, law_kernel, LawParams, \
     N_LAW_STATE, rest_start_kernel
-from ..dynamics import _B, _N
+from ..dynamics import _N
 from ..guidance import guidance_kernel, GuidanceParams
 from ..guidance.params import O_COAST, O_R_REF, O_U_DOT_REF, O_U_REF
 from ..layout import Layout
@@ -119,11 +119,7 @@ def ismc_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, gp: GuidanceParam
             ls[_IE_R] += e_r * dt
     if not limited[1] and inside[1]:
         ls[_IE_Z] += e_z * dt
-    for i in range(4):
-        acc = 0.0
-        for j in range(n):
-            acc += vp[_B + i * n + j] * a[j]
-        wrench[i] = acc
+    wrench_kernel(vp, a, wrench)
     diag[:] = 0.0
     diag[D_S_U], diag[D_S_Z], diag[D_S_R] = sig[0], sig[1], sig[2]
     diag[D_SX], diag[D_SZ], diag[D_SN] = sig[0], sig[1], sig[2]

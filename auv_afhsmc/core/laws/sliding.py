@@ -40,8 +40,8 @@ from .. import schema
 from ..control import ControlLaw, D_ADAPTIVE_NORM, D_FUZZY_K, D_S_R, D_S_U, D_S_V, D_S_Z, \
     D_SAT_X, D_SN, D_SX, D_SZ, depth_rate, finish_kernel, L_INT_R, L_INT_U, L_KF, L_LIMITED, \
     L_PREV_E, L_PREV_R, L_PREV_SET, L_THETA, law_kernel, LawParams, rest_start_kernel
-from ..allocation import actuator_columns, allocate_kernel
-from ..dynamics import _B, _N, wrap_kernel
+from ..allocation import actuator_columns, allocate_kernel, wrench_kernel
+from ..dynamics import _N, wrap_kernel
 from ..fuzzy import basis_kernel, layer_weight_kernel
 from ..guidance import guidance_kernel, GuidanceParams
 from ..guidance.params import O_COAST, O_PSI_REF, O_R_REF, O_U_DOT_REF, O_U_REF, O_V_REF
@@ -175,11 +175,7 @@ def sliding_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, gp: GuidancePa
             if lk[_ADAPTIVE] != 0.0 and not limited[j]:
                 ls[k] += dt * (lk[_GAMMA] * S[j] * xi[j, i] - lk[_SIGMA] * ls[k])
             norm2 += ls[k] * ls[k]
-    for i in range(4):
-        acc = 0.0
-        for j in range(n):
-            acc += vp[_B + i * n + j] * a[j]
-        wrench[i] = acc
+    wrench_kernel(vp, a, wrench)
     diag[:] = 0.0
     diag[D_S_U], diag[D_S_Z], diag[D_S_R], diag[D_S_V] = s_u, s_z, s_r, s_v
     diag[D_SX], diag[D_SZ], diag[D_SN] = S[0], S[1], S[2]
