@@ -19,6 +19,7 @@ a digest of every source file of the core (:func:`cache_dir`): any edit starts a
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import shutil
@@ -113,19 +114,47 @@ def function_type(sig: Any) -> Any:
     return None if numba is None else numba.types.FunctionType(sig)
 
 
-def njit_typed(sig: Any) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
-    """:func:`njit` compiled at once for ``sig`` alone (:func:`signature`); a kernel passed to
-    another as a first-class function needs it. Without numba the function is unchanged."""
-    def wrap(func: Callable[..., Any]) -> Callable[..., Any]:
-        if numba is None:
-            return func
-        old = numba.config.CACHE_DIR
-        numba.config.CACHE_DIR = cache_dir()
-        try:
-            return numba.njit(sig, cache=True, nogil=True)(func)
-        finally:
-            numba.config.CACHE_DIR = old
+class TypedKernel:
+    """A kernel compiled for one signature (:func:`njit_typed`) on its first use, not when its
+    module is imported: a process that never runs it (a node that only reads a parameters
+    file) pays no compile, and one that does loads it from the cache."""
+
+    def __init__(self, func: Callable[..., Any], sig: Any) -> None:
+        self.py_func = func
+        self.signature = sig
+        self._compiled: Any = None
+        functools.update_wrapper(self, func)
+
+    @property
+    def dispatcher(self) -> Any:
+        """The compiled function: what a kernel taking it as a first-class function gets."""
+        if self._compiled is None:
+            old = numba.config.CACHE_DIR
+            numba.config.CACHE_DIR = cache_dir()
+            try:
+                self._compiled = numba.njit(self.signature, cache=True, nogil=True)(
+                    self.py_func)
+            finally:
+                numba.config.CACHE_DIR = old
+        return self._compiled
+
+    def __call__(self, *args: Any) -> Any:
+        return self.dispatcher(*args)
+
+
+def njit_typed(sig: Any) -> Callable[[Callable[..., Any]], Any]:
+    """:func:`njit` for ``sig`` alone (:func:`signature`), compiled on first use
+    (:class:`TypedKernel`); a kernel passed to another as a first-class function needs it.
+    Without numba the function is unchanged."""
+    def wrap(func: Callable[..., Any]) -> Any:
+        return func if numba is None else TypedKernel(func, sig)
     return wrap
+
+
+def compiled(kernel: Any) -> Any:
+    """What to pass to a compiled kernel for ``kernel``: its dispatcher, or the function
+    itself without numba."""
+    return getattr(kernel, 'dispatcher', kernel)
 
 
 #: numba types of the kernels' float vectors: writable, and read-only (a packed model)

@@ -19,7 +19,7 @@ from .control import ControlLaw, ControlOutput, LAW_KERNEL, LAW_SIGNATURE, LawPa
 from .dynamics import M_APPLIED, M_DISTURBANCE, M_ETA, M_ETA_TRUE, M_NU, measure_kernel, \
     N_MEASUREMENT
 from .guidance import GuidanceParams, N_OUT
-from .jit import FLOATS, FLOATS_RO, njit_typed, numba, signature
+from .jit import compiled, FLOATS, FLOATS_RO, njit_typed, numba, signature
 from .laws import make_law
 from .layout import Layout
 from .plant import advance_kernel, command_kernel, Plant, PlantOutput
@@ -167,7 +167,7 @@ def _simulate_compiled(config, plant: Plant, law: ControlLaw, traj: Trajectory, 
     for k0 in range(0, n, 500):
         k1 = min(n, k0 + 500)
         run_kernel(k0, k1, period, nsub, h, law.params, law.constants, law.state, g.p, g.geo,
-                   g.state, law.kernel, law.model_packed, plant.packed, x, plant._u,
+                   g.state, compiled(law.kernel), law.model_packed, plant.packed, x, plant._u,
                    env.packed, env.state, gm_z, noise, kind[0], kind[1],
                    1.0 / float(traj.params['rate']), loop, eta_d, eta_d_dot, rec['eta'],
                    rec['nu'], rec['eta_d'], rec['wrench'], rec['applied'], rec['disturbance'],

@@ -12,9 +12,8 @@ from .jit import cache_dir, ENABLED, prune_caches
 
 
 def warm() -> float:
-    """Compile (or load from the cache) every kernel by running a short closed loop [s]: the
-    laws' kernels and the compiled loop are compiled for their signatures when their modules
-    are imported, so the time counts the imports too."""
+    """Compile (or load from the cache) every kernel by running a short closed loop of every
+    law, compiled and stepped from Python [s] (the imports counted)."""
     t0 = time.perf_counter()
     from .config import run_config
     from .laws import LAWS
