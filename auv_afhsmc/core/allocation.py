@@ -17,6 +17,19 @@ from .jit import njit
 from .vehicle import VehicleParams
 
 
+#: the actuator layout's constants that a law using :func:`allocate_kernel` keeps among its
+#: own (:func:`actuator_constants`): a sway input (0/1), the sign of the sway's response to the
+#: yaw input, the actuator columns of X, Z, N and Y
+ACTUATOR_FIELDS = ('sway_actuated', 'sigma_v', 'col_x', 'col_z', 'col_n', 'col_y')
+
+
+def actuator_constants(model: VehicleParams, who: str = 'this law') -> Dict[str, float]:
+    """The :data:`ACTUATOR_FIELDS` of a model, as floats (:func:`actuator_columns`)."""
+    cols, sway, sigma_v = actuator_columns(model, who)
+    return {'sway_actuated': float(sway), 'sigma_v': sigma_v, 'col_x': float(cols[0]),
+            'col_z': float(cols[2]), 'col_n': float(cols[3]), 'col_y': float(cols.get(1, 0))}
+
+
 def actuator_columns(model: VehicleParams, who: str = 'this law'
                      ) -> Tuple[Dict[int, int], bool, float]:
     """The actuator column that gives most of each DOF's force ({dof: column}), whether sway

@@ -21,7 +21,7 @@ from .guidance import floats, GuidanceParams, line_constants, LineConstants, may
     ThrustDirectionGuidance, turn_drift
 from .guidance.layout import Geometry
 from .guidance.params import O_CROSS_TRACK, O_DIST, O_PSI_REF, O_R_REF, O_REVERSE, O_U_REF
-from .jit import FLOATS, FLOATS_RO, function_type, njit, njit_typed, signature
+from .jit import FLOATS, FLOATS_RO, function_type, njit, njit_typed, signature, typeof
 from .layout import Layout
 from .rest import N_REST_STATE, PARAMETERS as REST_PARAMETERS, rest_kernel, rest_params, \
     RestParams, resting_kernel
@@ -95,11 +95,13 @@ LawParams = namedtuple('LawParams', _LawFields._fields + RestParams._fields)  # 
 #: state, the packed nominal model (read only), the state and reference, and out the guidance
 #: output, the wrench and the diagnostics. A law's kernel is compiled for it alone
 #: (:data:`law_kernel`), so the compiled loop takes any law's as an argument (:data:`LAW_KERNEL`)
-LAW_SIGNATURE = signature(
-    LawParams(*([0.0] * len(LawParams._fields))), FLOATS_RO, FLOATS,
+LAW_PARAMS_TYPE, GUIDANCE_PARAMS_TYPE, GEOMETRY_TYPE = (typeof(v) for v in (
+    LawParams(*([0.0] * len(LawParams._fields))),
     GuidanceParams(*(float(v) for v in GuidanceParams())),
     Geometry(*([0.0] * (len(Geometry._fields) - 1)),
-             LineConstants(*(float(v) for v in LineConstants()))),
+             LineConstants(*(float(v) for v in LineConstants())))))
+LAW_SIGNATURE = signature(
+    LAW_PARAMS_TYPE, FLOATS_RO, FLOATS, GUIDANCE_PARAMS_TYPE, GEOMETRY_TYPE,
     FLOATS, FLOATS_RO, FLOATS, FLOATS, FLOATS, FLOATS, FLOATS, FLOATS, FLOATS)
 LAW_KERNEL = function_type(LAW_SIGNATURE)
 law_kernel = njit_typed(LAW_SIGNATURE)
@@ -162,11 +164,6 @@ def finish_kernel(lp: LawParams, ls: np.ndarray, gs: np.ndarray, geo: Tuple, vp:
     note_wrench_kernel(gs, geo, vp, nu, wrench)
     guidance_diagnostics_kernel(go, diag)
     diag[D_RESTING] = 1.0 if resting else 0.0
-
-
-def gain(g: Mapping[str, Any], name: str) -> float:
-    """A controller parameter from ``g``, or its default (:data:`CONTROLLER`)."""
-    return float(g.get(name, CONTROLLER[name].default))
 
 
 def channel_lags(model: VehicleParams) -> Tuple[float, float, float]:
@@ -236,13 +233,13 @@ class ControlLaw:
         self.gains = dict(gains)
         self.dt = float(dt)
         g = self.gains
+        p = self.parameter
         self.limits = model.B @ model.limits  # per-DOF force limit of the layout [N, N m]
         lags = channel_lags(model)
-        k, delta, phi = (gain(g, n) for n in ('sliding.k', 'sliding.delta', 'sliding.phi'))
+        k, delta, phi = (p(n) for n in ('sliding.k', 'sliding.delta', 'sliding.phi'))
         inertia = (model.M[0, 0], model.M[2, 2], model.M[3, 3])
         rates = reaching_rates(tuple((k + delta / phi) / m for m in inertia), lags,
-                               gain(g, 'sliding.lag_ratio'),
-                               gain(g, 'sliding.rate_max') / self.dt)
+                               p('sliding.lag_ratio'), p('sliding.rate_max') / self.dt)
         gp = GuidanceParams(**{k: float(v) for k, v in schema.section(gains, 'guidance').items()})
         line = None
         if gp.puck_tau > 0.0 and \

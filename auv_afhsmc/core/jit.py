@@ -87,13 +87,16 @@ def prune_caches(keep: int = 2) -> List[str]:
 def njit(func: Callable[..., Any]) -> Callable[..., Any]:
     """Compile ``func`` in nopython mode (cached in :func:`cache_dir`), or return it unchanged
     without numba."""
-    if numba is None:
-        return func
+    return func if numba is None else _compile(func)
+
+
+def _compile(func: Callable[..., Any], *sig: Any) -> Any:
+    """numba.njit of ``func`` (for ``sig`` alone when given), cached in :func:`cache_dir`."""
     # numba picks a function's cache directory when it is decorated, from config.CACHE_DIR
     old = numba.config.CACHE_DIR
     numba.config.CACHE_DIR = cache_dir()
     try:
-        return numba.njit(cache=True, nogil=True)(func)
+        return numba.njit(*sig, cache=True, nogil=True)(func)
     finally:
         numba.config.CACHE_DIR = old
 
@@ -103,8 +106,13 @@ def signature(*args: Any) -> Any:
     taken) or as numba types; None without numba."""
     if numba is None:
         return None
-    return numba.types.void(*(a if isinstance(a, numba.types.Type) else numba.typeof(a)
+    return numba.types.void(*(a if isinstance(a, numba.types.Type) else typeof(a)
                               for a in args))
+
+
+def typeof(sample: Any) -> Any:
+    """numba's type of a sample value; None without numba."""
+    return None if numba is None else numba.typeof(sample)
 
 
 def function_type(sig: Any) -> Any:
@@ -129,13 +137,7 @@ class TypedKernel:
     def dispatcher(self) -> Any:
         """The compiled function: what a kernel taking it as a first-class function gets."""
         if self._compiled is None:
-            old = numba.config.CACHE_DIR
-            numba.config.CACHE_DIR = cache_dir()
-            try:
-                self._compiled = numba.njit(self.signature, cache=True, nogil=True)(
-                    self.py_func)
-            finally:
-                numba.config.CACHE_DIR = old
+            self._compiled = _compile(self.py_func, self.signature)
         return self._compiled
 
     def __call__(self, *args: Any) -> Any:

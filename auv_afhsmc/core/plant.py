@@ -11,8 +11,9 @@ import numpy as np
 
 from . import schema
 from .disturbance import env_advance_kernel, env_input_kernel, Environment, EnvironmentParams
-from .dynamics import _N, command_kernel, measure_kernel, MEASUREMENT, pack_vehicle, rk4_kernel, \
-    state_vector, wrap_angle, wrap_kernel
+from .dynamics import _N, command_kernel, M_APPLIED, M_DISTURBANCE, M_ETA, M_ETA_TRUE, M_NU, \
+    measure_kernel, N_MEASUREMENT, pack_vehicle, rk4_kernel, state_vector, wrap_angle, \
+    wrap_kernel
 from .jit import njit
 from .vehicle import VehicleParams
 
@@ -109,6 +110,7 @@ class Plant:
 
     def output(self) -> PlantOutput:
         """The state and forces at the current time."""
-        out = np.empty((MEASUREMENT.size, 4))
+        out = np.empty((N_MEASUREMENT, 4))
         measure_kernel(self.x, self._u, self.packed, self.env.noise_draws(1)[0], out)
-        return PlantOutput(t=self.t, **{f: out[MEASUREMENT.at(f)] for f in MEASUREMENT.names})
+        return PlantOutput(t=self.t, eta=out[M_ETA], nu=out[M_NU], applied=out[M_APPLIED],
+                           disturbance=out[M_DISTURBANCE], eta_true=out[M_ETA_TRUE])

@@ -14,8 +14,8 @@ from typing import Any, Callable, Dict, List, Mapping, Optional
 
 import numpy as np
 
-from .control import ControlLaw, ControlOutput, LAW_KERNEL, LAW_SIGNATURE, LawParams, \
-    STATE_FIELDS
+from .control import ControlLaw, ControlOutput, GEOMETRY_TYPE, GUIDANCE_PARAMS_TYPE, LAW_KERNEL, \
+    LAW_PARAMS_TYPE, LAW_SIGNATURE, LawParams, STATE_FIELDS
 from .dynamics import M_APPLIED, M_DISTURBANCE, M_ETA, M_ETA_TRUE, M_NU, measure_kernel, \
     N_MEASUREMENT
 from .guidance import GuidanceParams, N_OUT
@@ -70,8 +70,8 @@ class SimResult:
 
 #: :func:`run_kernel`'s signature: compiled once for every law, whose kernel is an argument
 _RUN_SIGNATURE = signature(
-    int64, int64, float64, int64, float64, LAW_SIGNATURE.args[0], FLOATS_RO, FLOATS,
-    LAW_SIGNATURE.args[3], LAW_SIGNATURE.args[4], FLOATS, LAW_KERNEL, FLOATS_RO, FLOATS_RO,
+    int64, int64, float64, int64, float64, LAW_PARAMS_TYPE, FLOATS_RO, FLOATS,
+    GUIDANCE_PARAMS_TYPE, GEOMETRY_TYPE, FLOATS, LAW_KERNEL, FLOATS_RO, FLOATS_RO,
     FLOATS, FLOATS, FLOATS_RO, FLOATS, FLOATS_RO, ROWS_RO, int64, FLOATS_RO, float64, FLOATS,
     FLOATS, FLOATS, ROWS, ROWS, ROWS, ROWS, ROWS, ROWS, ROWS) if LAW_SIGNATURE else None
 

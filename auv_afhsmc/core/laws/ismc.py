@@ -30,7 +30,7 @@ from typing import Any, Dict, Mapping, Tuple
 import numpy as np
 
 from .. import schema
-from ..allocation import actuator_columns, allocate_kernel, wrench_kernel
+from ..allocation import ACTUATOR_FIELDS, actuator_constants, allocate_kernel, wrench_kernel
 from ..control import ControlLaw, D_S_R, D_S_U, D_S_Z, D_SAT_X, D_SN, D_SX, D_SZ, depth_rate, \
     finish_kernel, L_INT_R, L_INT_U, L_LIMITED, L_PREV_R, L_PREV_SET, law_kernel, LawParams, \
     N_LAW_STATE, rest_start_kernel
@@ -53,11 +53,7 @@ PARAMETERS: Dict[str, schema.Param] = {
 #: its own constants: the parameters (``ismc.lambda_z`` bounded), the boundary layer, and the
 #: actuator layout's
 CONSTANTS = Layout('ismc constants', (
-    *PARAMETERS, 'sliding.phi',
-    'sway_actuated',       # 1: a sway input (4 actuators)
-    'sigma_v',             # sign of the sway's response to the yaw input
-    'col_x', 'col_z', 'col_n', 'col_y',                  # actuator column of X, Z, N, Y
-))
+    *PARAMETERS, 'sliding.phi', *ACTUATOR_FIELDS))
 _LAM, _LAM_Z, _W, _PHI, _SWAY, _SIGMA_V, _COL_X, _COL_Z, _COL_N, _COL_Y = (
     CONSTANTS.at(f) for f in CONSTANTS.names)
 #: its own state, after the shared law state: the integrals of e (surge, yaw, depth)
@@ -138,10 +134,7 @@ class IsmcLaw(ControlLaw):
     STATE = STATE
 
     def __init__(self, model: VehicleParams, gains: Mapping[str, Any], dt: float) -> None:
-        cols, sway, sigma_v = actuator_columns(model, 'ismc')
-        self._layout = dict(sway_actuated=float(sway), sigma_v=sigma_v, col_x=float(cols[0]),
-                            col_z=float(cols[2]), col_n=float(cols[3]),
-                            col_y=float(cols.get(1, 0)))
+        self._layout = actuator_constants(model, 'ismc')
         super().__init__(model, gains, dt)
 
     def own_constants(self, lags: Tuple[float, ...], rates: Tuple[float, ...]

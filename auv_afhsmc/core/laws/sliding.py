@@ -40,7 +40,7 @@ from .. import schema
 from ..control import ControlLaw, D_ADAPTIVE_NORM, D_FUZZY_K, D_S_R, D_S_U, D_S_V, D_S_Z, \
     D_SAT_X, D_SN, D_SX, D_SZ, depth_rate, finish_kernel, L_INT_R, L_INT_U, L_KF, L_LIMITED, \
     L_PREV_E, L_PREV_R, L_PREV_SET, L_THETA, law_kernel, LawParams, rest_start_kernel
-from ..allocation import actuator_columns, allocate_kernel, wrench_kernel
+from ..allocation import ACTUATOR_FIELDS, actuator_constants, allocate_kernel, wrench_kernel
 from ..dynamics import _N, wrap_kernel
 from ..fuzzy import basis_kernel, layer_weight_kernel
 from ..guidance import guidance_kernel, GuidanceParams
@@ -78,9 +78,7 @@ PARAMETERS: Dict[str, schema.Param] = {
 CONSTANTS = Layout('sliding-law constants', (
     *PARAMETERS, 'sliding.phi',
     'hierarchical', 'fuzzy_weight', 'adaptive', 'sgn',   # the variant's flags (0/1)
-    'sway_actuated',       # 1: a sway input (4 actuators)
-    'sigma_v',             # sign of the sway's response to the yaw input
-    'col_x', 'col_z', 'col_n', 'col_y',                  # actuator column of X, Z, N, Y
+    *ACTUATOR_FIELDS,
 ))
 _K1, _K2, _LAM, _C_V, _K_FIXED, _W_MAX, _E_SCALE, _EDOT_SCALE, _GAMMA, _SIGMA, _A_SCALE, _PHI = (
     CONSTANTS.at(f) for f in ('sliding.k1', 'sliding.k2', 'sliding.lambda', 'sliding.c_v',
@@ -199,13 +197,10 @@ class SlidingLaw(ControlLaw):
     CONSTANTS = CONSTANTS
 
     def __init__(self, model: VehicleParams, gains: Mapping[str, Any], dt: float) -> None:
-        cols, self.sway_actuated, sigma_v = actuator_columns(model, 'the sliding laws')
         self._layout = dict(
             hierarchical=float(self.hierarchical), fuzzy_weight=float(self.fuzzy_weight),
             adaptive=float(self.adaptive), sgn=float(self.switching == 'sgn'),
-            sway_actuated=float(self.sway_actuated), sigma_v=sigma_v,
-            col_x=float(cols[0]), col_z=float(cols[2]), col_n=float(cols[3]),
-            col_y=float(cols.get(1, 0)))
+            **actuator_constants(model, 'the sliding laws'))
         super().__init__(model, gains, dt)
 
     def own_constants(self, lags: Tuple[float, ...], rates: Tuple[float, ...]
