@@ -5,7 +5,7 @@ from setuptools import find_packages, setup
 
 PACKAGE = 'auv_afhsmc'
 # the nodes, one executable each
-NODES = ('plant', 'controller', 'trajectory', 'recorder', 'player')
+NODES = ('plant', 'controller', 'trajectory', 'estimator', 'recorder', 'player')
 
 console_scripts = [f'auv-afhsmc = {PACKAGE}.cli:main']
 for _node in NODES:

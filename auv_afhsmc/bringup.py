@@ -33,6 +33,11 @@ PLANT_TOPICS = ('pose', 'twist', 'odom', 'applied_wrench', 'disturbance', 'setpo
                 'setpoint_twist')
 
 
+#: ... and with the sensors on, what they and the estimator publish (ros.graph.SENSOR_TOPICS)
+ESTIMATOR_TOPICS = ('imu/data', 'dvl/twist', 'depth/pressure', 'gnss/pose', 'usbl/pose',
+                    'estimate/odom')
+
+
 class NodeFailed(RuntimeError):
     """A node of the graph exited before the run was over."""
 
@@ -109,7 +114,7 @@ class Graph:
     def __init__(self, params_file: str, output: str, env: Optional[Dict[str, str]] = None,
                  log_dir: Optional[str] = None, vehicles: int = 1,
                  vehicle_args: Optional[Dict[str, Dict[str, List[str]]]] = None,
-                 per_process: Optional[int] = None) -> None:
+                 per_process: Optional[int] = None, estimator: bool = False) -> None:
         self.params_file = params_file
         self.output = output
         self.env = dict(os.environ if env is None else env)
@@ -125,6 +130,11 @@ class Graph:
         #: a fleet records on the wall clock (each vehicle has its own sim clock)
         self.recorder_sim_time = not self.fleet
         self.logs: Dict[str, str] = {}
+        #: the plant simulates its sensors: each vehicle gets an estimator node too
+        self.estimator = estimator
+        if estimator and self.per_process:
+            raise ValueError('the estimator runs in the one-process-per-node graph '
+                             '(--per-process 0, or one vehicle)')
 
     def _name(self, node: str, ns: str) -> str:
         return node if not self.fleet else f'{node}@{ns}'
@@ -191,6 +201,8 @@ class Graph:
             self._containers()          # they add their controllers once the recorder listens
         else:
             for ns in self.namespaces:
+                if self.estimator:      # before the plant: it hears the first samples
+                    self._vehicle('estimator', ns, ['-p', 'use_sim_time:=true'])
                 for node, extra in NODE_ARGS[:2]:
                     self._vehicle(node, ns, extra)
         # the lockstep plant holds t = 0 until the first command: the controller starts once
@@ -198,7 +210,8 @@ class Graph:
         # when the plant and the recorder both listen to it
         needles = []
         for ns in self.namespaces:
-            needles += [f'matched {ns}/{t}' for t in PLANT_TOPICS]
+            needles += [f'matched {ns}/{t}' for t in PLANT_TOPICS +
+                        (ESTIMATOR_TOPICS if self.estimator else ())]
             needles.append(f'matched {clock_topic(ns, self.fleet)}')
         if self._publishes_tf():
             needles.append('matched /tf')
@@ -351,8 +364,10 @@ def run(config: Dict[str, Dict[str, Any]], duration: float, output: str,
     params = os.path.splitext(os.path.abspath(output))[0] + '.params.yaml'
     with open(params, 'w') as fh:
         fh.write(to_params_yaml(config))
+    sensing = bool(config.get('plant', {}).get('sensors.enabled', False))
     graph = Graph(params, os.path.abspath(output), env, vehicles=vehicles,
-                  vehicle_args=fleet_args(config, vehicles), per_process=per_process)
+                  vehicle_args=fleet_args(config, vehicles),
+                  per_process=0 if sensing else per_process, estimator=sensing)
     if wall_log_time:
         graph.recorder_sim_time = False
     failure: Optional[NodeFailed] = None

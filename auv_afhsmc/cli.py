@@ -40,6 +40,9 @@ def _run_args(p: argparse.ArgumentParser) -> None:
                    'docs/parameters.md lists them)')
     p.add_argument('--seed', type=argtypes.count(0), default=None,
                    help='seed of every random process')
+    p.add_argument('--estimate', action='store_true',
+                   help='simulate the navigation sensors and run the controller on the '
+                   "estimator's odometry (docs/estimation.md)")
     mode = p.add_mutually_exclusive_group()
     mode.add_argument('--lockstep', dest='mode', action='store_const', const='lockstep')
     mode.add_argument('--realtime', dest='mode', action='store_const', const='realtime')
@@ -62,6 +65,10 @@ def overrides_of(a: argparse.Namespace) -> Dict[str, Dict[str, Any]]:
         out['plant'] = {'seed': a.seed}
     if getattr(a, 'mode', None):
         out.setdefault('plant', {})['mode'] = a.mode
+    if getattr(a, 'estimate', False):
+        from .core.estimator import TOPIC
+        out.setdefault('plant', {})['sensors.enabled'] = True
+        out.setdefault('controller', {})['state_topic'] = TOPIC
     return out
 
 

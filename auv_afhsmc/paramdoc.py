@@ -20,12 +20,14 @@ DOC = Path(__file__).resolve().parents[1] / 'docs' / 'parameters.md'
 
 _WHAT = {
     'plant': 'The plant simulator (`plant_node`): the vehicle it simulates (`vehicle.*`), its '
-             'timing, disturbances and measurement noise',
+             'timing, disturbances, measurement noise and navigation sensors (`sensors.*`)',
     'controller': 'The controller (`controller_node`): the law, its gains, the guidance and the '
                   'nominal model it is built on (`model.*`)',
     'trajectory': 'The set-point and trajectory generator (`trajectory_node`)',
     'recorder': 'The MCAP recorder (`recorder_node`)',
     'player': 'The MCAP player (`player_node`)',
+    'estimator': 'The state estimator, an EKF on the navigation sensors (`estimator_node`, '
+                 'docs/estimation.md)',
 }
 
 

@@ -10,7 +10,8 @@ from rclpy.serialization import deserialize_message
 
 from .core.bag import read_bag
 from .core.control import FIELD_INDEX, STATE_FIELDS
-from .core.metrics import DOFS, run_metrics, table
+from .core.estimator import TOPIC as ESTIMATE_TOPIC
+from .core.metrics import DOFS, estimation_metrics, run_metrics, table
 from .ros import convert
 from .ros.messages import message_class
 
@@ -38,6 +39,10 @@ def load_run(path: str, namespace: str = '/auv') -> Dict[str, Any]:
             row = convert.wrench_from_msg(msg)
         elif rel == 'twist':
             row = convert.twist_from_msg(msg)
+        elif rel == ESTIMATE_TOPIC:
+            # eta and the covariance of x, y, z, yaw (rows and columns 0, 1, 2, 5 of the pose's)
+            c = np.array(msg.pose.covariance).reshape(6, 6)[np.ix_((0, 1, 2, 5), (0, 1, 2, 5))]
+            row = np.concatenate((convert.odom_from_msg(msg)[0], c.ravel()))
         elif rel == 'controller/state':
             row = np.array(msg.data)
             if len(row) > len(STATE_FIELDS):
@@ -72,6 +77,9 @@ def metrics_of(run: Dict[str, Any], window: Optional[Sequence[float]] = None) ->
         res['adaptive_norm_final'] = float(st[-1, FIELD_INDEX['adaptive_norm']])
         res['saturated_fraction'] = {k: float(np.mean(st[:, FIELD_INDEX[f'sat_{k}']]))
                                      for k in ('X', 'Z', 'N')}
+    if ESTIMATE_TOPIC in run:
+        te, est = run[ESTIMATE_TOPIC]
+        res.update(estimation_metrics(t, eta, te, est[:, :4], est[:, 4:].reshape(-1, 4, 4), w))
     return res
 
 
@@ -135,7 +143,32 @@ def plot(run: Dict[str, Any], out_dir: str, title: str = '') -> list:
     ax.legend(loc='best')
     ax.set_title('top view (odom, z up)')
     files.append(_save(fig, out_dir, 'path.png'))
+    if ESTIMATE_TOPIC in run:
+        files.append(_plot_estimate(run, out_dir))
     return files
+
+
+def _plot_estimate(run: Dict[str, Any], out_dir: str) -> str:
+    """estimate.png: the estimate's error against the truth per DOF, in its 3-sigma band."""
+    import matplotlib.pyplot as plt
+    t, eta = run['pose']
+    te, est = run[ESTIMATE_TOPIC]
+    common, i, j = np.intersect1d(np.round(t * 1e6), np.round(te * 1e6), return_indices=True)
+    e = est[j, :4] - eta[i]
+    e[:, 3] = (e[:, 3] + np.pi) % (2.0 * np.pi) - np.pi
+    sd = np.sqrt(est[j][:, 4:].reshape(-1, 4, 4)[:, range(4), range(4)])
+    fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
+    for k, (ax, d) in enumerate(zip(axes, DOFS)):
+        ax.fill_between(t[i], -3 * sd[:, k], 3 * sd[:, k], color='0.85', label='3 sigma')
+        ax.plot(t[i], e[:, k], lw=0.8, label='estimate - truth')
+        ax.set_ylabel(f"{d} [{'rad' if d == 'psi' else 'm'}]")
+        ax.set_ylim(-6 * np.median(sd[:, k]), 6 * np.median(sd[:, k]))
+        ax.grid(True, lw=0.3)
+    axes[0].legend(loc='upper right')
+    axes[0].set_title('estimation error and its 3-sigma band')
+    axes[-1].set_xlabel('t [s]')
+    fig.tight_layout()
+    return _save(fig, out_dir, 'estimate.png')
 
 
 def _save(fig: Any, out_dir: str, name: str) -> str:

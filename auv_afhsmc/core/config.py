@@ -18,11 +18,13 @@ from typing import Any, Dict, Iterable, Mapping, Optional, Tuple
 import yaml
 
 from . import schema
+from .estimator import SCHEMA as ESTIMATOR
 from .laws import controller_schema
+from .plant import SCHEMA as PLANT
 from .trajectory import TRAJECTORY
 from .vehicle import VehicleParams
 
-NODES = ('plant', 'controller', 'trajectory', 'recorder', 'player')
+NODES = ('plant', 'controller', 'trajectory', 'estimator', 'recorder', 'player')
 CASES = ('case1', 'case2')
 #: the vehicle of the paper's Table 3, the default
 DEFAULT_VEHICLE = 'paper'
@@ -30,8 +32,8 @@ DEFAULT_VEHICLE = 'paper'
 
 def node_schemas() -> Dict[str, Dict[str, schema.Param]]:
     """The parameter schema of each node that the run configuration fills in."""
-    return {'plant': schema.PLANT, 'controller': controller_schema(),
-            'trajectory': TRAJECTORY}
+    return {'plant': PLANT, 'controller': controller_schema(), 'trajectory': TRAJECTORY,
+            'estimator': ESTIMATOR}
 
 
 def config_dir() -> Path:
@@ -128,6 +130,7 @@ def run_config(case: Optional[str] = 'case1', params_files: Iterable[str] = (),
     if overrides:
         layers.append(overrides)
     merged = merge(layers)
+    _follow(merged)
     schemas = node_schemas()
     for node, values in merged.items():
         if node in schemas:
@@ -139,6 +142,23 @@ def run_config(case: Optional[str] = 'case1', params_files: Iterable[str] = (),
             if unknown:
                 raise ValueError(f'{node}: unknown parameter {unknown[0]!r}')
     return merged
+
+
+def _follow(merged: Dict[str, Dict[str, Any]]) -> None:
+    """The estimator's parameters its section leaves out that follow the run: its nominal
+    model is the controller's (``model.*``), its step the control period, its prior the
+    plant's initial pose."""
+    est = merged.setdefault('estimator', {})
+    try:
+        ctrl = schema.resolve(controller_schema(), merged.get('controller', {}), strict=False)
+        plant = schema.resolve(PLANT, merged.get('plant', {}), strict=False)
+    except ValueError:
+        return                  # the checks of run_config name the bad value
+    for k, v in ctrl.items():
+        if k.startswith('model.'):
+            est.setdefault(k, v)
+    est.setdefault('period', plant['control_period'])
+    est.setdefault('initial_pose', plant['initial_pose'])
 
 
 def plant_vehicle(config: Mapping[str, Mapping[str, Any]]) -> VehicleParams:

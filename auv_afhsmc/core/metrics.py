@@ -9,7 +9,7 @@ run, as ``shared/tools/mcap_metrics.py`` takes it, and the largest error in that
 """
 from __future__ import annotations
 
-from typing import Any, Dict, Optional, Sequence
+from typing import Any, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -124,6 +124,10 @@ def table(res: Dict[str, Any]) -> str:
         w = res['wrench_window']
         lines.append('commands in the window, RMS / peak-to-peak [N, N m]: ' + ', '.join(
             f"{k} {w['rms'][k]:.4f} / {w['peak_to_peak'][k]:.4f}" for k in w['rms']))
+    if 'estimate_rms_error' in res:
+        lines.append('estimate - truth, RMS [m, rad]: ' + ', '.join(
+            f'{k} {v:.4f}' for k, v in res['estimate_rms_error'].items()) +
+            f"; mean NEES {res['estimate_nees_mean']:.2f} (4 when consistent)")
     return '\n'.join(lines)
 
 
@@ -174,3 +178,32 @@ def criteria(t: np.ndarray, eta: np.ndarray, eta_d: np.ndarray, wrench: np.ndarr
             'psi_overshoot_rad': over,
             'rest_rms': [float(x) for x in rms], 'rest_p2p': [float(x) for x in p2p],
             'ok': bool(ok)}
+
+
+def estimation_metrics(t: np.ndarray, eta: np.ndarray, t_est: np.ndarray, eta_est: np.ndarray,
+                       cov: np.ndarray, window: Optional[Tuple[float, float]] = None
+                       ) -> Dict[str, Any]:
+    """How well an estimate (``eta_est`` at ``t_est``, covariance ``cov`` (n, 4, 4) of x, y, z
+    and psi) follows the truth (``eta`` at ``t``), at the stamps the two share (after the
+    estimator's first second, or in ``window`` [s, absolute]): per DOF the RMS error [m, rad]
+    and the share of samples inside 3 sigma [-]; the mean NEES of the four [-] (4 for a
+    consistent filter).
+    """
+    common, i, j = np.intersect1d(np.round(t * 1e6), np.round(t_est * 1e6),
+                                  return_indices=True)
+    keep = (t[i] >= t_est[0] + 1.0) if window is None else \
+        (t[i] >= window[0]) & (t[i] <= window[1])
+    i, j = i[keep], j[keep]
+    if len(i) == 0:
+        return {}
+    e = eta_est[j] - eta[i]
+    e[:, 3] = (e[:, 3] + np.pi) % (2.0 * np.pi) - np.pi
+    C = cov[j]
+    nees = np.einsum('ni,ni->n', e, np.linalg.solve(C, e[:, :, None])[:, :, 0])
+    sd = np.sqrt(np.einsum('nii->ni', C))
+    return {'estimate_samples': int(len(i)),
+            'estimate_rms_error': {d: float(np.sqrt(np.mean(e[:, k] ** 2)))
+                                   for k, d in enumerate(DOFS)},
+            'estimate_within_3sigma': {d: float(np.mean(np.abs(e[:, k]) <= 3.0 * sd[:, k]))
+                                       for k, d in enumerate(DOFS)},
+            'estimate_nees_mean': float(np.mean(nees))}

@@ -5,7 +5,7 @@ The plant node and the headless simulator both drive this class, so they run the
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping, Optional, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -15,7 +15,11 @@ from .dynamics import _N, command_kernel, M_APPLIED, M_DISTURBANCE, M_ETA, M_ETA
     measure_kernel, N_MEASUREMENT, pack_vehicle, rk4_kernel, state_vector, wrap_angle, \
     wrap_kernel
 from .jit import njit
+from .sensors import Measurement, SCHEMA as SENSORS, SensorSuite
 from .vehicle import VehicleParams
+
+#: the plant's parameters: the simulator's (``schema.PLANT``) and its sensors' (``sensors.*``)
+SCHEMA: Dict[str, schema.Param] = {**schema.PLANT, **SENSORS}
 
 
 @dataclass(frozen=True)
@@ -54,13 +58,15 @@ def advance_kernel(x: np.ndarray, u: np.ndarray, t: float, n: int, h: float, vp:
 class Plant:
     """A 4-DOF AUV simulated with fixed-step RK4 (``physics_dt``) and a ZOH command.
 
-    :param params: plant parameters (names of ``schema.PLANT``; missing ones take defaults).
+    :param params: plant parameters (names of :data:`SCHEMA`; missing ones take defaults).
     :raises ValueError: on a bad or unknown parameter.
     """
 
     def __init__(self, params: Optional[Mapping[str, Any]] = None) -> None:
-        p = schema.resolve(schema.PLANT, params or {})
+        p = schema.resolve(SCHEMA, params or {})
         self.params = p
+        #: the navigation sensors (``sensors.*``), sampled by :meth:`measure`
+        self.sensors = SensorSuite(p)
         self.vehicle = VehicleParams.from_dict(schema.section(p, 'vehicle'))
         self.packed = pack_vehicle(self.vehicle)
         self.dt = float(p['physics_dt'])
@@ -107,6 +113,11 @@ class Plant:
         n, h = self.substeps(duration)
         self.x, self.t = advance_kernel(self.x, self._u, self.t, n, h, self.packed,
                                         self.env.packed, self.env.state, self.env.draws(n))
+
+    def measure(self) -> List[Measurement]:
+        """The sensor samples delivered now (none unless ``sensors.enabled``): each sensor
+        samples the present state when due and is delivered after its latency."""
+        return self.sensors.step(self.t, self.x, self._u, self.packed)
 
     def output(self) -> PlantOutput:
         """The state and forces at the current time."""

@@ -16,6 +16,7 @@ import numpy as np
 
 from .control import ControlLaw, ControlOutput, GEOMETRY_TYPE, GUIDANCE_PARAMS_TYPE, LAW_KERNEL, \
     LAW_PARAMS_TYPE, LAW_SIGNATURE, LawParams, STATE_FIELDS
+from .estimator import Estimator, TOPIC as ESTIMATE_TOPIC
 from .dynamics import M_APPLIED, M_DISTURBANCE, M_ETA, M_ETA_TRUE, M_NU, measure_kernel, \
     N_MEASUREMENT
 from .guidance import GuidanceParams, N_OUT
@@ -23,6 +24,7 @@ from .jit import compiled, FLOATS, FLOATS_RO, njit_typed, numba, signature
 from .laws import make_law
 from .layout import Layout
 from .plant import advance_kernel, command_kernel, Plant, PlantOutput
+from .sensors import Measurement
 from .trajectory import extrapolate, extrapolate_kernel, reference_kernel, Trajectory
 
 StepHook = Callable[['StepRecord'], None]
@@ -51,6 +53,8 @@ class StepRecord:
     reference: Optional[tuple]      # (eta_d, eta_d_dot) when the trajectory published now
     held_reference: tuple           # the reference the controller used
     control: ControlOutput
+    measurements: List[Measurement] = field(default_factory=list)   # sensors delivered now
+    estimate: Optional[tuple] = None    # the estimator's (eta, nu, covariance) at t
 
 
 @dataclass
@@ -66,6 +70,10 @@ class SimResult:
     disturbance: np.ndarray
     diagnostics: np.ndarray
     config: Dict[str, Any] = field(default_factory=dict)
+    #: with the sensors on: the estimate of eta and its std, [x, y, z, psi, sd x .. sd psi]
+    estimate: Optional[np.ndarray] = None
+    #: ... and the estimator's counts per sensor (fused, late, rejected, refused, too late)
+    estimator_counts: Optional[Dict[str, Dict[str, int]]] = None
 
 
 #: :func:`run_kernel`'s signature: compiled once for every law, whose kernel is an argument
@@ -130,6 +138,9 @@ def simulate(config: Mapping[str, Mapping[str, Any]], duration: float,
 
     Without a ``hook`` the whole loop runs in :func:`run_kernel` (``compiled``: None picks it
     where it can, True demands it, False forces the Python loop); both give the same result.
+    With the plant's sensors on (``sensors.enabled``) the Python loop runs the estimator on
+    them too, and the law takes its estimate when the controller's ``state_topic`` is the
+    estimator's (:data:`estimator.TOPIC`), as in the ROS graph.
     """
     plant = Plant(config.get('plant', {}))
     ctrl_cfg = dict(config.get('controller', {}))
@@ -139,11 +150,12 @@ def simulate(config: Mapping[str, Mapping[str, Any]], duration: float,
     traj = Trajectory(config.get('trajectory', {}))
     steps = int(round(duration / period))
     kind = traj.compiled_kind()
+    sensing = bool(plant.params['sensors.enabled'])
     if compiled is None:
-        compiled = hook is None and kind is not None
+        compiled = hook is None and kind is not None and not sensing
     if compiled:
-        if hook is not None or kind is None:
-            raise ValueError('the compiled loop takes no hook and no waypoint list')
+        if hook is not None or kind is None or sensing:
+            raise ValueError('the compiled loop takes no hook, no waypoint list and no sensors')
         return _simulate_compiled(config, plant, law, traj, kind, period, steps, progress)
     return _simulate_python(config, plant, law, traj, period, steps, hook, progress)
 
@@ -184,22 +196,40 @@ def _simulate_python(config, plant: Plant, law: ControlLaw, traj: Trajectory, pe
     """:func:`simulate` step by step in Python, with the recording hook."""
     traj_period = 1.0 / float(traj.params['rate'])
     rows: Dict[str, List[np.ndarray]] = {k: [] for k in (
-        't', 'eta', 'nu', 'eta_d', 'wrench', 'applied', 'disturbance', 'diagnostics')}
+        't', 'eta', 'nu', 'eta_d', 'wrench', 'applied', 'disturbance', 'diagnostics',
+        'estimate')}
     held = None
     next_ref = t_ref = 0.0
+    est = Estimator(config.get('estimator', {})) if plant.params['sensors.enabled'] else None
+    on_estimate = est is not None and \
+        config.get('controller', {}).get('state_topic') == ESTIMATE_TOPIC
     for k in range(steps + 1):
         t = k * period
         out = plant.output()
+        eta, nu = out.eta, out.nu
+        delivered, estimate = [], None
+        if est is not None:         # the estimator node: the sensors, then its odometry
+            delivered = plant.measure()
+            for m in delivered:
+                est.measure(m)
+            est.advance(t)
+            estimate = est.estimate()
+            if on_estimate:
+                eta, nu = estimate[0], estimate[1]
+            rows['estimate'].append(np.concatenate((estimate[0],
+                                                    np.sqrt(np.diag(estimate[2])[:4]))))
         published = None
         if held is None or t >= next_ref - 1e-9:
             published = traj.reference(t, out.eta)
             held = published
             next_ref += traj_period
             t_ref = t
-        ctrl = law.step(t, out.eta, out.nu, extrapolate(held[0], held[1], t - t_ref), held[1])
+        ctrl = law.step(t, eta, nu, extrapolate(held[0], held[1], t - t_ref), held[1])
         plant.set_command(ctrl.wrench)
+        if est is not None:
+            est.command(t, ctrl.wrench)
         if hook is not None:
-            hook(StepRecord(t, out, published, held, ctrl))
+            hook(StepRecord(t, out, published, held, ctrl, delivered, estimate))
         for name, v in (('t', t), ('eta', out.eta_true), ('nu', out.nu), ('eta_d', held[0]),
                         ('wrench', ctrl.wrench), ('applied', out.applied),
                         ('disturbance', out.disturbance), ('diagnostics', ctrl.diagnostics)):
@@ -209,4 +239,7 @@ def _simulate_python(config, plant: Plant, law: ControlLaw, traj: Trajectory, pe
         if k < steps:
             plant.advance(period)
     arrays = {k: np.array(v) for k, v in rows.items()}
-    return SimResult(config=dict(config), **arrays)
+    if est is None:
+        arrays['estimate'] = None
+    return SimResult(config=dict(config), estimator_counts=None if est is None else est.counts,
+                     **arrays)

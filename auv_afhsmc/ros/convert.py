@@ -5,13 +5,16 @@ import math
 from typing import Any, Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TwistStamped, \
+    TwistWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 import numpy as np
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import FluidPressure, Imu
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 from ..core.control import STATE_FIELDS
+from ..core.sensors import Measurement
 
 WORLD_FRAME = 'odom'
 BODY_FRAME = 'base_link'
@@ -172,3 +175,84 @@ def state_msg(values: Sequence[float], out: Optional[Float64MultiArray] = None
 def finite(*arrays: np.ndarray) -> bool:
     """True when every value is finite."""
     return all(math.isfinite(v) for a in arrays for v in np.ravel(a))
+
+
+# -- the navigation sensors and the estimate (core.sensors, core.estimator) -----------------
+#: the variance written for what a message leaves unmeasured (roll, pitch, a DVL's rates)
+UNKNOWN_VARIANCE = 1.0e6
+
+
+def _diag(cov: Any, values: Sequence[float], n: int) -> None:
+    """Write an n x n row-major covariance with ``values`` on its diagonal."""
+    c = [0.0] * (n * n)
+    for i, v in enumerate(values):
+        c[i * (n + 1)] = float(v)
+    cov[:] = c
+
+
+def measurement_msg(m: Measurement, body: str = BODY_FRAME) -> Any:
+    """A sensor sample as its standard message, stamped with its measurement time: Imu,
+    TwistWithCovarianceStamped (DVL), FluidPressure (depth), PoseWithCovarianceStamped
+    (GNSS, USBL; frame odom). Each carries the sensor's variances."""
+    z, var = m.z, m.var
+    if m.kind == 'imu':
+        msg = stamped(Imu, m.stamp, body)
+        q = msg.orientation
+        q.x, q.y, q.z, q.w = yaw_to_quaternion(float(z[0]))
+        _diag(msg.orientation_covariance, (var[0], var[0], var[0]), 3)
+        msg.angular_velocity.z = float(z[1])
+        _diag(msg.angular_velocity_covariance, (var[1],) * 3, 3)
+        _xyz(msg.linear_acceleration, z[2:5])
+        _diag(msg.linear_acceleration_covariance, var[2:5], 3)
+        return msg
+    if m.kind == 'dvl':
+        msg = stamped(TwistWithCovarianceStamped, m.stamp, body)
+        _xyz(msg.twist.twist.linear, z)
+        _diag(msg.twist.covariance, (*var[:3], *(UNKNOWN_VARIANCE,) * 3), 6)
+        return msg
+    if m.kind == 'depth':
+        msg = stamped(FluidPressure, m.stamp, body)
+        msg.fluid_pressure, msg.variance = float(z[0]), float(var[0])
+        return msg
+    msg = stamped(PoseWithCovarianceStamped, m.stamp, WORLD_FRAME)
+    _xyz(msg.pose.pose.position, z)
+    msg.pose.pose.orientation.w = 1.0
+    _diag(msg.pose.covariance, (*var[:3], *(UNKNOWN_VARIANCE,) * 3), 6)
+    return msg
+
+
+def measurement_from_msg(kind: str, msg: Any) -> Measurement:
+    """A sensor message back to a :class:`Measurement` of ``kind`` (delivered now: its
+    ``deliver`` is its stamp, which the estimator does not use)."""
+    t = from_time(msg.header.stamp)
+    if kind == 'imu':
+        o, w, a = msg.orientation, msg.angular_velocity, msg.linear_acceleration
+        z = [quaternion_to_yaw(o.x, o.y, o.z, o.w), w.z, a.x, a.y, a.z]
+        c = msg.linear_acceleration_covariance
+        var = [msg.orientation_covariance[8], msg.angular_velocity_covariance[8],
+               c[0], c[4], c[8]]
+    elif kind == 'dvl':
+        v, c = msg.twist.twist.linear, msg.twist.covariance
+        z, var = [v.x, v.y, v.z], [c[0], c[7], c[14]]
+    elif kind == 'depth':
+        z, var = [msg.fluid_pressure], [msg.variance]
+    else:
+        p, c = msg.pose.pose.position, msg.pose.covariance
+        z, var = [p.x, p.y, p.z], [c[0], c[7], c[14]]
+    return Measurement(kind, t, t, np.array(z, dtype=float), np.array(var, dtype=float))
+
+
+def odom_covariance(m: Odometry, P: np.ndarray) -> Odometry:
+    """Fill an Odometry's covariances from the estimator's (x y z psi u v w r b) one: the
+    pose's x, y, z, yaw and the twist's linear x, y, z and angular z; roll and pitch and
+    their rates are not estimated (:data:`UNKNOWN_VARIANCE`)."""
+    for cov, rows, rot in ((m.pose.covariance, (0, 1, 2, 3), 5),
+                           (m.twist.covariance, (4, 5, 6, 7), 5)):
+        c = [0.0] * 36
+        idx = (0, 1, 2, rot)
+        for i, a in enumerate(rows):
+            for j, b in enumerate(rows):
+                c[idx[i] * 6 + idx[j]] = float(P[a, b])
+        c[3 * 6 + 3] = c[4 * 6 + 4] = UNKNOWN_VARIANCE
+        cov[:] = c
+    return m

@@ -3,12 +3,15 @@ from __future__ import annotations
 
 from typing import Dict, Tuple
 
-from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TwistStamped, \
+    TwistWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import FluidPressure, Imu
 from std_msgs.msg import Float64MultiArray, Int32
 
+from ..core.estimator import TOPIC as ESTIMATE_TOPIC
 from .qos import CLOCK_QOS, ROUTE_QOS, SETPOINT_QOS, STATE_QOS
 
 #: the namespace of one vehicle when none is given (`-r __ns:=/auv2` overrides it)
@@ -26,6 +29,18 @@ TOPICS: Dict[str, Tuple[type, QoSProfile]] = {
     'cmd_wrench': (WrenchStamped, STATE_QOS),
     'controller/state': (Float64MultiArray, STATE_QOS),
     '/clock': (Clock, CLOCK_QOS),
+}
+#: the navigation sensors' topics (plant -> estimator), by sensor (core.sensors.KINDS), and
+#: the estimator's odometry; reliable like the state, so a lockstep run loses none
+SENSOR_TOPICS: Dict[str, Tuple[str, type, QoSProfile]] = {
+    'imu': ('imu/data', Imu, STATE_QOS),
+    'dvl': ('dvl/twist', TwistWithCovarianceStamped, STATE_QOS),
+    'depth': ('depth/pressure', FluidPressure, STATE_QOS),
+    'gnss': ('gnss/pose', PoseWithCovarianceStamped, STATE_QOS),
+    'usbl': ('usbl/pose', PoseWithCovarianceStamped, STATE_QOS),
+}
+ESTIMATE_TOPICS: Dict[str, Tuple[type, QoSProfile]] = {
+    ESTIMATE_TOPIC: (Odometry, STATE_QOS),
 }
 #: a route's topics (trajectory node), outside the closed loop the headless run records
 ROUTE_TOPICS: Dict[str, Tuple[type, QoSProfile]] = {

@@ -9,6 +9,12 @@ Services (std_srvs): ``~/reset`` (Trigger): back to the initial pose at rest, th
 drawn again from its seed; sim time goes on. ``~/pause`` (SetBool): true stops sim time (no
 integration, no /clock) in both modes, false resumes it.
 
+With ``sensors.enabled`` it also publishes the navigation sensors (``core.sensors``: ``imu/data``,
+``dvl/twist``, ``depth/pressure``, ``gnss/pose``, ``usbl/pose``) as each sample is delivered,
+stamped with its measurement time; a re-offered state offers the samples delivered with it
+again too (an estimator takes each sample once and answers the IMU's again).
+``sensors.dvl.enabled`` switches the DVL's bottom lock at run time.
+
 Timing modes:
 - ``lockstep``: publishes the state at t_k and /clock = t_k, then waits for the command stamped
   t_k before integrating one control period. Deterministic and faster than real time; if no
@@ -35,14 +41,13 @@ from visualization_msgs.msg import MarkerArray
 from . import convert, diagnostics
 from .markers import markers_msg
 from .qos import TF_QOS
-from .graph import DEFAULT_NAMESPACE, TOPICS
+from .graph import DEFAULT_NAMESPACE, SENSOR_TOPICS, TOPICS
 from .node_util import declare_schema, run_node
-from ..core import schema
-from ..core.plant import Plant
+from ..core.plant import Plant, SCHEMA
 
 #: parameters that can change while running (the rest need a restart)
 RUNTIME = ('watchdog_timeout', 'lockstep_timeout', 'clock_rate', 'current.speed',
-           'current.direction', 'trail_length')
+           'current.direction', 'trail_length', 'sensors.dvl.enabled')
 
 
 class PlantNode(Node):
@@ -51,7 +56,7 @@ class PlantNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         kwargs.setdefault('namespace', DEFAULT_NAMESPACE)
         super().__init__('plant', **kwargs)
-        self.values = declare_schema(self, schema.PLANT, self._on_change)
+        self.values = declare_schema(self, SCHEMA, self._on_change)
         self.plant = Plant(self.values)
         self.period = float(self.values['control_period'])
         self.lockstep = self.values['mode'] == 'lockstep'
@@ -60,6 +65,10 @@ class PlantNode(Node):
                          'pose', 'twist', 'odom', 'applied_wrench', 'disturbance', '/clock')}
         cls, qos = TOPICS['cmd_wrench']
         self.create_subscription(cls, 'cmd_wrench', self._on_cmd, qos)
+        self.sensor_pubs = {kind: self.create_publisher(cls, topic, qos)
+                            for kind, (topic, cls, qos) in SENSOR_TOPICS.items()} \
+            if self.values['sensors.enabled'] else {}
+        self.last_sensors: list = []              # the sensor messages last published
         self.cmd_time: Optional[float] = None     # stamp of the last accepted command [s]
         self.cmd = np.zeros(4)
         self.warned = False
@@ -166,6 +175,7 @@ class PlantNode(Node):
         for k, v in new.items():
             if v != self.values.get(k) and k not in RUNTIME:
                 return f'{k} cannot change while running (restart the plant)'
+        self.plant.sensors.configure(new)
         env = self.plant.env
         env.params = dataclasses.replace(env.params, current_speed=new['current.speed'],
                                          current_direction=new['current.direction'])
@@ -178,6 +188,10 @@ class PlantNode(Node):
         and a re-offer drawing it would make the run differ from the headless one."""
         if not again or self.last_out is None:
             self.last_out = self.plant.output()
+            self._publish_sensors()
+        else:
+            for kind, msg in self.last_sensors:
+                self.sensor_pubs[kind].publish(msg)
         out = self.last_out
         t = out.t
         m = self.msgs                 # refilled every period (convert.stamped)
@@ -199,6 +213,14 @@ class PlantNode(Node):
             self.pubs['/clock'].publish(convert.clock_msg(t))
             self.last_clock_tick = tick
         self.last_pub_wall = time.monotonic()
+
+    def _publish_sensors(self) -> None:
+        """Publish the sensor samples delivered now (before the state, which a lockstep
+        controller answers)."""
+        self.last_sensors = [(m.kind, convert.measurement_msg(m, self.body))
+                             for m in self.plant.measure()]
+        for kind, msg in self.last_sensors:
+            self.sensor_pubs[kind].publish(msg)
 
     def _clock_tick(self, t: float) -> float:
         """Which /clock slot sim time t falls in (a new slot: publish /clock)."""

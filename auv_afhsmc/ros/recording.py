@@ -7,7 +7,8 @@ from typing import Any, Dict, Mapping
 from rclpy.serialization import serialize_message
 
 from . import convert
-from .graph import full_name, TOPICS, type_name
+from .graph import ESTIMATE_TOPIC, ESTIMATE_TOPICS, full_name, SENSOR_TOPICS, TOPICS, \
+    type_name
 from .qos import offered, TF_QOS
 from .. import __version__
 from ..core.bag import BagWriter
@@ -39,6 +40,17 @@ class SimRecorder:
         writer.add_topic('/tf', 'tf2_msgs/msg/TFMessage', [offered(TF_QOS)])
 
         self.msgs: Dict[str, Any] = {}     # one message per topic, refilled (convert.stamped)
+        self.namespace = namespace
+        self.sensing = False
+
+    def _sensor_topics(self) -> None:
+        """The sensors' and the estimator's topics, added with the first estimate."""
+        topics = {topic: (cls, qos) for topic, cls, qos in SENSOR_TOPICS.values()}
+        topics.update(ESTIMATE_TOPICS)
+        for rel, (cls, qos) in topics.items():
+            self.names[rel] = full_name(self.namespace, rel)
+            self.writer.add_topic(self.names[rel], type_name(cls), [offered(qos)])
+        self.sensing = True
 
     def _put(self, rel: str, msg: Any, t_ns: int) -> None:
         self.msgs[rel] = msg
@@ -47,6 +59,17 @@ class SimRecorder:
     def __call__(self, rec: StepRecord) -> None:
         t, out, ns, m = rec.t, rec.plant, convert.to_ns(rec.t), self.msgs
         self._put('/clock', convert.clock_msg(t), ns)
+        if rec.estimate is not None:          # the estimator node's in- and output
+            if not self.sensing:
+                self._sensor_topics()
+            for meas in rec.measurements:     # logged when delivered, stamped when measured
+                topic = self.names[SENSOR_TOPICS[meas.kind][0]]
+                self.writer.write(topic, serialize_message(convert.measurement_msg(meas)), ns,
+                                  convert.to_ns(meas.stamp))
+            eta, nu, P = rec.estimate
+            odom = convert.odom_covariance(convert.odom_msg(t, eta, nu,
+                                                            out=m.get(ESTIMATE_TOPIC)), P)
+            self._put(ESTIMATE_TOPIC, odom, ns)
         self._put('pose', convert.pose_msg(t, out.eta, out=m.get('pose')), ns)
         self._put('twist', convert.twist_msg(t, out.nu, out=m.get('twist')), ns)
         self._put('odom', convert.odom_msg(t, out.eta, out.nu, out=m.get('odom')), ns)

@@ -1,0 +1,335 @@
+"""An extended Kalman filter over the 4-DOF state, fusing the navigation sensors
+(docs/estimation.md).
+
+State s = [x, y, z, psi, u, v, w, r, b]: position [m] in ``odom`` (z up), yaw [rad], body
+velocities [m/s, rad/s] and the heading sensor's bias b [rad]. The process is the nominal
+model (``model.*``, paper eq. 1 as ``core.dynamics``) driven by the commanded wrench through
+the actuators' nominal lags, whose outputs the filter carries alongside the state (they are
+known from the commands, so they hold no uncertainty of their own); without commands for
+``command_timeout`` it falls back to constant velocity (``process: kinematic`` always). The
+Jacobian of one step is taken by finite differences of the same RK4 step.
+
+Time is the control grid (``period``): a measurement is fused at the grid step of its stamp.
+The filter keeps ``history`` seconds of its prior at every step with the measurements and the
+commands of each, so a measurement that comes late (a USBL fix some hundreds of ms old) is
+fused at its stamp and the steps since are run again. A measurement whose innovation lies
+beyond the ``gate`` quantile of the chi-square distribution (Mahalanobis) is rejected, unless
+``gate_reset`` in a row of its sensor were (the filter, not the sensor, is then wrong); one
+with NaN/Inf is refused before it reaches the filter.
+
+Written on numpy (the state has 9 elements; the model's RK4 kernel is the plant's): no filter
+library is taken, docs/estimation.md says why.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Dict, List, Mapping, Optional, Tuple
+
+import numpy as np
+
+from . import schema
+from .layout import Layout
+from .dynamics import command_kernel, pack_vehicle, rk4_kernel, wrap_angle
+from .sensors import KINDS, Measurement, PARAMETERS as SENSOR_PARAMETERS, depth_of, G
+from .vehicle import VehicleParams
+
+#: the estimator's odometry topic (nav_msgs/Odometry), relative to the vehicle's namespace;
+#: a controller whose ``state_topic`` it is runs on the estimate
+TOPIC = 'estimate/odom'
+#: the filter's state: eta [m, rad] (``odom``, z up), nu [m/s, rad/s] (body), the heading
+#: sensor's bias [rad]; eta and nu in the plant's order (``dynamics``: x = [eta, nu, ...])
+STATE = Layout('estimator state', ('x', 'y', 'z', 'psi', 'u', 'v', 'w', 'r', 'b'))
+N = STATE.size
+_PSI, _R, _B = (STATE.at(f) for f in ('psi', 'r', 'b'))
+
+
+def _sensor_default(name: str) -> Any:
+    return next(row[1] for row in SENSOR_PARAMETERS if row[0] == name)
+
+
+#: the estimator's parameters: name -> Param. The heading bias's prior and walk default to
+#: the simulated sensor's (``sensors.PARAMETERS``); every other noise comes with each
+#: measurement (the covariance of its message).
+SCHEMA: Dict[str, schema.Param] = {
+    'period': schema.Param(0.01, "the filter's step: the control period [s]",
+                           schema.between(1e-4, 1.0)),
+    'process': schema.Param('nominal', 'process model: nominal (the model driven by the '
+                            'commands) or kinematic (constant velocity)',
+                            schema.one_of('nominal', 'kinematic')),
+    'q_velocity': schema.Param(0.001, 'process noise of u, v, w: the nominal model\'s error '
+                               '[m/s per sqrt(s)]', schema.positive),
+    'q_yaw_rate': schema.Param(0.001, 'process noise of r [rad/s per sqrt(s)]',
+                               schema.positive),
+    'q_kinematic': schema.Param(0.05, 'process noise of u, v, w and r in the kinematic '
+                                'process [m/s, rad/s per sqrt(s)]', schema.positive),
+    'command_timeout': schema.Param(0.5, 'without a command for this long the process is '
+                                    'kinematic [s]', schema.positive),
+    'yaw_bias': schema.Param(_sensor_default('imu.yaw_bias'), 'prior std of the heading '
+                             'sensor\'s bias [rad]', schema.non_negative),
+    'yaw_bias_walk': schema.Param(_sensor_default('imu.yaw_bias_walk'), 'random walk of '
+                                  'that bias [rad/sqrt(s)]', schema.non_negative),
+    'initial_pose': schema.Param([0.0, 0.0, 0.0, 0.0], 'prior of x, y, z [m], psi [rad] '
+                                 'before the first measurements', schema.vector(4)),
+    'initial_position_std': schema.Param(10.0, 'its std in x, y and z [m]', schema.positive),
+    'initial_yaw_std': schema.Param(3.0, 'its std in psi [rad]', schema.positive),
+    'initial_speed_std': schema.Param(0.5, 'prior std of u, v, w [m/s] and r [rad/s] (prior '
+                                      'mean 0)', schema.positive),
+    'gate': schema.Param(0.999, 'a measurement whose Mahalanobis distance lies beyond this '
+                         'chi-square quantile is rejected [-]', schema.between(0.5, 1.0)),
+    'gate_reset': schema.Param(5, '... unless this many in a row of its sensor were (0: '
+                               'never) [-]', schema.integer),
+    'history': schema.Param(3.0, 'how late a measurement may come and still be fused at its '
+                            'stamp [s]', schema.positive),
+    'depth.density': schema.Param(_sensor_default('depth.density'), 'water density for the '
+                                  'depth from pressure [kg/m^3]', schema.positive),
+    'depth.p_atm': schema.Param(_sensor_default('depth.p_atm'), 'atmospheric pressure [Pa]',
+                                schema.positive),
+}
+SCHEMA.update({f'model.{k}': v for k, v in schema.VEHICLE.items()})
+
+#: what :meth:`Estimator.measure` answers
+FUSED, HELD, LATE, REJECTED, REFUSED, TOO_LATE = (
+    'fused', 'held', 'late', 'rejected', 'refused', 'too late')
+
+
+def _chi2_quantile(p: float, dof: int) -> float:
+    from scipy.stats import chi2
+    return float(chi2.ppf(p, dof))
+
+
+class Estimator:
+    """The EKF. Feed it :meth:`measure` and :meth:`command`, move it with :meth:`advance`.
+
+    :param params: the estimator's parameters (:data:`SCHEMA` names; defaults for the rest).
+    :raises ValueError: on a bad parameter.
+    """
+
+    def __init__(self, params: Optional[Mapping[str, Any]] = None) -> None:
+        p = schema.resolve(SCHEMA, params or {})
+        self.p = p
+        self.model = VehicleParams.from_dict(schema.section(p, 'model'))
+        self.vp = pack_vehicle(self.model)
+        self.n_act = self.model.n_act
+        self.dt = float(p['period'])
+        self.gates = {d: _chi2_quantile(p['gate'], d) for d in (1, 2, 3)}
+        self.k: Optional[int] = None        # the step the estimate is at
+        self.s = np.zeros(N)                # posterior at step k
+        self.P = np.eye(N)
+        self.a = np.zeros(self.n_act)       # actuator outputs of the nominal lags [N, N m]
+        self.priors: Dict[int, Tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self.meas: Dict[int, List[Measurement]] = {}
+        self.cmds: Dict[int, np.ndarray] = {}    # the command held from step k on
+        self.last_cmd_k: Optional[int] = None
+        self.rewind: Optional[int] = None
+        self.streak = {k: 0 for k in KINDS}
+        self.counts = {k: {c: 0 for c in (FUSED, LATE, REJECTED, REFUSED, TOO_LATE)}
+                       for k in KINDS}
+        self.nis: Dict[str, float] = {}      # the last normalized innovation of each sensor
+        self.verdicts: Dict[int, str] = {}   # the gate's first verdict on each measurement
+
+    # -- inputs ----------------------------------------------------------------------------
+    def step_of(self, t: float) -> int:
+        """The grid step of a time [s]."""
+        return int(math.floor(t / self.dt + 0.5))
+
+    @property
+    def t(self) -> Optional[float]:
+        """The time of the estimate [s], None before the first :meth:`advance`."""
+        return None if self.k is None else self.k * self.dt
+
+    def measure(self, m: Measurement) -> str:
+        """Take a measurement: refused (NaN/Inf), held (ahead of the estimate, fused when it
+        gets there), late (fused at its stamp at the next :meth:`advance`) or too late
+        (older than ``history``). Gating happens when it is fused."""
+        if m.kind not in KINDS:
+            raise ValueError(f'unknown sensor {m.kind!r}')
+        if not (np.all(np.isfinite(m.z)) and np.all(np.isfinite(m.var)) and
+                math.isfinite(m.stamp)) or np.any(np.asarray(m.var) < 0.0):
+            self.counts[m.kind][REFUSED] += 1
+            return REFUSED
+        j = self.step_of(m.stamp)
+        if self.k is not None and j <= self.k:
+            if self.k - j > self.p['history'] / self.dt or j not in self.priors:
+                self.counts[m.kind][TOO_LATE] += 1
+                return TOO_LATE
+            self.meas.setdefault(j, []).append(m)
+            self.rewind = j if self.rewind is None else min(self.rewind, j)
+            self.counts[m.kind][LATE] += 1
+            return LATE
+        self.meas.setdefault(j, []).append(m)
+        return HELD
+
+    def command(self, t: float, wrench: np.ndarray) -> None:
+        """The wrench commanded at t [s], held until the next one [N, N m]."""
+        j = self.step_of(t)
+        w = np.asarray(wrench, dtype=float)
+        if w.shape != (4,) or not np.all(np.isfinite(w)):
+            return
+        self.cmds[j] = w.copy()
+        self.last_cmd_k = j if self.last_cmd_k is None else max(self.last_cmd_k, j)
+        if self.k is not None and j < self.k and j in self.priors:
+            # a command for a step already predicted through: run it again with it
+            self.rewind = j if self.rewind is None else min(self.rewind, j)
+
+    # -- the filter ------------------------------------------------------------------------
+    def _initial(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        p = self.p
+        s = np.zeros(N)
+        s[:4] = p['initial_pose']
+        sd = np.array([p['initial_position_std']] * 3 + [p['initial_yaw_std']] +
+                      [p['initial_speed_std']] * 4 + [p['yaw_bias']])
+        return s, np.diag(sd ** 2), np.zeros(self.n_act)
+
+    def _cmd_for(self, k: int) -> Optional[np.ndarray]:
+        """The command held over step k -> k + 1 (the newest at or before k), or None when
+        there is none within ``command_timeout``."""
+        limit = int(round(self.p['command_timeout'] / self.dt))
+        for j in range(k, k - limit - 1, -1):
+            c = self.cmds.get(j)
+            if c is not None:
+                return c
+        return None
+
+    def _predict(self, s: np.ndarray, P: np.ndarray, a: np.ndarray, k: int
+                 ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Prior at step k + 1 from the posterior at step k."""
+        dt, p = self.dt, self.p
+        cmd = self._cmd_for(k) if p['process'] == 'nominal' else None
+        Q = np.zeros(N)
+        if cmd is None:
+            c, sn = math.cos(s[_PSI]), math.sin(s[_PSI])
+            F = np.eye(N)
+            F[0, 4], F[0, 5], F[1, 4], F[1, 5] = c * dt, -sn * dt, sn * dt, c * dt
+            F[0, 3] = (-sn * s[4] - c * s[5]) * dt
+            F[1, 3] = (c * s[4] - sn * s[5]) * dt
+            F[2, 6], F[3, 7] = dt, dt
+            s1 = s.copy()
+            s1[0] += (c * s[4] - sn * s[5]) * dt
+            s1[1] += (sn * s[4] + c * s[5]) * dt
+            s1[2] += s[6] * dt
+            s1[3] += s[7] * dt
+            Q[4:8] = p['q_kinematic'] ** 2 * dt
+            a1 = a
+        else:
+            u = np.zeros(self.n_act + 7)
+            command_kernel(cmd, self.vp, u)
+            x = np.concatenate((s[:8], a))
+            x1 = rk4_kernel(x, u, dt, self.vp)
+            F = np.eye(N)
+            for i in range(8):
+                h = 1e-6 * max(1.0, abs(x[i]))
+                xp = x.copy()
+                xp[i] += h
+                F[:8, i] = (rk4_kernel(xp, u, dt, self.vp)[:8] - x1[:8]) / h
+            s1 = s.copy()
+            s1[:8] = x1[:8]
+            a1 = x1[8:]
+            Q[4:7] = p['q_velocity'] ** 2 * dt
+            Q[_R] = p['q_yaw_rate'] ** 2 * dt
+        Q[_B] = p['yaw_bias_walk'] ** 2 * dt
+        s1[_PSI] = wrap_angle(float(s1[_PSI]))
+        P1 = F @ P @ F.T + np.diag(Q)
+        return s1, 0.5 * (P1 + P1.T), a1
+
+    def _model(self, m: Measurement, s: np.ndarray
+               ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(innovation, H, R) of a measurement against state s, and the rows gated."""
+        if m.kind == 'imu':
+            H = np.zeros((2, N))
+            H[0, _PSI], H[0, _B], H[1, _R] = 1.0, 1.0, 1.0
+            y = np.array([wrap_angle(float(m.z[0] - s[_PSI] - s[_B])), m.z[1] - s[_R]])
+            return y, H, np.diag(m.var[:2]), np.array([0])
+        if m.kind == 'dvl':
+            H = np.zeros((3, N))
+            H[0, 4], H[1, 5], H[2, 6] = 1.0, 1.0, 1.0
+            return m.z[:3] - s[4:7], H, np.diag(m.var[:3]), np.arange(3)
+        if m.kind == 'depth':
+            rg = self.p['depth.density'] * G
+            H = np.zeros((1, N))
+            H[0, 2] = 1.0
+            z = depth_of(float(m.z[0]), self.p['depth.density'], self.p['depth.p_atm'])
+            return np.array([z - s[2]]), H, np.array([[m.var[0] / rg ** 2]]), np.arange(1)
+        H = np.zeros((3, N))
+        H[0, 0], H[1, 1], H[2, 2] = 1.0, 1.0, 1.0
+        return m.z[:3] - s[:3], H, np.diag(m.var[:3]), np.arange(2)
+
+    def _update(self, s: np.ndarray, P: np.ndarray, m: Measurement
+                ) -> Tuple[np.ndarray, np.ndarray]:
+        y, H, R, g = self._model(m, s)
+        S = H @ P @ H.T + R
+        Si = np.linalg.inv(S)
+        d2 = float(y[g] @ np.linalg.inv(S[np.ix_(g, g)]) @ y[g])
+        accept = d2 <= self.gates[len(g)]
+        verdict = self.verdicts.get(id(m))
+        if verdict is None:                 # its first fusion: the counts and the streak
+            self.nis[m.kind] = d2
+            if not accept and self.p['gate_reset'] and \
+                    self.streak[m.kind] >= self.p['gate_reset']:
+                accept, verdict = True, 'forced'
+            else:
+                verdict = FUSED if accept else REJECTED
+            self.verdicts[id(m)] = verdict
+            self.streak[m.kind] = 0 if accept else self.streak[m.kind] + 1
+            self.counts[m.kind][FUSED if accept else REJECTED] += 1
+        elif verdict == 'forced':           # run again: as it was decided the first time
+            accept = True
+        if not accept:
+            return s, P
+        K = P @ H.T @ Si
+        s = s + K @ y
+        s[_PSI] = wrap_angle(float(s[_PSI]))
+        IKH = np.eye(N) - K @ H
+        P = IKH @ P @ IKH.T + K @ R @ K.T           # Joseph form
+        return s, 0.5 * (P + P.T)
+
+    def _fuse(self, s: np.ndarray, P: np.ndarray, k: int) -> Tuple[np.ndarray, np.ndarray]:
+        for m in sorted(self.meas.get(k, ()), key=lambda m: (m.stamp, KINDS.index(m.kind))):
+            s, P = self._update(s, P, m)
+        return s, P
+
+    def advance(self, t: float) -> None:
+        """Move the estimate to t [s] (a grid step at or after its present one), fusing what
+        has come, late measurements at their stamps."""
+        K = self.step_of(t)
+        if self.k is None:
+            self.priors[K] = self._initial()
+            s, P, a = self.priors[K]
+            self.s, self.P = self._fuse(s, P, K)
+            self.a, self.k = a, K
+            return
+        if self.rewind is not None:
+            j, self.rewind = self.rewind, None
+            s, P, a = self.priors[j]
+            s, P = self._fuse(s, P, j)
+            for i in range(j, self.k):
+                s, P, a = self._predict(s, P, a, i)
+                self.priors[i + 1] = (s, P, a)
+                s, P = self._fuse(s, P, i + 1)
+            self.s, self.P, self.a = s, P, a
+        for i in range(self.k, K):
+            s, P, a = self._predict(self.s, self.P, self.a, i)
+            self.priors[i + 1] = (s, P, a)
+            self.s, self.P = self._fuse(s, P, i + 1)
+            self.a, self.k = a, i + 1
+        if len(self.priors) > 1.5 * self.p['history'] / self.dt + 100:
+            self._prune()
+
+    def _prune(self) -> None:
+        keep = self.k - int(math.ceil(self.p['history'] / self.dt)) - 1
+        for j in [j for j in self.meas if j < keep]:
+            for m in self.meas.pop(j):
+                self.verdicts.pop(id(m), None)
+        for d in (self.priors, self.cmds):
+            for j in [j for j in d if j < keep]:
+                del d[j]
+
+    # -- outputs ---------------------------------------------------------------------------
+    def estimate(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(eta [x, y, z, psi], nu [u, v, w, r], covariance of the 9 states)."""
+        return self.s[:4].copy(), self.s[4:8].copy(), self.P.copy()
+
+    def nees(self, eta_true: np.ndarray) -> float:
+        """Normalized estimation error squared of x, y, z and psi against the truth [-]."""
+        e = self.s[:4] - np.asarray(eta_true, dtype=float)
+        e[3] = wrap_angle(float(e[3]))
+        return float(e @ np.linalg.solve(self.P[:4, :4], e))

@@ -1,0 +1,177 @@
+"""The navigation sensors and the EKF (core.sensors, core.estimator): consistency over seeds,
+late and bad measurements, a DVL outage, and the estimator node in the lockstep graph."""
+import math
+import os
+
+import numpy as np
+import pytest
+from scipy.stats import chi2
+
+from auv_afhsmc.core.config import run_config
+from auv_afhsmc.core.estimator import Estimator, LATE, REFUSED, TOPIC
+from auv_afhsmc.core.plant import Plant
+from auv_afhsmc.core.sensors import Measurement
+from auv_afhsmc.core.simulation import simulate
+
+CASE1 = np.array([11.0, 8.0, -5.0, 0.6])
+
+
+def _config(seed=0, plant=None, on_estimate=True):
+    over = {'plant': {'seed': seed, 'sensors.enabled': True, **(plant or {})}}
+    if on_estimate:
+        over['controller'] = {'state_topic': TOPIC}
+    return run_config('case1', overrides=over)
+
+
+def _errors(r):
+    e = r.estimate[:, :4] - r.eta
+    e[:, 3] = (e[:, 3] + np.pi) % (2 * np.pi) - np.pi
+    return e
+
+
+def test_the_estimate_is_consistent_over_seeds():
+    """The mean NEES of x, y, z, psi over 16 seeds lies inside the two-sided 95 % chi-square
+    bounds of 64 degrees of freedom (its diagonal form: the recorded std; the full form is
+    in scripts/estimation_table.py), averaged over 5-30 s of case 1 on the estimate; and the
+    seeds' average stays inside the bounds at 80 % of the instants or more."""
+    seeds, per = 16, []
+    for seed in range(seeds):
+        r = simulate(_config(seed), 30.0)
+        e, sd = _errors(r), r.estimate[:, 4:]
+        keep = r.t >= 5.0
+        per.append(np.sum((e[keep] / sd[keep]) ** 2, axis=1))
+    avg = np.mean(per, axis=0)
+    lo, hi = chi2.ppf(0.025, 4 * seeds) / seeds, chi2.ppf(0.975, 4 * seeds) / seeds
+    assert lo <= avg.mean() <= hi, (avg.mean(), lo, hi)
+    assert np.mean((avg >= lo) & (avg <= hi)) >= 0.8, np.mean((avg >= lo) & (avg <= hi))
+
+
+def _feed(est, items, t_end, dt=0.01):
+    """Advance ``est`` on the grid to t_end, giving each (deliver time, measurement) when due
+    and a zero command every step."""
+    items = sorted(items, key=lambda i: i[0])
+    for k in range(int(round(t_end / dt)) + 1):
+        t = k * dt
+        while items and items[0][0] <= t + 1e-9:
+            est.measure(items.pop(0)[1])
+        est.advance(t)
+        est.command(t, np.zeros(4))
+    return est
+
+
+def _samples(seed=3, t_end=4.0):
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(int(t_end * 100) + 1):
+        t = k * 0.01
+        out.append((t, Measurement('imu', t, t, np.array([0.2 + 0.01 * rng.standard_normal(),
+                                                          0.0, 0.0, 0.0, 9.8]),
+                                   np.array([1e-4, 4e-6, 1e-3, 1e-3, 1e-3]))))
+        if k % 20 == 0:
+            out.append((t, Measurement('dvl', t, t, 0.01 * rng.standard_normal(3),
+                                       np.full(3, 1e-4))))
+        if k % 100 == 0:
+            out.append((t, Measurement('usbl', t, t, np.array([1.0, 2.0, -3.0]) +
+                                       0.5 * rng.standard_normal(3), np.full(3, 0.25))))
+    return out
+
+
+def test_a_late_fix_is_fused_at_its_stamp():
+    """A USBL fix that arrives 1 s after its stamp leaves the estimate exactly where the same
+    fix on time does, once the filter is past the arrival."""
+    items = _samples()
+    on_time = _feed(Estimator(), list(items), 4.0)
+    late = [(d + 1.0 if m.kind == 'usbl' and m.stamp == 2.0 else d, m) for d, m in items]
+    delayed = Estimator()
+    _feed(delayed, late, 4.0)
+    assert delayed.counts['usbl'][LATE] == 1
+    np.testing.assert_allclose(delayed.s, on_time.s, atol=1e-9)
+    np.testing.assert_allclose(delayed.P, on_time.P, atol=1e-12)
+    # and it did change the estimate: without that fix the estimate is another
+    without = _feed(Estimator(), [(d, m) for d, m in items
+                                  if not (m.kind == 'usbl' and m.stamp == 2.0)], 4.0)
+    assert np.abs(without.s[:2] - on_time.s[:2]).max() > 1e-4
+
+
+def test_nan_and_negative_variances_are_refused_before_the_filter():
+    est = _feed(Estimator(), _samples(t_end=1.0), 1.0)
+    s, P = est.s.copy(), est.P.copy()
+    for z, var in ((np.array([np.nan, 0.0, 0.0]), np.full(3, 1e-4)),
+                   (np.zeros(3), np.array([1e-4, -1.0, 1e-4])),
+                   (np.array([np.inf, 0.0, 0.0]), np.full(3, 1e-4))):
+        assert est.measure(Measurement('dvl', 1.0, 1.0, z, var)) == REFUSED
+    est.advance(1.0)
+    assert est.counts['dvl'][REFUSED] == 3
+    np.testing.assert_array_equal(est.s, s)
+    np.testing.assert_array_equal(est.P, P)
+    with pytest.raises(ValueError):
+        est.measure(Measurement('sonar', 1.0, 1.0, np.zeros(1), np.ones(1)))
+
+
+def test_a_20_m_outlier_fix_is_rejected():
+    """A fix thrown 20 m off at t = 20 s is rejected by the gate: the estimate does not jump
+    (largest step of the position estimate near it under 5 cm)."""
+    r = simulate(_config(plant={'sensors.usbl.outlier_at': 20.0}), 24.0)
+    assert r.estimator_counts['usbl']['rejected'] >= 1
+    near = (r.t > 19.5) & (r.t < 24.0)
+    steps = np.abs(np.diff(r.estimate[near, :2], axis=0)).max()
+    assert steps < 0.05, steps
+    assert np.abs(_errors(r)[near, :2]).max() < 0.5
+
+
+def test_twenty_seconds_without_dvl_and_back():
+    """Bottom lock lost from 40 to 60 s of case 1 (on the estimate): the true position stays
+    within 0.5 m of the estimate's and of the set-point's course, and the estimate is back
+    within 0.15 m by 80 s."""
+    r = simulate(_config(plant={'sensors.dvl.outage': [40.0, 60.0]}), 90.0)
+    e = _errors(r)
+    out = (r.t >= 40.0) & (r.t <= 60.0)
+    assert np.abs(e[out, :3]).max() < 0.5
+    assert np.abs(r.eta[out, :2] - CASE1[:2]).max() < 0.5
+    assert np.abs(e[r.t >= 80.0, :3]).max() < 0.15
+
+
+def test_the_sensors_draw_from_their_own_stream():
+    """Switching the sensors on leaves the plant's own random processes as they were: the
+    truth of a run on the true state is the same with and without them."""
+    base = run_config('case1', overrides={'plant': {'seed': 4, 'noise.position_std': 0.01}})
+    a = simulate(base, 3.0, compiled=False)
+    b = simulate(_config(4, {'noise.position_std': 0.01}, on_estimate=False), 3.0)
+    np.testing.assert_array_equal(a.eta, b.eta)
+    assert b.estimate is not None and a.estimate is None
+
+
+def test_pressure_gives_depth():
+    plant = Plant({'sensors.enabled': True, 'initial_pose': [0.0, 0.0, -7.0, 0.0],
+                   'sensors.depth.std': 0.0})
+    depth = [m for m in plant.measure() if m.kind == 'depth'][0]
+    assert math.isclose(depth.z[0], 101325.0 + 1025.0 * 9.80665 * 7.0)
+
+
+def test_the_estimator_node_in_the_lockstep_graph(tmp_path):
+    """bringup with the sensors: the estimator node's odometry, with its covariance, is the
+    controller's state; the recording keeps the truth and the estimate, which stays inside
+    its own 3 sigma and near the headless run's."""
+    from auv_afhsmc import bringup
+    from auv_afhsmc.report import load_run, metrics_of
+    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + (os.getpid() + 41) % 80))
+    config = _config()
+    config['plant']['mode'] = 'lockstep'
+    out = str(tmp_path / 'est.mcap')
+    codes = bringup.run(config, 12.0, out, env=env)
+    assert all(c in (0, -2) for c in codes.values()), codes
+    from auv_afhsmc.core.bag import read_bag
+    topics = read_bag(out).topics
+    for rel in ('estimate/odom', 'imu/data', 'dvl/twist', 'depth/pressure', 'gnss/pose',
+                'usbl/pose', 'pose', 'odom'):
+        assert f'/auv/{rel}' in topics, rel
+    run = load_run(out)
+    res = metrics_of(run)
+    assert res['estimate_samples'] > 1000
+    assert min(res['estimate_within_3sigma'].values()) > 0.95, res['estimate_within_3sigma']
+    te, est = run['estimate/odom']
+    head = simulate(config, 12.0)
+    k = np.round(te * 100).astype(int)
+    late = (te > 3.0) & (k < len(head.t))
+    d = np.abs(est[late, :3] - head.estimate[k[late], :3]).max()
+    assert d < 0.05, d
