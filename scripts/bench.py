@@ -77,6 +77,43 @@ def headless() -> None:
           f'naive reference {us_naive:.1f} us; speed-up {us_naive / us_core:.0f}x')
 
 
+def estimation() -> None:
+    """The estimator's cost per measurement and per step, and case 1 on the estimate."""
+    from auv_afhsmc.core.estimator import Estimator, TOPIC
+    cfg = run_config('case1', overrides={'plant': {'sensors.enabled': True},
+                                         'controller': {'state_topic': TOPIC}})
+    simulate(cfg, 1.0)
+    t0 = time.perf_counter()
+    simulate(cfg, 60.0)
+    wall = time.perf_counter() - t0
+    plain = run_config('case1')
+    t0 = time.perf_counter()
+    simulate(plain, 60.0, compiled=False)
+    wall_py = time.perf_counter() - t0
+    # the filter alone on one run's measurements, with and without the late USBL fixes
+    plant = Plant(cfg['plant'])
+    samples = []
+    for k in range(3001):
+        samples.append((k * 0.01, plant.measure()))
+        plant.advance(0.01)
+    n_meas = sum(len(m) for _, m in samples)
+    est = Estimator(cfg['estimator'])
+    t0 = time.perf_counter()
+    for t, ms in samples:
+        for m in ms:
+            est.measure(m)
+        est.advance(t)
+        est.command(t, np.zeros(4))
+    us = (time.perf_counter() - t0) * 1e6
+    late = est.counts['usbl']['late']
+    print(f'estimator: {us / len(samples):.0f} us per control period (predict and the '
+          f'updates), {us / n_meas:.0f} us per measurement over {n_meas} of 30 s '
+          f'({late} USBL fixes 0.5 s late, each re-running 50 steps)')
+    print(f'real-time factor with estimation on (case 1 on the estimate, 60 s): '
+          f'{60.0 / wall:.0f}; the same loop from Python without it {60.0 / wall_py:.0f} '
+          f'(ratio {wall_py / wall:.2f})')
+
+
 def _plant_stats(path: str) -> Optional[tuple]:
     """(periods, periods per wall second, periods without their own command) from the stats
     lines of a log (summed over the plants of a vehicle container), or None if it has none."""
@@ -255,6 +292,7 @@ def main() -> int:
     ap.add_argument('--no-graph', action='store_true')
     a = ap.parse_args()
     headless()
+    estimation()
     sweep(a.quick)
     if not a.no_graph:
         graph(a.quick)

@@ -28,8 +28,9 @@ from typing import Any, Dict, List, Mapping, Optional, Tuple
 import numpy as np
 
 from . import schema
+from .dynamics import _N, command_kernel, pack_vehicle, rk4_kernel, wrap_angle, wrap_kernel
+from .jit import njit
 from .layout import Layout
-from .dynamics import command_kernel, pack_vehicle, rk4_kernel, wrap_angle
 from .sensors import KINDS, Measurement, PARAMETERS as SENSOR_PARAMETERS, depth_of, G
 from .vehicle import VehicleParams
 
@@ -92,6 +93,85 @@ FUSED, HELD, LATE, REJECTED, REFUSED, TOO_LATE = (
     'fused', 'held', 'late', 'rejected', 'refused', 'too late')
 
 
+@njit
+def predict_kernel(s: np.ndarray, P: np.ndarray, a: np.ndarray, cmd: np.ndarray,
+                   nominal: bool, vp: np.ndarray, dt: float, q: np.ndarray,
+                   s1: np.ndarray, P1: np.ndarray, a1: np.ndarray) -> None:
+    """One step of dt [s]: the prior (s1, P1, a1) from the posterior (s, P, a).
+
+    ``nominal``: the nominal model (``vp``, packed) under the command ``cmd`` [N, N m]
+    through the nominal actuator lags, by the plant's RK4 step, its Jacobian by finite
+    differences; else constant velocity. ``q``: the process noise intensities of u, v, w, r
+    and b [per sqrt(s)].
+    """
+    n = int(vp[_N])
+    F = np.eye(N)
+    for i in range(N):
+        s1[i] = s[i]
+    if nominal:
+        u = np.zeros(n + 7)
+        command_kernel(cmd, vp, u)
+        x = np.empty(8 + n)
+        x[:8] = s[:8]
+        x[8:] = a
+        x1 = rk4_kernel(x, u, dt, vp)
+        for i in range(8):
+            h = 1e-6 * max(1.0, abs(x[i]))
+            xp = x.copy()
+            xp[i] += h
+            xi = rk4_kernel(xp, u, dt, vp)
+            for j in range(8):
+                F[j, i] = (xi[j] - x1[j]) / h
+        s1[:8] = x1[:8]
+        a1[:] = x1[8:]
+    else:
+        c, sn = math.cos(s[_PSI]), math.sin(s[_PSI])
+        F[0, 4], F[0, 5], F[1, 4], F[1, 5] = c * dt, -sn * dt, sn * dt, c * dt
+        F[0, 3] = (-sn * s[4] - c * s[5]) * dt
+        F[1, 3] = (c * s[4] - sn * s[5]) * dt
+        F[2, 6], F[3, 7] = dt, dt
+        s1[0] += (c * s[4] - sn * s[5]) * dt
+        s1[1] += (sn * s[4] + c * s[5]) * dt
+        s1[2] += s[6] * dt
+        s1[3] += s[7] * dt
+        a1[:] = a
+    s1[_PSI] = wrap_kernel(s1[_PSI])
+    FP = F @ P
+    P1[:, :] = FP @ F.T
+    for i in range(5):
+        P1[4 + i, 4 + i] += q[i] * q[i] * dt
+    for i in range(N):
+        for j in range(i):
+            m = 0.5 * (P1[i, j] + P1[j, i])
+            P1[i, j] = m
+            P1[j, i] = m
+
+
+@njit
+def gate_kernel(P: np.ndarray, H: np.ndarray, R: np.ndarray, y: np.ndarray, ng: int) -> float:
+    """The squared Mahalanobis distance of the innovation's first ``ng`` rows [-]."""
+    S = H[:ng] @ P @ H[:ng].T + R[:ng, :ng]
+    return float(y[:ng] @ np.linalg.solve(S, y[:ng]))
+
+
+@njit
+def update_kernel(s: np.ndarray, P: np.ndarray, H: np.ndarray, R: np.ndarray, y: np.ndarray,
+                  s1: np.ndarray, P1: np.ndarray) -> None:
+    """The Kalman update of (s, P) by innovation y (Joseph form), into (s1, P1)."""
+    PHt = P @ H.T
+    S = H @ PHt + R
+    K = np.linalg.solve(S, PHt.T).T          # P H^T S^-1 (S is symmetric)
+    s1[:] = s + K @ y
+    s1[_PSI] = wrap_kernel(s1[_PSI])
+    IKH = np.eye(N) - K @ H
+    P1[:, :] = IKH @ P @ IKH.T + K @ R @ K.T
+    for i in range(N):
+        for j in range(i):
+            m = 0.5 * (P1[i, j] + P1[j, i])
+            P1[i, j] = m
+            P1[j, i] = m
+
+
 def _chi2_quantile(p: float, dof: int) -> float:
     from scipy.stats import chi2
     return float(chi2.ppf(p, dof))
@@ -112,6 +192,10 @@ class Estimator:
         self.n_act = self.model.n_act
         self.dt = float(p['period'])
         self.gates = {d: _chi2_quantile(p['gate'], d) for d in (1, 2, 3)}
+        self.q_nominal = np.array([p['q_velocity']] * 3 + [p['q_yaw_rate'],
+                                                           p['yaw_bias_walk']])
+        self.q_kinematic = np.array([p['q_kinematic']] * 4 + [p['yaw_bias_walk']])
+        self._zero = np.zeros(4)
         self.k: Optional[int] = None        # the step the estimate is at
         self.s = np.zeros(N)                # posterior at step k
         self.P = np.eye(N)
@@ -143,8 +227,9 @@ class Estimator:
         (older than ``history``). Gating happens when it is fused."""
         if m.kind not in KINDS:
             raise ValueError(f'unknown sensor {m.kind!r}')
-        if not (np.all(np.isfinite(m.z)) and np.all(np.isfinite(m.var)) and
-                math.isfinite(m.stamp)) or np.any(np.asarray(m.var) < 0.0):
+        # a NaN or Inf anywhere makes the sum non-finite (inf - inf is NaN too)
+        if not math.isfinite(float(np.sum(m.z)) + float(np.sum(m.var)) + m.stamp) or \
+                float(np.min(m.var)) < 0.0:
             self.counts[m.kind][REFUSED] += 1
             return REFUSED
         j = self.step_of(m.stamp)
@@ -192,74 +277,46 @@ class Estimator:
 
     def _predict(self, s: np.ndarray, P: np.ndarray, a: np.ndarray, k: int
                  ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Prior at step k + 1 from the posterior at step k."""
-        dt, p = self.dt, self.p
+        """Prior at step k + 1 from the posterior at step k (:func:`predict_kernel`)."""
+        p = self.p
         cmd = self._cmd_for(k) if p['process'] == 'nominal' else None
-        Q = np.zeros(N)
         if cmd is None:
-            c, sn = math.cos(s[_PSI]), math.sin(s[_PSI])
-            F = np.eye(N)
-            F[0, 4], F[0, 5], F[1, 4], F[1, 5] = c * dt, -sn * dt, sn * dt, c * dt
-            F[0, 3] = (-sn * s[4] - c * s[5]) * dt
-            F[1, 3] = (c * s[4] - sn * s[5]) * dt
-            F[2, 6], F[3, 7] = dt, dt
-            s1 = s.copy()
-            s1[0] += (c * s[4] - sn * s[5]) * dt
-            s1[1] += (sn * s[4] + c * s[5]) * dt
-            s1[2] += s[6] * dt
-            s1[3] += s[7] * dt
-            Q[4:8] = p['q_kinematic'] ** 2 * dt
-            a1 = a
+            q = self.q_kinematic
         else:
-            u = np.zeros(self.n_act + 7)
-            command_kernel(cmd, self.vp, u)
-            x = np.concatenate((s[:8], a))
-            x1 = rk4_kernel(x, u, dt, self.vp)
-            F = np.eye(N)
-            for i in range(8):
-                h = 1e-6 * max(1.0, abs(x[i]))
-                xp = x.copy()
-                xp[i] += h
-                F[:8, i] = (rk4_kernel(xp, u, dt, self.vp)[:8] - x1[:8]) / h
-            s1 = s.copy()
-            s1[:8] = x1[:8]
-            a1 = x1[8:]
-            Q[4:7] = p['q_velocity'] ** 2 * dt
-            Q[_R] = p['q_yaw_rate'] ** 2 * dt
-        Q[_B] = p['yaw_bias_walk'] ** 2 * dt
-        s1[_PSI] = wrap_angle(float(s1[_PSI]))
-        P1 = F @ P @ F.T + np.diag(Q)
-        return s1, 0.5 * (P1 + P1.T), a1
+            q = self.q_nominal
+        s1, P1, a1 = np.empty(N), np.empty((N, N)), np.empty(self.n_act)
+        predict_kernel(s, P, a, self._zero if cmd is None else cmd, cmd is not None, self.vp,
+                       self.dt, q, s1, P1, a1)
+        return s1, P1, a1
 
     def _model(self, m: Measurement, s: np.ndarray
-               ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(innovation, H, R) of a measurement against state s, and the rows gated."""
+               ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+        """(innovation, H, R) of a measurement against state s, and how many of its first
+        rows are gated."""
         if m.kind == 'imu':
             H = np.zeros((2, N))
             H[0, _PSI], H[0, _B], H[1, _R] = 1.0, 1.0, 1.0
             y = np.array([wrap_angle(float(m.z[0] - s[_PSI] - s[_B])), m.z[1] - s[_R]])
-            return y, H, np.diag(m.var[:2]), np.array([0])
+            return y, H, np.diag(m.var[:2]), 1
         if m.kind == 'dvl':
             H = np.zeros((3, N))
             H[0, 4], H[1, 5], H[2, 6] = 1.0, 1.0, 1.0
-            return m.z[:3] - s[4:7], H, np.diag(m.var[:3]), np.arange(3)
+            return m.z[:3] - s[4:7], H, np.diag(m.var[:3]), 3
         if m.kind == 'depth':
             rg = self.p['depth.density'] * G
             H = np.zeros((1, N))
             H[0, 2] = 1.0
             z = depth_of(float(m.z[0]), self.p['depth.density'], self.p['depth.p_atm'])
-            return np.array([z - s[2]]), H, np.array([[m.var[0] / rg ** 2]]), np.arange(1)
+            return np.array([z - s[2]]), H, np.array([[m.var[0] / rg ** 2]]), 1
         H = np.zeros((3, N))
         H[0, 0], H[1, 1], H[2, 2] = 1.0, 1.0, 1.0
-        return m.z[:3] - s[:3], H, np.diag(m.var[:3]), np.arange(2)
+        return m.z[:3] - s[:3], H, np.diag(m.var[:3]), 2
 
     def _update(self, s: np.ndarray, P: np.ndarray, m: Measurement
                 ) -> Tuple[np.ndarray, np.ndarray]:
-        y, H, R, g = self._model(m, s)
-        S = H @ P @ H.T + R
-        Si = np.linalg.inv(S)
-        d2 = float(y[g] @ np.linalg.inv(S[np.ix_(g, g)]) @ y[g])
-        accept = d2 <= self.gates[len(g)]
+        y, H, R, ng = self._model(m, s)
+        d2 = gate_kernel(P, H, R, y, ng)
+        accept = d2 <= self.gates[ng]
         verdict = self.verdicts.get(id(m))
         if verdict is None:                 # its first fusion: the counts and the streak
             self.nis[m.kind] = d2
@@ -275,12 +332,9 @@ class Estimator:
             accept = True
         if not accept:
             return s, P
-        K = P @ H.T @ Si
-        s = s + K @ y
-        s[_PSI] = wrap_angle(float(s[_PSI]))
-        IKH = np.eye(N) - K @ H
-        P = IKH @ P @ IKH.T + K @ R @ K.T           # Joseph form
-        return s, 0.5 * (P + P.T)
+        s1, P1 = np.empty(N), np.empty((N, N))
+        update_kernel(s, P, H, R, y, s1, P1)
+        return s1, P1
 
     def _fuse(self, s: np.ndarray, P: np.ndarray, k: int) -> Tuple[np.ndarray, np.ndarray]:
         for m in sorted(self.meas.get(k, ()), key=lambda m: (m.stamp, KINDS.index(m.kind))):
