@@ -175,3 +175,62 @@ def test_the_estimator_node_in_the_lockstep_graph(tmp_path):
     late = (te > 3.0) & (k < len(head.t))
     d = np.abs(est[late, :3] - head.estimate[k[late], :3]).max()
     assert d < 0.05, d
+
+
+def test_the_estimator_node_refuses_nan_with_a_diagnostic():
+    """Over DDS: an estimator node fed IMU samples publishes an estimate for each; a DVL
+    sample with NaN is refused (counted, WARN on /diagnostics naming it) and the estimate
+    goes on, finite."""
+    import subprocess
+    import sys
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+    from nav_msgs.msg import Odometry
+    from auv_afhsmc.ros import convert
+    from auv_afhsmc.ros.graph import SENSOR_TOPICS
+    from procs import ros_tester, spin_until, stop
+    domain = 150 + (os.getpid() + 43) % 80
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+    proc = subprocess.Popen([sys.executable, '-m', 'auv_afhsmc.ros.estimator_node'], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        with ros_tester(domain, 'estimator_tester') as node:
+            pubs = {k: node.create_publisher(cls, '/auv/' + topic, qos)
+                    for k, (topic, cls, qos) in SENSOR_TOPICS.items()}
+            odoms, diags = [], []
+            node.create_subscription(Odometry, '/auv/estimate/odom', odoms.append, 100)
+            node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 10)
+            spin_until(node, lambda: pubs['imu'].get_subscription_count() > 0 and
+                       pubs['dvl'].get_subscription_count() > 0, 30, 'the estimator')
+            k = [0]
+
+            def imu():
+                t = 0.01 * k[0]
+                k[0] += 1
+                pubs['imu'].publish(convert.measurement_msg(Measurement(
+                    'imu', t, t, np.array([0.3, 0.0, 0.0, 0.0, 9.8]),
+                    np.array([1e-4, 4e-6, 1e-3, 1e-3, 1e-3]))))
+            for _ in range(5):
+                imu()
+            spin_until(node, lambda: len(odoms) >= 5, 30, 'five estimates')
+            bad = Measurement('dvl', 0.05, 0.05, np.array([np.nan, 0.0, 0.0]), np.full(3, 1e-4))
+            pubs['dvl'].publish(convert.measurement_msg(bad))
+            for _ in range(5):
+                imu()
+
+            def refused():
+                for a in diags:
+                    for s in a.status:
+                        if s.name.startswith('auv/estimator') and \
+                                s.level == DiagnosticStatus.WARN and \
+                                'refused' in s.message and 'dvl' in s.message:
+                            return s
+                return None
+            spin_until(node, lambda: refused() is not None and len(odoms) >= 10, 30,
+                       'the refusal on /diagnostics')
+            values = {v.key: v.value for v in refused().values}
+            assert values['dvl fused/late/rejected/refused'] == '0/0/0/1'
+            eta, nu = convert.odom_from_msg(odoms[-1])
+            assert convert.finite(eta, nu)
+            assert abs(eta[3] - 0.3) < 0.05
+    finally:
+        stop(proc)

@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections import namedtuple
 from dataclasses import dataclass
 import math
-from typing import Any, Dict, Mapping, NamedTuple, Tuple
+from typing import Any, Dict, Mapping, NamedTuple, Optional, Tuple
 
 import numpy as np
 
@@ -24,7 +24,7 @@ from .guidance.params import O_CROSS_TRACK, O_DIST, O_PSI_REF, O_R_REF, O_REVERS
 from .jit import FLOATS, FLOATS_RO, function_type, njit, njit_typed, signature, typeof
 from .layout import Layout
 from .rest import N_REST_STATE, PARAMETERS as REST_PARAMETERS, rest_kernel, rest_params, \
-    RestParams, resting_kernel
+    RestParams, resting_kernel, uncertainty_band
 from .vehicle import VehicleParams
 
 #: Layout of ``/auv/controller/state`` (std_msgs/Float64MultiArray, one dimension labelled with
@@ -253,6 +253,8 @@ class ControlLaw:
             damping=(model.d_lin[0], model.d_quad[0], model.d_lin[1], model.d_quad[1]),
             sway_mass=sway_mass(model.M_inv), line=line)
         self.model_packed = pack_vehicle(model)
+        #: the estimate's uncertainty band, in its standard deviations (``rest.sigma``)
+        self.sigma_band = p('rest.sigma')
         values = {'dt': self.dt, 'py': self.guidance.pivot[1],
                   'lim_x': self.limits[0], 'lim_z': self.limits[2], 'lim_n': self.limits[3],
                   'om_x': rates[0], 'om_z': rates[1], 'om_n': rates[2],
@@ -290,8 +292,14 @@ class ControlLaw:
         self.state = np.zeros(N_LAW_STATE + self.STATE.size)
 
     def step(self, t: float, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
-             eta_d_dot: np.ndarray) -> ControlOutput:
-        """The command for the state (eta, nu) and the reference (eta_d, eta_d_dot)."""
+             eta_d_dot: np.ndarray, sigma: Optional[np.ndarray] = None) -> ControlOutput:
+        """The command for the state (eta, nu) and the reference (eta_d, eta_d_dot).
+
+        ``sigma``: the std of eta [m, m, m, rad] when the state is an estimate; its errors
+        within ``rest.sigma`` of them count as none (:func:`rest.uncertainty_band`).
+        """
+        if sigma is not None and self.sigma_band > 0.0:
+            eta = uncertainty_band(eta, floats(eta_d), self.sigma_band * np.asarray(sigma))
         g = self.guidance
         self.kernel(self.params, self.constants, self.state, g.p, g.geo, g.state,
                     self.model_packed,

@@ -57,9 +57,9 @@ SCHEMA: Dict[str, schema.Param] = {
     'process': schema.Param('nominal', 'process model: nominal (the model driven by the '
                             'commands) or kinematic (constant velocity)',
                             schema.one_of('nominal', 'kinematic')),
-    'q_velocity': schema.Param(0.001, 'process noise of u, v, w: the nominal model\'s error '
+    'q_velocity': schema.Param(0.0002, 'process noise of u, v, w: the nominal model\'s error '
                                '[m/s per sqrt(s)]', schema.positive),
-    'q_yaw_rate': schema.Param(0.001, 'process noise of r [rad/s per sqrt(s)]',
+    'q_yaw_rate': schema.Param(0.0002, 'process noise of r [rad/s per sqrt(s)]',
                                schema.positive),
     'q_kinematic': schema.Param(0.05, 'process noise of u, v, w and r in the kinematic '
                                 'process [m/s, rad/s per sqrt(s)]', schema.positive),

@@ -53,7 +53,28 @@ PARAMETERS: Dict[str, schema.Param] = {
     'rest.tau': schema.Param(2.0, 'rest: time constant of that low-pass [s]', schema.positive),
     'rest.horizon': schema.Param(60.0, 'rest: horizon of the coast distance [s]',
                                  schema.positive),
+    'rest.sigma': schema.Param(2.0, 'a state with a covariance (an estimator\'s odometry): '
+                               'its horizontal, depth and heading errors within this many '
+                               'standard deviations count as none, so the law does not chase '
+                               'the estimate\'s wander (0: off) [-]', schema.non_negative),
 }
+
+
+def uncertainty_band(eta: np.ndarray, eta_d: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    """The state the law is given when eta is uncertain: its error from the set-point eta_d
+    shrunk by ``radius`` [m, m, m, rad] (its std times ``rest.sigma``), horizontally as one
+    vector (by max(radius x, radius y)), in depth and heading each, and zero inside it: a
+    dead band as wide as the estimate's own uncertainty (docs/estimation.md). A new array."""
+    out = np.array(eta, dtype=float)
+    e = out[:2] - eta_d[:2]
+    d, r = math.hypot(e[0], e[1]), max(radius[0], radius[1])
+    out[:2] = eta_d[:2] + (e * (1.0 - r / d) if d > r else 0.0)
+    for i in (2, 3):
+        ei = out[i] - eta_d[i]
+        if i == 3:
+            ei = wrap_kernel(ei)
+        out[i] = eta_d[i] + math.copysign(max(0.0, abs(ei) - radius[i]), ei)
+    return out
 
 
 class RestParams(NamedTuple):

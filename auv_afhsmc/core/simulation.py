@@ -206,7 +206,7 @@ def _simulate_python(config, plant: Plant, law: ControlLaw, traj: Trajectory, pe
     for k in range(steps + 1):
         t = k * period
         out = plant.output()
-        eta, nu = out.eta, out.nu
+        eta, nu, sigma = out.eta, out.nu, None
         delivered, estimate = [], None
         if est is not None:         # the estimator node: the sensors, then its odometry
             delivered = plant.measure()
@@ -216,6 +216,7 @@ def _simulate_python(config, plant: Plant, law: ControlLaw, traj: Trajectory, pe
             estimate = est.estimate()
             if on_estimate:
                 eta, nu = estimate[0], estimate[1]
+                sigma = np.sqrt(np.diag(estimate[2])[:4])
             rows['estimate'].append(np.concatenate((estimate[0],
                                                     np.sqrt(np.diag(estimate[2])[:4]))))
         published = None
@@ -224,7 +225,7 @@ def _simulate_python(config, plant: Plant, law: ControlLaw, traj: Trajectory, pe
             held = published
             next_ref += traj_period
             t_ref = t
-        ctrl = law.step(t, eta, nu, extrapolate(held[0], held[1], t - t_ref), held[1])
+        ctrl = law.step(t, eta, nu, extrapolate(held[0], held[1], t - t_ref), held[1], sigma)
         plant.set_command(ctrl.wrench)
         if est is not None:
             est.command(t, ctrl.wrench)

@@ -105,6 +105,8 @@ class ControllerNode(Node):
         self.law = make_law(self.values)
         self.period = 1.0 / float(self.values['rate'])
         self.state: Optional[Tuple[float, np.ndarray, np.ndarray]] = None
+        #: the std of the state's x, y, z, yaw from its odometry's covariance, None without one
+        self.sigma: Optional[np.ndarray] = None
         self.pose: Optional[Tuple[float, np.ndarray]] = None
         self.twist: Optional[Tuple[float, np.ndarray]] = None
         self.refs = ReferenceBuffer()             # set-points and rates received
@@ -160,6 +162,7 @@ class ControllerNode(Node):
     def _on_odom(self, msg: Odometry) -> None:
         t = convert.from_time(msg.header.stamp)
         eta, nu = convert.odom_from_msg(msg)
+        self.sigma = convert.pose_std(msg)
         self._offer(t, eta, nu)
 
     def _on_pose(self, msg: PoseStamped) -> None:
@@ -294,7 +297,7 @@ class ControllerNode(Node):
             return
         self.ref_t, eta_d, eta_d_dot = self.refs.due(t)
         out = self.law.step(t, eta, nu, extrapolate(eta_d, eta_d_dot, t - self.ref_t),
-                            eta_d_dot)
+                            eta_d_dot, self.sigma)
         if not convert.finite(out.wrench):
             # never sent: the law is started afresh (its state may hold the NaN) and the
             # actuators get zero, as for a bad state

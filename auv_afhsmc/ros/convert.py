@@ -242,6 +242,16 @@ def measurement_from_msg(kind: str, msg: Any) -> Measurement:
     return Measurement(kind, t, t, np.array(z, dtype=float), np.array(var, dtype=float))
 
 
+def pose_std(m: Odometry) -> Optional[np.ndarray]:
+    """The std of x, y, z and yaw of an Odometry's pose covariance, or None when it gives
+    none (all zero, as a simulator's truth; or not finite, or negative)."""
+    c = m.pose.covariance
+    var = np.array([c[0], c[7], c[14], c[35]], dtype=float)
+    if not np.all(np.isfinite(var)) or np.any(var < 0.0) or not np.any(var > 0.0):
+        return None
+    return np.sqrt(var)
+
+
 def odom_covariance(m: Odometry, P: np.ndarray) -> Odometry:
     """Fill an Odometry's covariances from the estimator's (x y z psi u v w r b) one: the
     pose's x, y, z, yaw and the twist's linear x, y, z and angular z; roll and pitch and

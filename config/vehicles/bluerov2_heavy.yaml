@@ -40,3 +40,6 @@
 /**/controller:
   ros__parameters:
     model: *bluerov2_heavy
+/**/estimator:
+  ros__parameters:
+    model: *bluerov2_heavy   # the estimator's process model is the nominal one

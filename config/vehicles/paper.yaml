@@ -36,3 +36,6 @@
 /**/controller:
   ros__parameters:
     model: *table3
+/**/estimator:
+  ros__parameters:
+    model: *table3   # the estimator's process model is the nominal one

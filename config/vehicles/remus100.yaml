@@ -45,3 +45,6 @@
 /**/controller:
   ros__parameters:
     model: *remus100
+/**/estimator:
+  ros__parameters:
+    model: *remus100   # the estimator's process model is the nominal one
