@@ -79,6 +79,9 @@ SCHEMA: Dict[str, schema.Param] = {
                          'chi-square quantile is rejected [-]', schema.between(0.5, 1.0)),
     'gate_reset': schema.Param(5, '... unless this many in a row of its sensor were (0: '
                                'never) [-]', schema.integer),
+    'output_tau': schema.Param(2.0, 'the published estimate takes in each correction over '
+                               'this time constant, so a fix moves it smoothly (0: at once) [s]',
+                               schema.non_negative),
     'history': schema.Param(3.0, 'how late a measurement may come and still be fused at its '
                             'stamp [s]', schema.positive),
     'depth.density': schema.Param(_sensor_default('depth.density'), 'water density for the '
@@ -196,6 +199,9 @@ class Estimator:
                                                            p['yaw_bias_walk']])
         self.q_kinematic = np.array([p['q_kinematic']] * 4 + [p['yaw_bias_walk']])
         self._zero = np.zeros(4)
+        #: the corrections the published estimate has still to take in, and their decay a step
+        self.offset = np.zeros(N)
+        self.decay = math.exp(-self.dt / p['output_tau']) if p['output_tau'] > 0.0 else 0.0
         self.k: Optional[int] = None        # the step the estimate is at
         self.s = np.zeros(N)                # posterior at step k
         self.P = np.eye(N)
@@ -343,7 +349,9 @@ class Estimator:
 
     def advance(self, t: float) -> None:
         """Move the estimate to t [s] (a grid step at or after its present one), fusing what
-        has come, late measurements at their stamps."""
+        has come, late measurements at their stamps. What each update (and each re-run of
+        the steps since a late measurement) moves the estimate by is taken into the
+        published estimate over ``output_tau`` (:meth:`estimate`)."""
         K = self.step_of(t)
         if self.k is None:
             self.priors[K] = self._initial()
@@ -353,6 +361,7 @@ class Estimator:
             return
         if self.rewind is not None:
             j, self.rewind = self.rewind, None
+            before = self.s
             s, P, a = self.priors[j]
             s, P = self._fuse(s, P, j)
             for i in range(j, self.k):
@@ -360,13 +369,24 @@ class Estimator:
                 self.priors[i + 1] = (s, P, a)
                 s, P = self._fuse(s, P, i + 1)
             self.s, self.P, self.a = s, P, a
+            self._correction(before, s)
         for i in range(self.k, K):
             s, P, a = self._predict(self.s, self.P, self.a, i)
             self.priors[i + 1] = (s, P, a)
             self.s, self.P = self._fuse(s, P, i + 1)
+            self._correction(s, self.s)
+            self.offset *= self.decay
             self.a, self.k = a, i + 1
         if len(self.priors) > 1.5 * self.p['history'] / self.dt + 100:
             self._prune()
+
+    def _correction(self, before: np.ndarray, after: np.ndarray) -> None:
+        """An update moved the estimate from ``before`` to ``after``: the published one takes
+        the move in over ``output_tau``."""
+        if self.decay > 0.0:
+            d = after - before
+            d[_PSI] = math.remainder(float(d[_PSI]), 2.0 * math.pi)
+            self.offset += d
 
     def _prune(self) -> None:
         keep = self.k - int(math.ceil(self.p['history'] / self.dt)) - 1
@@ -379,8 +399,12 @@ class Estimator:
 
     # -- outputs ---------------------------------------------------------------------------
     def estimate(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(eta [x, y, z, psi], nu [u, v, w, r], covariance of the 9 states)."""
-        return self.s[:4].copy(), self.s[4:8].copy(), self.P.copy()
+        """The published estimate: (eta [x, y, z, psi], nu [u, v, w, r], the filter's
+        covariance of its 9 states). It is the filter's state less the part of its recent
+        corrections not yet taken in (``output_tau``)."""
+        out = self.s - self.offset
+        out[_PSI] = wrap_angle(float(out[_PSI]))
+        return out[:4].copy(), out[4:8].copy(), self.P.copy()
 
     def nees(self, eta_true: np.ndarray) -> float:
         """Normalized estimation error squared of x, y, z and psi against the truth [-]."""
