@@ -36,11 +36,15 @@ T0 = 5.0
 PAPER = (36.0, 46.0, 12.0, 39.0)
 
 
-def one(seed: int) -> Dict[str, Any]:
+#: the shipped vehicles beside the paper's, each on so many seeds
+OTHERS, OTHER_SEEDS = ('remus100', 'bluerov2_heavy'), 5
+
+
+def one(seed: int, vehicle: str = 'paper') -> Dict[str, Any]:
     """Case 1 on the estimate for one seed, measured from its recording."""
-    path = os.path.join(OUT, f'case1_estimate_{seed}.mcap')
+    path = os.path.join(OUT, f'case1_estimate_{vehicle}_{seed}.mcap')
     code = cli_main(['sim', '--estimate', '--seed', str(seed), '--duration', '180',
-                     '--output', path])
+                     '--vehicle', vehicle, '--output', path])
     if code != 0:
         raise SystemExit(f'sim seed {seed} failed ({code})')
     rec = load_run(path)
@@ -55,7 +59,7 @@ def one(seed: int) -> Dict[str, Any]:
     keep = tt >= T0
     t_ref, eta_d = rec['setpoint']
     t_cmd, wrench = rec['cmd_wrench']
-    config = run_config('case1')
+    config = run_config('case1', vehicle=vehicle)
     crit = criteria(t - t[0], eta, hold(t_ref, eta_d, t), hold(t_cmd, wrench, t),
                     plant_vehicle(config).limits, overshoot=True)
     m = metrics_of(rec)
@@ -63,14 +67,35 @@ def one(seed: int) -> Dict[str, Any]:
     sd = np.sqrt(np.einsum('nii->ni', C[last]))
     err = eta[i][last] - eta_d[-1]
     err[:, 3] = (err[:, 3] + np.pi) % (2 * np.pi) - np.pi
-    return {'seed': seed, 'nees': nees[keep], 'rms': np.sqrt(np.mean(e[keep] ** 2, axis=0)),
+    return {'seed': seed, 'vehicle': vehicle, 'nees': nees[keep],
+            'rms': np.sqrt(np.mean(e[keep] ** 2, axis=0)),
             'settling': [m[d]['settling_s'] for d in DOFS],
             'final_true': np.array([m[d]['final_abs_error_max'] for d in DOFS]),
             'within_3sigma': bool(np.all(np.abs(err) <= 3.0 * sd)),
             'rest_rms': np.array(crit['rest_rms'])}
 
 
-def render(runs: list, wall: float) -> str:
+def _one(job: tuple) -> Dict[str, Any]:
+    return one(*job)
+
+
+def _closed_loop(runs: list) -> Dict[str, Any]:
+    """How many runs meet each of the issue's figures of the closed loop."""
+    fin = np.array([r['final_true'] for r in runs])
+    rest = np.array([r['rest_rms'] for r in runs])
+    return {
+        'n': len(runs),
+        'settle': sum(all(s is not None and s <= p for s, p in zip(r['settling'], PAPER))
+                      for r in runs),
+        'settle_120': sum(all(s is not None and s <= 120.0 for s in r['settling'])
+                          for r in runs),
+        'final': int(np.sum((fin[:, :3].max(axis=1) <= 0.15) & (fin[:, 3] <= 0.03))),
+        'final_median': np.median(fin, axis=0),
+        'sigma3': sum(r['within_3sigma'] for r in runs),
+        'rest': int(np.sum(rest.max(axis=1) <= 0.05)), 'rest_median': np.median(rest, axis=0)}
+
+
+def render(runs: list, others: list, wall: float) -> str:
     n = len(runs)
     steps = min(len(r['nees']) for r in runs)
     avg = np.mean([r['nees'][:steps] for r in runs], axis=0)
@@ -93,22 +118,23 @@ def render(runs: list, wall: float) -> str:
               f's on: its mean {avg.mean():.2f} (4 for a consistent filter); the 95 % bounds '
               f'of {4 * n} degrees of freedom are [{lo:.2f}, {hi:.2f}], and the average lies '
               f'inside them at {100 * inside:.0f} % of the instants.']
-    settled = [r['settling'] for r in runs]
-    ok_settle = sum(all(s is not None and s <= p for s, p in zip(st, PAPER)) for st in settled)
-    fin = np.array([r['final_true'] for r in runs])
-    ok_final = int(np.sum((fin[:, :3].max(axis=1) <= 0.15) & (fin[:, 3] <= 0.03)))
-    ok_3s = sum(r['within_3sigma'] for r in runs)
-    rest = np.array([r['rest_rms'] for r in runs])
-    ok_rest = int(np.sum(rest.max(axis=1) <= 0.05))
-    lines += [f'- The closed loop (the controller on the estimate), per seed: every DOF settled '
-              f'within the paper\'s 36 / 46 / 12 / 39 s in {ok_settle} of {n}; the true final '
-              f'error (its largest over the last 5 s) within 0.15 m and 0.03 rad in {ok_final} '
-              f'of {n} (median x, y, z, psi: ' +
-              ', '.join(f'{v:.3f}' for v in np.median(fin, axis=0)) +
-              f'), and inside the estimate\'s own 3 sigma throughout those 5 s in {ok_3s}; '
-              f'the commands over the last 30 s within 5 % RMS of each actuator\'s limit in '
-              f'{ok_rest} of {n} (median RMS X, Z, N: ' +
-              ', '.join(f'{100 * v:.1f} %' for v in np.median(rest, axis=0)) + ').',
+    lines += ['', f'| closed loop, runs meeting | paper, {n} seeds | ' +
+              ' | '.join(f'{v}, {OTHER_SEEDS} seeds' for v in OTHERS) + ' |',
+              '| --- | --- |' + ' --- |' * len(OTHERS)]
+    cols = [_closed_loop(runs)] + [_closed_loop([r for r in others if r['vehicle'] == v])
+                                   for v in OTHERS]
+    for label, key in (("every DOF settled within the paper's 36 / 46 / 12 / 39 s", 'settle'),
+                       ('every DOF settled by 120 s', 'settle_120'),
+                       ('true final error (largest over the last 5 s) <= 0.15 m, 0.03 rad',
+                        'final'),
+                       ("... and inside the estimate's own 3 sigma", 'sigma3'),
+                       ('commands over the last 30 s <= 5 % RMS of each limit', 'rest')):
+        lines.append(f'| {label} | ' + ' | '.join(f"{c[key]} of {c['n']}" for c in cols) + ' |')
+    lines.append('| median true final error x, y, z, psi [m, rad] | ' + ' | '.join(
+        ', '.join(f'{v:.3f}' for v in c['final_median']) for c in cols) + ' |')
+    lines.append('| median command RMS X, Z, N at rest [% of limit] | ' + ' | '.join(
+        ', '.join(f'{100 * v:.1f}' for v in c['rest_median']) for c in cols) + ' |')
+    lines += ['', 'Why the paper\'s vehicle misses the heading figures: docs/estimation.md.',
               '', END]
     return '\n'.join(lines)
 
@@ -121,13 +147,16 @@ def main() -> int:
     a = ap.parse_args()
     os.makedirs(OUT, exist_ok=True)
     t0 = time.monotonic()
-    runs = []
+    jobs = [(s, 'paper') for s in range(a.seeds)] + \
+        [(s, v) for v in OTHERS for s in range(OTHER_SEEDS)]
+    done = []
     with Pool(a.jobs) as pool:
-        for k, r in enumerate(pool.imap(one, range(a.seeds)), 1):
-            runs.append(r)
-            sys.stderr.write(f'\r  {k}/{a.seeds} seeds, {time.monotonic() - t0:.0f} s')
+        for k, r in enumerate(pool.imap(_one, jobs), 1):
+            done.append(r)
+            sys.stderr.write(f'\r  {k}/{len(jobs)} runs, {time.monotonic() - t0:.0f} s')
     sys.stderr.write('\n')
-    block = render(runs, time.monotonic() - t0)
+    block = render([r for r in done if r['vehicle'] == 'paper'],
+                   [r for r in done if r['vehicle'] != 'paper'], time.monotonic() - t0)
     text = open(a.out).read() if os.path.exists(a.out) else ''
     if BEGIN in text:
         text = re.sub(re.escape(BEGIN) + '.*?' + re.escape(END), lambda _: block, text,
