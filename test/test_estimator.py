@@ -234,3 +234,31 @@ def test_the_estimator_node_refuses_nan_with_a_diagnostic():
             assert abs(eta[3] - 0.3) < 0.05
     finally:
         stop(proc)
+
+
+def test_the_uncertainty_band_shrinks_the_errors_and_zeroes_them_inside():
+    from auv_afhsmc.core.rest import uncertainty_band
+    eta_d = np.array([1.0, 2.0, -3.0, 3.1])
+    r = np.array([0.1, 0.05, 0.02, 0.01])
+    inside = uncertainty_band(np.array([1.06, 2.06, -3.01, -3.18]), eta_d, r)
+    np.testing.assert_allclose(inside, eta_d)         # heading across the wrap: 0.0032 rad
+    out = uncertainty_band(np.array([1.3, 2.4, -3.1, 3.0]), eta_d, r)
+    e = out - eta_d
+    assert math.isclose(math.hypot(e[0], e[1]), 0.5 - 0.1)      # horizontal: one vector
+    np.testing.assert_allclose(e[:2] / np.linalg.norm(e[:2]), [0.6, 0.8])
+    np.testing.assert_allclose(e[2:], [-0.08, -0.09], atol=1e-12)
+    eta = np.array([1.3, 2.4, -3.1, 3.0])
+    uncertainty_band(eta, eta_d, r)
+    np.testing.assert_array_equal(eta, [1.3, 2.4, -3.1, 3.0])   # the caller's array kept
+
+
+def test_an_odometry_covariance_gives_the_controller_its_std():
+    from nav_msgs.msg import Odometry
+    from auv_afhsmc.ros import convert
+    m = Odometry()
+    assert convert.pose_std(m) is None                  # the plant's truth: no covariance
+    P = np.diag([0.04, 0.09, 0.0001, 0.0004, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4])
+    convert.odom_covariance(m, P)
+    np.testing.assert_allclose(convert.pose_std(m), [0.2, 0.3, 0.01, 0.02])
+    m.pose.covariance[0] = float('nan')
+    assert convert.pose_std(m) is None

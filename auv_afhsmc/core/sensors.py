@@ -53,6 +53,16 @@ def _common(kind: str, rate: float, latency: float) -> Tuple[Tuple[str, Any, str
     )
 
 
+def _fix(kind: str, latency: float, std: float, z_std: float
+         ) -> Tuple[Tuple[str, Any, str, Any], ...]:
+    """The rows of a position-fix sensor (1 Hz, outliers 20 m off)."""
+    return (*_common(kind, 1.0, latency),
+            (f'{kind}.std', std, 'horizontal position noise per axis [m]', schema.non_negative),
+            (f'{kind}.z_std', z_std, 'vertical position noise [m]', schema.non_negative),
+            (f'{kind}.outlier_size', 20.0, 'horizontal position error of an outlier [m]',
+             schema.non_negative))
+
+
 #: the sensors' parameters (plant ``sensors.<name>``): (name, default, description, check).
 #: The estimator's assumed noise defaults to the same numbers (``estimator.PARAMETERS``).
 PARAMETERS: Tuple[Tuple[str, Any, str, Any], ...] = (
@@ -80,18 +90,10 @@ PARAMETERS: Tuple[Tuple[str, Any, str, Any], ...] = (
     ('depth.density', 1025.0, 'water density [kg/m^3]', schema.positive),
     ('depth.p_atm', 101325.0, 'atmospheric pressure at the surface [Pa]', schema.positive),
     ('depth.outlier_size', 5000.0, 'pressure error of an outlier [Pa]', schema.non_negative),
-    *_common('gnss', 1.0, 0.0),
-    ('gnss.std', 1.0, 'horizontal position noise per axis [m]', schema.non_negative),
-    ('gnss.z_std', 1.5, 'vertical position noise [m]', schema.non_negative),
+    *_fix('gnss', 0.0, 1.0, 1.5),
     ('gnss.max_depth', 0.2, 'fixes only while the antenna is this close to the surface [m]',
      schema.non_negative),
-    ('gnss.outlier_size', 20.0, 'horizontal position error of an outlier [m]',
-     schema.non_negative),
-    *_common('usbl', 1.0, 0.5),
-    ('usbl.std', 0.5, 'horizontal position noise per axis [m]', schema.non_negative),
-    ('usbl.z_std', 0.5, 'vertical position noise [m]', schema.non_negative),
-    ('usbl.outlier_size', 20.0, 'horizontal position error of an outlier [m]',
-     schema.non_negative),
+    *_fix('usbl', 0.5, 0.5, 0.5),
     ('usbl.outlier_at', 0.0, 'a fix measured at this time is an outlier (0: none) [s]',
      schema.non_negative),
 )
