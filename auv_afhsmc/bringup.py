@@ -220,8 +220,15 @@ class Graph:
             with open(self._go_file(), 'w') as fh:
                 fh.write('the recorder has matched every plant topic\n')
         else:
+            # the controller's first command waits for every subscriber of cmd_wrench: the
+            # plant, the recorder and, with the sensors, the estimator (else it may count the
+            # estimator and the recorder while the plant is not matched yet, and the plant,
+            # waiting for a command already sent, would hold t = 0 for ever)
+            extra = list(NODE_ARGS[2][1])
+            if self.estimator:
+                extra[extra.index('min_subscribers:=2')] = 'min_subscribers:=3'
             for ns in self.namespaces:
-                self._vehicle('controller', ns, NODE_ARGS[2][1])
+                self._vehicle('controller', ns, extra)
 
     def _go_file(self) -> str:
         """The file whose existence lets the containers add their controllers."""

@@ -174,6 +174,7 @@ def test_the_estimator_node_in_the_lockstep_graph(tmp_path):
     k = np.round(te * 100).astype(int)
     late = (te > 3.0) & (k < len(head.t))
     d = np.abs(est[late, :3] - head.estimate[k[late], :3]).max()
+    print(f'graph against headless estimate: {d:.4f} m at most')
     assert d < 0.05, d
 
 
@@ -262,3 +263,22 @@ def test_an_odometry_covariance_gives_the_controller_its_std():
     np.testing.assert_allclose(convert.pose_std(m), [0.2, 0.3, 0.01, 0.02])
     m.pose.covariance[0] = float('nan')
     assert convert.pose_std(m) is None
+
+
+def test_a_sample_of_the_first_step_that_comes_late_is_taken_at_once():
+    """The start: a GNSS fix of t = 0 that comes after the IMU sample of t = 0 (a lockstep
+    graph whose topics match one by one) gives the estimate the headless run has, not one
+    that takes it in over output_tau."""
+    imu = Measurement('imu', 0.0, 0.0, np.array([0.3, 0.0, 0.0, 0.0, 9.8]),
+                      np.array([1e-4, 4e-6, 1e-3, 1e-3, 1e-3]))
+    fix = Measurement('gnss', 0.0, 0.0, np.array([-0.6, -0.6, 0.0]), np.array([1.0, 1.0, 2.0]))
+    together, late = Estimator(), Estimator()
+    together.measure(imu)
+    together.measure(fix)
+    together.advance(0.0)
+    late.measure(imu)
+    late.advance(0.0)
+    assert late.measure(fix) == LATE
+    late.advance(0.0)
+    np.testing.assert_allclose(late.estimate()[0], together.estimate()[0], atol=1e-12)
+    assert together.estimate()[0][0] < -0.5

@@ -203,6 +203,7 @@ class Estimator:
         self.offset = np.zeros(N)
         self.decay = math.exp(-self.dt / p['output_tau']) if p['output_tau'] > 0.0 else 0.0
         self.k: Optional[int] = None        # the step the estimate is at
+        self.k0 = 0                         # ... and the step it started at
         self.s = np.zeros(N)                # posterior at step k
         self.P = np.eye(N)
         self.a = np.zeros(self.n_act)       # actuator outputs of the nominal lags [N, N m]
@@ -357,7 +358,7 @@ class Estimator:
             self.priors[K] = self._initial()
             s, P, a = self.priors[K]
             self.s, self.P = self._fuse(s, P, K)
-            self.a, self.k = a, K
+            self.a, self.k, self.k0 = a, K, K
             return
         if self.rewind is not None:
             j, self.rewind = self.rewind, None
@@ -369,7 +370,8 @@ class Estimator:
                 self.priors[i + 1] = (s, P, a)
                 s, P = self._fuse(s, P, i + 1)
             self.s, self.P, self.a = s, P, a
-            self._correction(before, s)
+            if j > self.k0:         # a sample of the first step is part of the start
+                self._correction(before, s)
         for i in range(self.k, K):
             s, P, a = self._predict(self.s, self.P, self.a, i)
             self.priors[i + 1] = (s, P, a)

@@ -10,8 +10,9 @@ at its stamp; one with NaN/Inf, a negative variance or a frame other than its se
 refused (counted, a WARN in the diagnostics) and never reaches the filter.
 
 The IMU paces the output, as an INS does: each new IMU sample moves the estimate to its stamp
-and publishes it; a sample offered again (a lockstep plant waiting for its command) re-offers
-the last estimate. A controller runs on it with ``state_topic: estimate/odom``.
+and publishes it; a sample offered again (a lockstep plant waiting for its command) is
+answered with the estimate at its stamp again, with whatever came late meanwhile. A
+controller runs on it with ``state_topic: estimate/odom``.
 """
 from __future__ import annotations
 
@@ -80,9 +81,10 @@ class EstimatorNode(Node):
             m = convert.measurement_from_msg(kind, msg)
             last = self.last.get(kind)
             if last is not None and m.stamp <= last + 1e-9:
-                # a sample offered again (each is taken once); the IMU's is answered again
+                # a sample offered again (each is taken once); the IMU's is answered again,
+                # with what came late meanwhile (a fix of this step behind its IMU sample)
                 if kind == 'imu' and m.stamp >= last - 1e-9 and self.odom is not None:
-                    self.pub.publish(self.odom)
+                    self._publish(m.stamp)
                 return
             if self.filter.measure(m) == REFUSED:
                 self._refuse(kind, 'NaN/Inf or a negative variance')

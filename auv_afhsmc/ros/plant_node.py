@@ -217,8 +217,9 @@ class PlantNode(Node):
     def _publish_sensors(self) -> None:
         """Publish the sensor samples delivered now (before the state, which a lockstep
         controller answers)."""
+        # the IMU's last: it paces the estimator, which then has the others of its step
         self.last_sensors = [(m.kind, convert.measurement_msg(m, self.body))
-                             for m in self.plant.measure()]
+                             for m in sorted(self.plant.measure(), key=lambda m: m.kind == 'imu')]
         for kind, msg in self.last_sensors:
             self.sensor_pubs[kind].publish(msg)
 
