@@ -75,7 +75,13 @@ def test_lockstep_bringup_matches_the_headless_sim(tmp_path, mcap_validate):
     tfs = [deserialize_message(m.data, TFMessage).transforms[0] for m in bag.messages
            if m.topic == '/tf']
     frames = {(tr.header.frame_id, tr.child_frame_id) for tr in tfs}
-    assert len(tfs) == len(poses) and frames == {('odom', 'base_link')}, frames
+    assert frames == {('odom', 'base_link')}, frames
+    # one transform for every period's pose: by stamp, since the plant offers t = 0 again
+    # until the first command, and a re-offer between the recorder's match of pose and of /tf
+    # is on one topic only (a loaded machine: 822 poses and 821 transforms, both of 801 stamps)
+    tf_stamps = {round(tr.header.stamp.sec + tr.header.stamp.nanosec * 1e-9, 6) for tr in tfs}
+    assert tf_stamps == {round(p.publish_time * 1e-9, 6) for p in poses}
+    assert abs(len(tfs) - len(poses)) <= 3, (len(tfs), len(poses))
     pose_of = {round(p.publish_time * 1e-9, 6): deserialize_message(p.data, PoseStamped).pose
                for p in poses}
     for tr in tfs[::50]:
