@@ -33,11 +33,6 @@ PLANT_TOPICS = ('pose', 'twist', 'odom', 'applied_wrench', 'disturbance', 'setpo
                 'setpoint_twist')
 
 
-#: ... and with the sensors on, what they and the estimator publish (ros.graph.SENSOR_TOPICS)
-ESTIMATOR_TOPICS = ('imu/data', 'dvl/twist', 'depth/pressure', 'gnss/pose', 'usbl/pose',
-                    'estimate/odom')
-
-
 class NodeFailed(RuntimeError):
     """A node of the graph exited before the run was over."""
 
@@ -209,9 +204,14 @@ class Graph:
         # the recorder has matched every publisher so far, and it sends its first command only
         # when the plant and the recorder both listen to it
         needles = []
+        # with the sensors on, what they and the estimator publish too
+        sensed: tuple = ()
+        if self.estimator:
+            from .core.estimator import TOPIC
+            from .core.sensors import TOPICS
+            sensed = (*TOPICS.values(), TOPIC)
         for ns in self.namespaces:
-            needles += [f'matched {ns}/{t}' for t in PLANT_TOPICS +
-                        (ESTIMATOR_TOPICS if self.estimator else ())]
+            needles += [f'matched {ns}/{t}' for t in PLANT_TOPICS + sensed]
             needles.append(f'matched {clock_topic(ns, self.fleet)}')
         if self._publishes_tf():
             needles.append('matched /tf')

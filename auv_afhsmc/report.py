@@ -11,7 +11,7 @@ from rclpy.serialization import deserialize_message
 from .core.bag import read_bag
 from .core.control import FIELD_INDEX, STATE_FIELDS
 from .core.estimator import TOPIC as ESTIMATE_TOPIC
-from .core.metrics import DOFS, estimation_metrics, run_metrics, table
+from .core.metrics import DOFS, estimate_errors, estimation_metrics, run_metrics, table
 from .ros import convert
 from .ros.messages import message_class
 
@@ -153,9 +153,7 @@ def _plot_estimate(run: Dict[str, Any], out_dir: str) -> str:
     import matplotlib.pyplot as plt
     t, eta = run['pose']
     te, est = run[ESTIMATE_TOPIC]
-    common, i, j = np.intersect1d(np.round(t * 1e6), np.round(te * 1e6), return_indices=True)
-    e = est[j, :4] - eta[i]
-    e[:, 3] = (e[:, 3] + np.pi) % (2.0 * np.pi) - np.pi
+    i, j, e = estimate_errors(t, eta, te, est[:, :4])
     sd = np.sqrt(est[j][:, 4:].reshape(-1, 4, 4)[:, range(4), range(4)])
     fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
     for k, (ax, d) in enumerate(zip(axes, DOFS)):

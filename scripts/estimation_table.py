@@ -24,7 +24,7 @@ from scipy.stats import chi2
 from auv_afhsmc.cli import main as cli_main
 from auv_afhsmc.core.config import plant_vehicle, run_config
 from auv_afhsmc.core.estimator import TOPIC
-from auv_afhsmc.core.metrics import criteria, DOFS, hold
+from auv_afhsmc.core.metrics import criteria, DOFS, estimate_errors, hold, nees as nees_of
 from auv_afhsmc.report import load_run, metrics_of
 
 OUT = os.path.join('runs', 'estimation')
@@ -50,11 +50,9 @@ def one(seed: int, vehicle: str = 'paper') -> Dict[str, Any]:
     rec = load_run(path)
     t, eta = rec['pose']
     te, est = rec[TOPIC]
-    common, i, j = np.intersect1d(np.round(t * 1e6), np.round(te * 1e6), return_indices=True)
-    e = est[j, :4] - eta[i]
-    e[:, 3] = (e[:, 3] + np.pi) % (2 * np.pi) - np.pi
+    i, j, e = estimate_errors(t, eta, te, est[:, :4])
     C = est[j, 4:].reshape(-1, 4, 4)
-    nees = np.einsum('ni,ni->n', e, np.linalg.solve(C, e[:, :, None])[:, :, 0])
+    nees = nees_of(e, C)
     tt = t[i] - t[0]
     keep = tt >= T0
     t_ref, eta_d = rec['setpoint']

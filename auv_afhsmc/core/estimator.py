@@ -31,7 +31,7 @@ from . import schema
 from .dynamics import _N, command_kernel, pack_vehicle, rk4_kernel, wrap_angle, wrap_kernel
 from .jit import njit
 from .layout import Layout
-from .sensors import KINDS, Measurement, PARAMETERS as SENSOR_PARAMETERS, depth_of, G
+from .sensors import KINDS, Measurement, SCHEMA as SENSORS, depth_of, G
 from .vehicle import VehicleParams
 
 #: the estimator's odometry topic (nav_msgs/Odometry), relative to the vehicle's namespace;
@@ -44,12 +44,8 @@ N = STATE.size
 _PSI, _R, _B = (STATE.at(f) for f in ('psi', 'r', 'b'))
 
 
-def _sensor_default(name: str) -> Any:
-    return next(row[1] for row in SENSOR_PARAMETERS if row[0] == name)
-
-
 #: the estimator's parameters: name -> Param. The heading bias's prior and walk default to
-#: the simulated sensor's (``sensors.PARAMETERS``); every other noise comes with each
+#: the simulated sensor's (``sensors.SCHEMA``); every other noise comes with each
 #: measurement (the covariance of its message).
 SCHEMA: Dict[str, schema.Param] = {
     'period': schema.Param(0.01, "the filter's step: the control period [s]",
@@ -65,9 +61,9 @@ SCHEMA: Dict[str, schema.Param] = {
                                 'process [m/s, rad/s per sqrt(s)]', schema.positive),
     'command_timeout': schema.Param(0.5, 'without a command for this long the process is '
                                     'kinematic [s]', schema.positive),
-    'yaw_bias': schema.Param(_sensor_default('imu.yaw_bias'), 'prior std of the heading '
+    'yaw_bias': schema.Param(SENSORS['sensors.imu.yaw_bias'].default, 'prior std of the heading '
                              'sensor\'s bias [rad]', schema.non_negative),
-    'yaw_bias_walk': schema.Param(_sensor_default('imu.yaw_bias_walk'), 'random walk of '
+    'yaw_bias_walk': schema.Param(SENSORS['sensors.imu.yaw_bias_walk'].default, 'random walk of '
                                   'that bias [rad/sqrt(s)]', schema.non_negative),
     'initial_pose': schema.Param([0.0, 0.0, 0.0, 0.0], 'prior of x, y, z [m], psi [rad] '
                                  'before the first measurements', schema.vector(4)),
@@ -84,10 +80,11 @@ SCHEMA: Dict[str, schema.Param] = {
                                schema.non_negative),
     'history': schema.Param(3.0, 'how late a measurement may come and still be fused at its '
                             'stamp [s]', schema.positive),
-    'depth.density': schema.Param(_sensor_default('depth.density'), 'water density for the '
-                                  'depth from pressure [kg/m^3]', schema.positive),
-    'depth.p_atm': schema.Param(_sensor_default('depth.p_atm'), 'atmospheric pressure [Pa]',
-                                schema.positive),
+    'depth.density': schema.Param(SENSORS['sensors.depth.density'].default,
+                                  'water density for the depth from pressure [kg/m^3]',
+                                  schema.positive),
+    'depth.p_atm': schema.Param(SENSORS['sensors.depth.p_atm'].default,
+                                'atmospheric pressure [Pa]', schema.positive),
 }
 SCHEMA.update({f'model.{k}': v for k, v in schema.VEHICLE.items()})
 
@@ -210,7 +207,6 @@ class Estimator:
         self.priors: Dict[int, Tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self.meas: Dict[int, List[Measurement]] = {}
         self.cmds: Dict[int, np.ndarray] = {}    # the command held from step k on
-        self.last_cmd_k: Optional[int] = None
         self.rewind: Optional[int] = None
         self.streak = {k: 0 for k in KINDS}
         self.counts = {k: {c: 0 for c in (FUSED, LATE, REJECTED, REFUSED, TOO_LATE)}
@@ -258,7 +254,6 @@ class Estimator:
         if w.shape != (4,) or not np.all(np.isfinite(w)):
             return
         self.cmds[j] = w.copy()
-        self.last_cmd_k = j if self.last_cmd_k is None else max(self.last_cmd_k, j)
         if self.k is not None and j < self.k and j in self.priors:
             # a command for a step already predicted through: run it again with it
             self.rewind = j if self.rewind is None else min(self.rewind, j)
@@ -366,21 +361,26 @@ class Estimator:
             s, P, a = self.priors[j]
             s, P = self._fuse(s, P, j)
             for i in range(j, self.k):
-                s, P, a = self._predict(s, P, a, i)
-                self.priors[i + 1] = (s, P, a)
-                s, P = self._fuse(s, P, i + 1)
+                _, s, P, a = self._step(s, P, a, i)
             self.s, self.P, self.a = s, P, a
             if j > self.k0:         # a sample of the first step is part of the start
                 self._correction(before, s)
         for i in range(self.k, K):
-            s, P, a = self._predict(self.s, self.P, self.a, i)
-            self.priors[i + 1] = (s, P, a)
-            self.s, self.P = self._fuse(s, P, i + 1)
-            self._correction(s, self.s)
+            prior, self.s, self.P, self.a = self._step(self.s, self.P, self.a, i)
+            self._correction(prior, self.s)
             self.offset *= self.decay
-            self.a, self.k = a, i + 1
+            self.k = i + 1
         if len(self.priors) > 1.5 * self.p['history'] / self.dt + 100:
             self._prune()
+
+    def _step(self, s: np.ndarray, P: np.ndarray, a: np.ndarray, i: int
+              ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Step i -> i + 1 from the posterior (s, P, a) at i: the prior at i + 1, kept for a
+        re-run, and (prior state, posterior state, its covariance, actuator outputs)."""
+        prior = self._predict(s, P, a, i)
+        self.priors[i + 1] = prior
+        s1, P1 = self._fuse(prior[0], prior[1], i + 1)
+        return prior[0], s1, P1, prior[2]
 
     def _correction(self, before: np.ndarray, after: np.ndarray) -> None:
         """An update moved the estimate from ``before`` to ``after``: the published one takes
@@ -407,9 +407,3 @@ class Estimator:
         out = self.s - self.offset
         out[_PSI] = wrap_angle(float(out[_PSI]))
         return out[:4].copy(), out[4:8].copy(), self.P.copy()
-
-    def nees(self, eta_true: np.ndarray) -> float:
-        """Normalized estimation error squared of x, y, z and psi against the truth [-]."""
-        e = self.s[:4] - np.asarray(eta_true, dtype=float)
-        e[3] = wrap_angle(float(e[3]))
-        return float(e @ np.linalg.solve(self.P[:4, :4], e))

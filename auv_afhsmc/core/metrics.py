@@ -180,6 +180,22 @@ def criteria(t: np.ndarray, eta: np.ndarray, eta_d: np.ndarray, wrench: np.ndarr
             'ok': bool(ok)}
 
 
+def estimate_errors(t: np.ndarray, eta: np.ndarray, t_est: np.ndarray, eta_est: np.ndarray
+                    ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The estimate's error against the truth at the stamps the two share (to 1 us):
+    (i, j, e) with e = eta_est[j] - eta[i] [m, rad], psi wrapped to (-pi, pi)."""
+    _, i, j = np.intersect1d(np.round(t * 1e6), np.round(t_est * 1e6), return_indices=True)
+    e = eta_est[j] - eta[i]
+    e[:, 3] = (e[:, 3] + np.pi) % (2.0 * np.pi) - np.pi
+    return i, j, e
+
+
+def nees(e: np.ndarray, cov: np.ndarray) -> np.ndarray:
+    """Normalized estimation error squared e^T C^-1 e of each row of e (n, k) with its
+    covariance cov (n, k, k) [-]."""
+    return np.einsum('ni,ni->n', e, np.linalg.solve(cov, e[:, :, None])[:, :, 0])
+
+
 def estimation_metrics(t: np.ndarray, eta: np.ndarray, t_est: np.ndarray, eta_est: np.ndarray,
                        cov: np.ndarray, window: Optional[Tuple[float, float]] = None
                        ) -> Dict[str, Any]:
@@ -189,21 +205,17 @@ def estimation_metrics(t: np.ndarray, eta: np.ndarray, t_est: np.ndarray, eta_es
     and the share of samples inside 3 sigma [-]; the mean NEES of the four [-] (4 for a
     consistent filter).
     """
-    common, i, j = np.intersect1d(np.round(t * 1e6), np.round(t_est * 1e6),
-                                  return_indices=True)
+    i, j, e = estimate_errors(t, eta, t_est, eta_est)
     keep = (t[i] >= t_est[0] + 1.0) if window is None else \
         (t[i] >= window[0]) & (t[i] <= window[1])
-    i, j = i[keep], j[keep]
+    i, j, e = i[keep], j[keep], e[keep]
     if len(i) == 0:
         return {}
-    e = eta_est[j] - eta[i]
-    e[:, 3] = (e[:, 3] + np.pi) % (2.0 * np.pi) - np.pi
     C = cov[j]
-    nees = np.einsum('ni,ni->n', e, np.linalg.solve(C, e[:, :, None])[:, :, 0])
     sd = np.sqrt(np.einsum('nii->ni', C))
     return {'estimate_samples': int(len(i)),
             'estimate_rms_error': {d: float(np.sqrt(np.mean(e[:, k] ** 2)))
                                    for k, d in enumerate(DOFS)},
             'estimate_within_3sigma': {d: float(np.mean(np.abs(e[:, k]) <= 3.0 * sd[:, k]))
                                        for k, d in enumerate(DOFS)},
-            'estimate_nees_mean': float(np.mean(nees))}
+            'estimate_nees_mean': float(np.mean(nees(e, C)))}

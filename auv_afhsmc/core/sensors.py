@@ -39,6 +39,9 @@ FIELDS = {'imu': ('yaw', 'yaw_rate', 'a_x', 'a_y', 'a_z'), 'dvl': ('u', 'v', 'w'
           'depth': ('pressure',), 'gnss': ('x', 'y', 'z'), 'usbl': ('x', 'y', 'z')}
 #: the sensors that fix the position
 FIXES = ('gnss', 'usbl')
+#: each sensor's topic, relative to the vehicle's namespace (the plant publishes them)
+TOPICS = {'imu': 'imu/data', 'dvl': 'dvl/twist', 'depth': 'depth/pressure',
+          'gnss': 'gnss/pose', 'usbl': 'usbl/pose'}
 
 
 def _common(kind: str, rate: float, latency: float) -> Tuple[Tuple[str, Any, str, Any], ...]:
@@ -126,24 +129,17 @@ class SensorSuite:
     """
 
     def __init__(self, params: Mapping[str, Any]) -> None:
-        self.p = {k[len('sensors.'):]: v for k, v in params.items()
-                  if k.startswith('sensors.')}
-        for name, default, _, _ in PARAMETERS:
-            self.p.setdefault(name, default)
+        self.p = schema.section(schema.resolve(SCHEMA, params, strict=False), 'sensors')
         self.enabled = bool(self.p['enabled'])
         self.rng = np.random.default_rng([int(params.get('seed', 0)), 3])
         self.bias = float(self.rng.standard_normal()) * self.p['imu.yaw_bias']
         self.next = {k: 0.0 for k in KINDS}    # when each sensor samples next [s]
         self.queue: List[Measurement] = []     # measured, not yet delivered
         self.t_bias = 0.0
-        self.dropped = {k: 0 for k in KINDS}
 
     def configure(self, params: Mapping[str, Any]) -> None:
         """Take run-time changes (``sensors.dvl.enabled``, for one) of the plant's values."""
-        for name in self.p:
-            key = f'sensors.{name}'
-            if key in params:
-                self.p[name] = params[key]
+        self.p.update(schema.section(params, 'sensors'))
 
     def _due(self, kind: str, t: float) -> bool:
         if t < self.next[kind] - 1e-9:
@@ -228,7 +224,6 @@ class SensorSuite:
             lost = self.p[f'{kind}.dropout'] > 0.0 and self.rng.random() < \
                 self.p[f'{kind}.dropout']
             if lost or not self.available(kind, t, x):
-                self.dropped[kind] += 1
                 continue
             self.queue.append(Measurement(kind, t, t + self.p[f'{kind}.latency'], z,
                                           self.variance(kind)))

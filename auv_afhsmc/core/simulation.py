@@ -214,11 +214,10 @@ def _simulate_python(config, plant: Plant, law: ControlLaw, traj: Trajectory, pe
                 est.measure(m)
             est.advance(t)
             estimate = est.estimate()
+            std = np.sqrt(np.diag(estimate[2])[:4])
             if on_estimate:
-                eta, nu = estimate[0], estimate[1]
-                sigma = np.sqrt(np.diag(estimate[2])[:4])
-            rows['estimate'].append(np.concatenate((estimate[0],
-                                                    np.sqrt(np.diag(estimate[2])[:4]))))
+                eta, nu, sigma = estimate[0], estimate[1], std
+            rows['estimate'].append(np.concatenate((estimate[0], std)))
         published = None
         if held is None or t >= next_ref - 1e-9:
             published = traj.reference(t, out.eta)

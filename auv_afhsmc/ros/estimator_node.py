@@ -28,7 +28,7 @@ from . import convert, diagnostics
 from .graph import DEFAULT_NAMESPACE, ESTIMATE_TOPIC, ESTIMATE_TOPICS, SENSOR_TOPICS, TOPICS
 from .node_util import declare_schema, run_node
 from ..core.estimator import Estimator, FUSED, LATE, REFUSED, REJECTED, SCHEMA, TOO_LATE
-from ..core.sensors import KINDS
+from ..core.sensors import FIXES, KINDS
 
 #: a sensor silent this long (steady time) is named in the diagnostics [s]
 SILENT = {'imu': 1.0, 'dvl': 5.0, 'depth': 5.0, 'usbl': 10.0}
@@ -68,7 +68,7 @@ class EstimatorNode(Node):
         return None
 
     def _callback(self, kind: str):
-        frame = convert.WORLD_FRAME if kind in ('gnss', 'usbl') else None
+        frame = convert.WORLD_FRAME if kind in FIXES else None
 
         def on_msg(msg: Any) -> None:
             self.heard[kind] = time.monotonic()

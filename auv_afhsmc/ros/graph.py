@@ -12,6 +12,7 @@ from sensor_msgs.msg import FluidPressure, Imu
 from std_msgs.msg import Float64MultiArray, Int32
 
 from ..core.estimator import TOPIC as ESTIMATE_TOPIC
+from ..core.sensors import TOPICS as SENSOR_NAMES
 from .qos import CLOCK_QOS, ROUTE_QOS, SETPOINT_QOS, STATE_QOS
 
 #: the namespace of one vehicle when none is given (`-r __ns:=/auv2` overrides it)
@@ -33,12 +34,9 @@ TOPICS: Dict[str, Tuple[type, QoSProfile]] = {
 #: the navigation sensors' topics (plant -> estimator), by sensor (core.sensors.KINDS), and
 #: the estimator's odometry; reliable like the state, so a lockstep run loses none
 SENSOR_TOPICS: Dict[str, Tuple[str, type, QoSProfile]] = {
-    'imu': ('imu/data', Imu, STATE_QOS),
-    'dvl': ('dvl/twist', TwistWithCovarianceStamped, STATE_QOS),
-    'depth': ('depth/pressure', FluidPressure, STATE_QOS),
-    'gnss': ('gnss/pose', PoseWithCovarianceStamped, STATE_QOS),
-    'usbl': ('usbl/pose', PoseWithCovarianceStamped, STATE_QOS),
-}
+    kind: (SENSOR_NAMES[kind], cls, STATE_QOS) for kind, cls in (
+        ('imu', Imu), ('dvl', TwistWithCovarianceStamped), ('depth', FluidPressure),
+        ('gnss', PoseWithCovarianceStamped), ('usbl', PoseWithCovarianceStamped))}
 ESTIMATE_TOPICS: Dict[str, Tuple[type, QoSProfile]] = {
     ESTIMATE_TOPIC: (Odometry, STATE_QOS),
 }
