@@ -4,40 +4,33 @@ import csv
 import pytest
 
 from auv_afhsmc.cli import main
-from auv_afhsmc.sweep import draw
 
 
-def test_draws_are_seeded_and_differ_between_runs():
-    assert draw(3, 0, 0.2, 0.2) == draw(3, 0, 0.2, 0.2)
-    assert draw(3, 0, 0.2, 0.2) != draw(3, 1, 0.2, 0.2)
-    m = draw(3, 5, 0.2, 0.2)['plant']['vehicle.m']
-    assert 18.5 * 0.8 <= m <= 18.5 * 1.2
-
-
-def test_sweep_writes_a_table_and_plots(tmp_path):
+def test_sweep_flags_write_a_table_and_plots(tmp_path):
+    """The shorthand flags on a 2-worker local cluster: the same draws for each law."""
     out = tmp_path / 'sweep'
     assert main(['sweep', '--runs', '2', '--laws', 'afhsmc,pid', '--duration', '15',
-                 '--workers', '2', '--out', str(out)]) == 0
-    rows = list(csv.DictReader(open(out / 'sweep.csv')))
+                 '--workers', '2', '--scheduler', 'local', '--csv', '--no-progress',
+                 '--out', str(out)]) == 0
+    rows = list(csv.DictReader(open(out / 'results.csv')))
     assert len(rows) == 4 and {r['law'] for r in rows} == {'afhsmc', 'pid'}
     by_run = {}
     for r in rows:
         by_run.setdefault(r['run'], set()).add(r['mass'])
     assert all(len(masses) == 1 for masses in by_run.values())    # same draw for each law
+    assert all(18.5 * 0.8 <= float(r['mass']) <= 18.5 * 1.2 for r in rows)
     for name in ('settle', 'overshoot', 'final'):
         assert (out / f'sweep_{name}.png').stat().st_size > 1000
 
 
 def test_a_family_sweep_draws_envelope_vehicles_and_counts_the_criteria(tmp_path):
-    a, b = draw(4, 0, 0.2, 0.0, family=True), draw(4, 1, 0.2, 0.0, family=True)
-    assert a == draw(4, 0, 0.2, 0.0, family=True) and a != b
-    assert a['plant']['vehicle.m'] == a['controller']['model.m']     # the model is exact
     out = tmp_path / 'fam'
     assert main(['sweep', '--family', '--runs', '2', '--laws', 'afhsmc', '--duration', '20',
-                 '--current-max', '0', '--workers', '1', '--out', str(out)]) == 0
-    rows = list(csv.DictReader(open(out / 'sweep.csv')))
-    assert len(rows) == 2 and all(r['criteria_ok'] in ('0', '1') for r in rows)
-    assert len({r['mass'] for r in rows}) == 2
+                 '--current-max', '0', '--scheduler', 'none', '--csv', '--no-progress',
+                 '--out', str(out)]) == 0
+    rows = list(csv.DictReader(open(out / 'results.csv')))
+    assert len(rows) == 2 and all(r['criteria_ok'] in ('true', 'false') for r in rows)
+    assert len({r['mass'] for r in rows}) == 2 and {r['vehicle'] for r in rows} == {'envelope'}
 
 
 @pytest.mark.parametrize('argv, why', [

@@ -1,0 +1,95 @@
+"""Where a study's tasks run: in this process, on a Dask LocalCluster, or on a user's cluster.
+
+``scheduler`` is ``none`` (in-process, no Dask), ``local`` (a ``distributed.LocalCluster`` of
+``workers`` single-threaded worker processes on this machine) or a scheduler's address
+(``tcp://HOST:8786``: a cluster whose workers have this package installed, see
+docs/studies.md). Every engine runs the same task, :func:`runs.run_batch`, on the same runs, so
+the table is the same on each. Finished tasks are handed to ``on_done`` in the order they
+finish; the caller writes them (``table.write_part``), so a killed study keeps them.
+"""
+from __future__ import annotations
+
+import os
+import time
+from typing import Any, Callable, Dict, List, Sequence, Tuple
+
+from .runs import run_batch
+
+Task = Tuple[int, List[Dict[str, Any]]]      # (batch index, its runs)
+Done = Callable[[int, List[Dict[str, Any]]], None]
+SCHEDULERS = ('none', 'local')
+
+
+def default_scheduler() -> str:
+    """``local`` with more than one core, else ``none``."""
+    return 'local' if (os.cpu_count() or 1) > 1 else 'none'
+
+
+def check_scheduler(name: str) -> str:
+    """``name`` if it is an engine of this module.
+
+    :raises ValueError: naming the accepted forms.
+    """
+    if name in SCHEDULERS or name.startswith(('tcp://', 'tls://', 'inproc://', 'ucx://')):
+        return name
+    raise ValueError(f'scheduler {name!r}: expected none, local or an address such as '
+                     'tcp://HOST:8786')
+
+
+def run_tasks(tasks: Sequence[Task], laws: Sequence[str], on_done: Done,
+              scheduler: str = 'none', workers: int = 1) -> Dict[str, float]:
+    """Run every task and hand each one's rows to ``on_done`` as it finishes.
+
+    :returns: the engine's timings: ``start_s`` (cluster up and connected), ``wall_s``
+        (tasks submitted to the last one done) and ``tasks``.
+    """
+    t0 = time.perf_counter()
+    check_scheduler(scheduler)
+    if scheduler == 'none' or not tasks:
+        t1 = time.perf_counter()
+        for batch, runs in tasks:
+            on_done(batch, run_batch(runs, laws))
+        return {'start_s': t1 - t0, 'wall_s': time.perf_counter() - t1, 'tasks': len(tasks)}
+    from dask.distributed import as_completed, Client, LocalCluster
+    cluster = None
+    if scheduler == 'local':
+        # one thread per worker process: the kernels hold the GIL in the Python between runs
+        cluster = LocalCluster(n_workers=max(1, workers), threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=40)
+        client = Client(cluster)
+    else:
+        client = Client(scheduler, timeout=30)
+    try:
+        t1 = time.perf_counter()
+        futures = {client.submit(run_batch, runs, list(laws), key=f'auv-afhsmc-batch-{b}',
+                                 pure=False): b for b, runs in tasks}
+        for fut in as_completed(futures):
+            on_done(futures[fut], fut.result())
+            fut.release()
+        wall = time.perf_counter() - t1
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return {'start_s': t1 - t0, 'wall_s': wall, 'tasks': len(tasks)}
+
+
+def task_overhead(scheduler: str = 'local', workers: int = 2, n: int = 200) -> float:
+    """The engine's cost of one task [s]: the wall time of ``n`` empty tasks, per task, times
+    the workers (the share of a worker's time a task costs beside its runs)."""
+    if scheduler == 'none':
+        return 0.0
+    from dask.distributed import Client, LocalCluster, wait
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=40) \
+        if scheduler == 'local' else None
+    client = Client(cluster if cluster is not None else scheduler)
+    try:
+        wait(client.map(len, [[i] for i in range(20)], pure=False))     # workers warm
+        t0 = time.perf_counter()
+        wait(client.map(run_batch, [[] for _ in range(n)], [[]] * n, pure=False))
+        return (time.perf_counter() - t0) / n * workers
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
