@@ -10,6 +10,7 @@ the two run the same numbers.
 """
 from __future__ import annotations
 
+import copy
 import os
 from pathlib import Path
 import sys
@@ -51,11 +52,30 @@ def config_dir() -> Path:
                             + ', '.join(map(str, candidates)))
 
 
+#: parsed parameters files by (path, size, mtime): a study's runs read the same files
+_PARSED: Dict[Tuple[str, int, int], Dict[str, Dict[str, Any]]] = {}
+
+
 def load_params_file(path: str) -> Dict[str, Dict[str, Any]]:
-    """Parse a ROS 2 parameters file into ``{node: {dotted_name: value}}``.
+    """Parse a ROS 2 parameters file into ``{node: {dotted_name: value}}`` (a fresh copy; a
+    file parsed before and unchanged since is not parsed again).
 
     :raises ValueError: when the file is not a parameters file.
     """
+    try:
+        st = os.stat(path)
+    except OSError as exc:
+        raise ValueError(f'{path}: cannot read ({exc.strerror})') from None
+    key = (os.path.abspath(path), st.st_size, st.st_mtime_ns)
+    if key not in _PARSED:
+        if len(_PARSED) > 64:
+            _PARSED.clear()
+        _PARSED[key] = _parse_params_file(path)
+    return copy.deepcopy(_PARSED[key])
+
+
+def _parse_params_file(path: str) -> Dict[str, Dict[str, Any]]:
+    """:func:`load_params_file` without the cache."""
     try:
         tree = yaml.safe_load(Path(path).read_text())
     except OSError as exc:

@@ -83,6 +83,9 @@ def env_input_kernel(ep: np.ndarray, es: np.ndarray, t: float, u: np.ndarray, n:
     phase0 = _OMEGA + 4 * k
     for i in range(4):
         w = 0.0
+        if ep[_AMP + i] == 0.0:             # a calm DOF: the sum is 0 without its sines
+            u[n + 3 + i] = w
+            continue
         for j in range(k):
             w += ep[_AMP + i] * math.sin(ep[_OMEGA + i * k + j] * t + ep[phase0 + i * k + j])
         u[n + 3 + i] = w

@@ -128,8 +128,11 @@ def pack_vehicle(p: VehicleParams) -> np.ndarray:
 @njit
 def wrap_kernel(a: float) -> float:
     """Wrap an angle to (-pi, pi] [rad] (the kernels' scalar form of :func:`wrap_angle`)."""
-    w = np.fmod(a + math.pi, 2.0 * math.pi)
-    w = (w + 2.0 * math.pi if w < 0.0 else w) - math.pi
+    w = a + math.pi
+    if not 0.0 <= w < 2.0 * math.pi:        # fmod(w, 2 pi) is w itself inside [0, 2 pi)
+        w = np.fmod(w, 2.0 * math.pi)
+        w = w + 2.0 * math.pi if w < 0.0 else w
+    w -= math.pi
     return math.pi if w == -math.pi else w
 
 
@@ -191,6 +194,13 @@ def rhs_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, out: np.ndarray) ->
     ``nu_c_dot`` and ``actuator_output``, in that order), because it runs four times per step.
     ``core/reference.py`` builds the same model from matrices, and a test holds the two equal.
     """
+    _rhs_kernel(x, u, vp, out, np.empty(4), np.empty(4))
+
+
+@njit
+def _rhs_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, out: np.ndarray,
+                nur: np.ndarray, rhs: np.ndarray) -> None:
+    """:func:`rhs_kernel` with its two 4-vectors of scratch given (no allocation)."""
     n = int(vp[_N])
     b0 = _B
     lim0 = _B + _A_LIMITS * n
@@ -202,10 +212,8 @@ def rhs_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, out: np.ndarray) ->
     nuc0, nuc1, nuc2 = cs * vc0 + sn * vc1, -sn * vc0 + cs * vc1, vc2
     r = x[7]
     ncd0, ncd1 = r * nuc1, -r * nuc0
-    nu = x[4:8]
-    nur = np.empty(4)
-    nur[0], nur[1], nur[2], nur[3] = nu[0] - nuc0, nu[1] - nuc1, nu[2] - nuc2, nu[3]
-    rhs = np.empty(4)
+    nu0, nu1, nu2, nu3 = x[4], x[5], x[6], x[7]
+    nur[0], nur[1], nur[2], nur[3] = nu0 - nuc0, nu1 - nuc1, nu2 - nuc2, nu3
     for i in range(4):
         rhs[i] = u[n + 3 + i]
     # actuator output (lag state, or the saturated command where T = 0) and its rate
@@ -223,16 +231,16 @@ def rhs_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, out: np.ndarray) ->
     for i in range(4):                       # M_A nu_c_dot (only u, v components)
         rhs[i] += vp[_MA + 4 * i] * ncd0 + vp[_MA + 4 * i + 1] * ncd1
     # C(nu) nu of M_RB (with nu) and of M_A (with nu_r), Fossen's 4-DOF form
-    _sub_coriolis(vp, _MRB, nu, rhs)
+    _sub_coriolis(vp, _MRB, x[4:8], rhs)
     _sub_coriolis(vp, _MA, nur, rhs)
     # D(nu_r) nu_r and g(eta)
     _sub_damping(vp, nur, rhs)
     rhs[2] += vp[_Z0]
     _minv_mul(vp, rhs, out, 4)
-    out[0] = cs * nu[0] - sn * nu[1]
-    out[1] = sn * nu[0] + cs * nu[1]
-    out[2] = nu[2]
-    out[3] = nu[3]
+    out[0] = cs * nu0 - sn * nu1
+    out[1] = sn * nu0 + cs * nu1
+    out[2] = nu2
+    out[3] = nu3
 
 
 @njit
@@ -251,12 +259,39 @@ def command_kernel(wrench: np.ndarray, vp: np.ndarray, u: np.ndarray) -> None:
 @njit
 def rk4_kernel(x: np.ndarray, u: np.ndarray, h: float, vp: np.ndarray) -> np.ndarray:
     """One RK4 step of :func:`rhs_kernel` with the input held (``integrators.rk4_step``)."""
-    k1, k2, k3, k4 = np.empty_like(x), np.empty_like(x), np.empty_like(x), np.empty_like(x)
-    rhs_kernel(x, u, vp, k1)
-    rhs_kernel(x + 0.5 * h * k1, u, vp, k2)
-    rhs_kernel(x + 0.5 * h * k2, u, vp, k3)
-    rhs_kernel(x + h * k3, u, vp, k4)
-    return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    out = np.empty_like(x)
+    rk4_step_kernel(x, u, h, vp, rk4_work(x.shape[0]), out)
+    return out
+
+
+@njit
+def rk4_work(m: int) -> np.ndarray:
+    """The scratch of :func:`rk4_step_kernel` for a state of ``m`` entries."""
+    return np.empty((7, max(m, 4)))
+
+
+@njit
+def rk4_step_kernel(x: np.ndarray, u: np.ndarray, h: float, vp: np.ndarray, work: np.ndarray,
+                    out: np.ndarray) -> None:
+    """:func:`rk4_kernel` into ``out`` (which may be ``x``) with the scratch ``work``
+    (:func:`rk4_work`): no allocation, the same arithmetic in the same order."""
+    m = x.shape[0]
+    k1, k2, k3, k4, xt = work[0, :m], work[1, :m], work[2, :m], work[3, :m], work[4, :m]
+    nur, rhs = work[5, :4], work[6, :4]
+    hh = 0.5 * h
+    _rhs_kernel(x, u, vp, k1, nur, rhs)
+    for i in range(m):
+        xt[i] = x[i] + hh * k1[i]
+    _rhs_kernel(xt, u, vp, k2, nur, rhs)
+    for i in range(m):
+        xt[i] = x[i] + hh * k2[i]
+    _rhs_kernel(xt, u, vp, k3, nur, rhs)
+    for i in range(m):
+        xt[i] = x[i] + h * k3[i]
+    _rhs_kernel(xt, u, vp, k4, nur, rhs)
+    h6 = h / 6.0
+    for i in range(m):
+        out[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
 def plant_rhs(t: float, x: np.ndarray, u: np.ndarray, p: VehicleParams) -> np.ndarray:

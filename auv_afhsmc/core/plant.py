@@ -12,8 +12,8 @@ import numpy as np
 from . import schema
 from .disturbance import env_advance_kernel, env_input_kernel, Environment, EnvironmentParams
 from .dynamics import _N, command_kernel, M_APPLIED, M_DISTURBANCE, M_ETA, M_ETA_TRUE, M_NU, \
-    measure_kernel, N_MEASUREMENT, pack_vehicle, rk4_kernel, state_vector, wrap_angle, \
-    wrap_kernel
+    measure_kernel, N_MEASUREMENT, pack_vehicle, rk4_step_kernel, rk4_work, state_vector, \
+    wrap_angle, wrap_kernel
 from .jit import njit
 from .sensors import Measurement, SCHEMA as SENSORS, SensorSuite
 from .vehicle import VehicleParams
@@ -43,11 +43,13 @@ def advance_kernel(x: np.ndarray, u: np.ndarray, t: float, n: int, h: float, vp:
     each step and at the end, into ``u[n_act:]``. ``x`` is not modified.
     """
     na = int(vp[_N])
+    x = x.copy()
+    work = rk4_work(x.shape[0])
     for i in range(n):
         if i > 0:
             env_advance_kernel(ep, es, t, z[i - 1])
         env_input_kernel(ep, es, t, u, na)
-        x = rk4_kernel(x, u, h, vp)
+        rk4_step_kernel(x, u, h, vp, work, x)
         t += h
     x[3] = wrap_kernel(x[3])
     env_advance_kernel(ep, es, t, z[n - 1])

@@ -34,7 +34,7 @@ from typing import Any, Dict, NamedTuple, Tuple
 import numpy as np
 
 from . import schema
-from .dynamics import _N, command_kernel, rk4_kernel, wrap_kernel
+from .dynamics import _N, command_kernel, rk4_step_kernel, rk4_work, wrap_kernel
 from .jit import njit
 from .layout import Layout
 from .vehicle import VehicleParams
@@ -171,8 +171,9 @@ def drift_kernel(rp: Any, vp: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d
     command_kernel(w, vp, x[8:])            # the actuators' outputs now
     u = np.zeros(n + 7)                     # no command, no current, no waves
     t = 0.0
+    work = rk4_work(x.shape[0])
     while t < rp.horizon:
-        x = rk4_kernel(x, u, COAST_STEP, vp)
+        rk4_step_kernel(x, u, COAST_STEP, vp, work, x)
         t += COAST_STEP
         if max(abs(x[0] - eta_d[0]), abs(x[1] - eta_d[1]), abs(x[2] - eta_d[2])) > rp.band or \
                 abs(wrap_kernel(x[3] - eta_d[3])) > rp.band_psi:

@@ -163,7 +163,7 @@ def simulate(config: Mapping[str, Mapping[str, Any]], duration: float,
 def _simulate_compiled(config, plant: Plant, law: ControlLaw, traj: Trajectory, kind: tuple,
                        period: float, steps: int,
                        progress: Optional[Callable[[float], None]]) -> SimResult:
-    """:func:`simulate` by :func:`run_kernel`, in chunks of 500 periods (for ``progress``)."""
+    """:func:`simulate` by :func:`run_kernel` (in chunks of 500 periods with ``progress``)."""
     nsub, h = plant.substeps(period)
     env = plant.env
     noise = env.noise_draws(steps + 1)
@@ -176,8 +176,10 @@ def _simulate_compiled(config, plant: Plant, law: ControlLaw, traj: Trajectory, 
     eta_d, eta_d_dot = np.zeros(4), np.zeros(4)
     g = law.guidance
     x = plant.x.copy()
-    for k0 in range(0, n, 500):
-        k1 = min(n, k0 + 500)
+    # in chunks for the progress callback, else in one call (a call costs ~0.3 ms of dispatch)
+    chunk = 500 if progress is not None else n
+    for k0 in range(0, n, chunk):
+        k1 = min(n, k0 + chunk)
         run_kernel(k0, k1, period, nsub, h, law.params, law.constants, law.state, g.p, g.geo,
                    g.state, compiled(law.kernel), law.model_packed, plant.packed, x, plant._u,
                    env.packed, env.state, gm_z, noise, kind[0], kind[1],
