@@ -8,7 +8,8 @@ command received, as seen by the recorder) p50/p99 in lockstep and real time, th
 control rate with under 1 % missed periods, and the recorder's own zero-loss capacity (a
 publisher faster than the graph, every message counted in the file). Nothing
 here gates CI; the numbers are ratios and percentiles of this machine, this run.
-It times a Monte-Carlo sweep (1000 runs of case 1, 200 with --quick) and compares eight
+It times a study (1000 runs of case 1, 200 with --quick: runs per second per core and the
+Dask engine's overhead per task) and compares eight
 real-time vehicles in vehicle containers with one process per node.
 Options: --quick (shorter graph runs, a smaller sweep), --no-graph.
 """
@@ -276,14 +277,30 @@ def graph(quick: bool) -> None:
 
 
 def sweep(quick: bool) -> None:
-    """Monte-Carlo runs of case 1 (auv-afhsmc sweep's runs, on every core)."""
-    from auv_afhsmc.sweep import run_sweep
+    """``auv-afhsmc sweep --runs 1000 --laws afhsmc`` (200 with --quick) on the default engine
+    (a Dask LocalCluster of one worker per core), the same runs in-process for the per-core
+    rate, and the engine's cost per task."""
+    from auv_afhsmc.study import driver, engine, spec
     runs = 200 if quick else 1000
-    t0 = time.perf_counter()
-    rows = run_sweep(runs, ['afhsmc'], progress=False, workers=os.cpu_count() or 1)
-    wall = time.perf_counter() - t0
-    print(f'sweep: {len(rows)} runs of case 1 (120 s each) in {wall:.1f} s, '
-          f'{len(rows) / wall:.1f} runs/s; 1000 runs would take {1000 * wall / len(rows):.0f} s')
+    cores = os.cpu_count() or 1
+    sched = engine.default_scheduler()
+    with tempfile.TemporaryDirectory() as tmp:
+        solo = driver.run_study(spec.shorthand(max(20, runs // 20), ['afhsmc']),
+                                os.path.join(tmp, 'solo'), 'none', progress=False)
+        study = spec.shorthand(runs, ['afhsmc'])
+        t0 = time.perf_counter()
+        res = driver.run_study(study, os.path.join(tmp, 'all'), sched, cores, progress=False)
+        wall = time.perf_counter() - t0
+    per_core = solo.runs_run / solo.timings['wall_s']
+    print(f'sweep: {runs} runs of case 1 (120 s each, afhsmc) in {wall:.1f} s on {sched} '
+          f'with {cores} workers (engine start {res.timings["start_s"]:.1f} s, tasks '
+          f'{res.timings["wall_s"]:.1f} s, table and plots the rest): '
+          f'{runs / wall:.1f} runs/s, {runs / wall / cores:.1f} runs/s per core; in-process '
+          f'{per_core:.1f} runs/s on one core')
+    over = engine.task_overhead(sched, cores)
+    task = res.batch_size / per_core
+    print(f'engine overhead per task: {over * 1e3:.1f} ms of a worker against {task:.2f} s of '
+          f'runs per task ({res.batch_size} runs): {100 * over / task:.2f} % of the work')
 
 
 def main() -> int:

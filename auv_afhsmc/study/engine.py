@@ -36,6 +36,21 @@ def check_scheduler(name: str) -> str:
                      'tcp://HOST:8786')
 
 
+#: the local workers' Dask settings: the statistical profiler off, since its sampling (every
+#: 10 ms) made a run take 110 ms in a worker against 60 ms without it and 51 ms in-process
+LOCAL_CONFIG = {'distributed.worker.profile.enabled': False}
+
+
+def local_cluster(workers: int) -> Any:
+    """A LocalCluster of ``workers`` single-threaded processes (the Python between a run's
+    compiled loops holds the GIL), no dashboard, the profiler off (:data:`LOCAL_CONFIG`)."""
+    import dask
+    from dask.distributed import LocalCluster
+    with dask.config.set(LOCAL_CONFIG):
+        return LocalCluster(n_workers=max(1, workers), threads_per_worker=1, processes=True,
+                            dashboard_address=None, silence_logs=40)
+
+
 def run_tasks(tasks: Sequence[Task], laws: Sequence[str], on_done: Done,
               scheduler: str = 'none', workers: int = 1) -> Dict[str, float]:
     """Run every task and hand each one's rows to ``on_done`` as it finishes.
@@ -50,15 +65,9 @@ def run_tasks(tasks: Sequence[Task], laws: Sequence[str], on_done: Done,
         for batch, runs in tasks:
             on_done(batch, run_batch(runs, laws))
         return {'start_s': t1 - t0, 'wall_s': time.perf_counter() - t1, 'tasks': len(tasks)}
-    from dask.distributed import as_completed, Client, LocalCluster
-    cluster = None
-    if scheduler == 'local':
-        # one thread per worker process: the kernels hold the GIL in the Python between runs
-        cluster = LocalCluster(n_workers=max(1, workers), threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=40)
-        client = Client(cluster)
-    else:
-        client = Client(scheduler, timeout=30)
+    from dask.distributed import as_completed, Client
+    cluster = local_cluster(workers) if scheduler == 'local' else None
+    client = Client(cluster if cluster is not None else scheduler, timeout=30)
     try:
         t1 = time.perf_counter()
         futures = {client.submit(run_batch, runs, list(laws), key=f'auv-afhsmc-batch-{b}',
@@ -79,11 +88,9 @@ def task_overhead(scheduler: str = 'local', workers: int = 2, n: int = 200) -> f
     the workers (the share of a worker's time a task costs beside its runs)."""
     if scheduler == 'none':
         return 0.0
-    from dask.distributed import Client, LocalCluster, wait
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=40) \
-        if scheduler == 'local' else None
-    client = Client(cluster if cluster is not None else scheduler)
+    from dask.distributed import Client, wait
+    cluster = local_cluster(workers) if scheduler == 'local' else None
+    client = Client(cluster if cluster is not None else scheduler, timeout=30)
     try:
         wait(client.map(len, [[i] for i in range(20)], pure=False))     # workers warm
         t0 = time.perf_counter()
