@@ -16,8 +16,8 @@ from auv_afhsmc.study import driver, spec, table
 
 SMALL = {'name': 'small', 'design': 'factorial', 'duration': 12.0, 'seed': 5,
          'laws': ['afhsmc', 'pid'], 'vehicles': ['paper', {'family': 2, 'seed': 3}],
-         'setpoints': ['case1', {'random': 30}], 'currents': [0.0, {'speed': 0.1,
-                                                                     'directions': 2}]}
+         'setpoints': ['case1', {'random': 30}],
+         'currents': [0.0, {'speed': 0.1, 'directions': 2}]}
 
 
 def write_study(path, **over):
