@@ -53,14 +53,17 @@ def actuator_columns(model: VehicleParams, who: str = 'this law'
 
 
 @njit
-def solve_kernel(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """x of A x = b (b with several columns) by Gaussian elimination with partial pivoting.
-
-    A and b are not modified. The systems here are 7 x 7 or 8 x 8 and well conditioned.
-    """
-    A = A.copy()
-    x = b.copy()
+def solve_kernel(A: np.ndarray, b: np.ndarray, Aw: np.ndarray, x: np.ndarray) -> None:
+    """x of A x = b (b with several columns) by Gaussian elimination with partial pivoting,
+    with ``Aw`` (A's shape) as the elimination's scratch: A and b are not modified, nothing
+    is allocated. The systems here are 7 x 7 or 8 x 8 and well conditioned."""
     m = A.shape[0]
+    for i in range(m):
+        for j in range(m):
+            Aw[i, j] = A[i, j]
+        for j in range(b.shape[1]):
+            x[i, j] = b[i, j]
+    A = Aw
     for k in range(m):
         piv = k
         for i in range(k + 1, m):
@@ -86,7 +89,6 @@ def solve_kernel(A: np.ndarray, b: np.ndarray) -> np.ndarray:
             for i in range(k + 1, m):
                 acc -= A[k, i] * x[i, j]
             x[k, j] = acc / A[k, k]
-    return x
 
 
 @njit
@@ -108,8 +110,18 @@ def allocate_kernel(vp: np.ndarray, nu: np.ndarray, acc_u: float, acc_w: float, 
     """
     n = int(vp[_N])
     m = 4 + n
-    A = np.zeros((m, m))
-    rhs = np.zeros((m, 2))
+    # one workspace for every array of the solve: A, its right-hand side, the elimination's
+    # copies of both, the nominal forces, the commands, and the channel rows and fixed flags
+    ws = np.zeros(2 * m * m + 4 * m + 4 + 3 * n)
+    A = ws[:m * m].reshape((m, m))
+    rhs = ws[m * m:m * m + 2 * m].reshape((m, 2))
+    Aw = ws[m * m + 2 * m:2 * m * m + 2 * m].reshape((m, m))
+    sol = ws[2 * m * m + 2 * m:2 * m * m + 4 * m].reshape((m, 2))
+    w0 = 2 * m * m + 4 * m
+    nom = ws[w0:w0 + 4]
+    a = ws[w0 + 4:w0 + 4 + n]
+    rows = ws[w0 + 4 + n:w0 + 4 + 2 * n]
+    fixed = ws[w0 + 4 + 2 * n:w0 + 4 + 3 * n]
     for i in range(4):
         for j in range(4):
             A[i, j] = vp[_M + 4 * i + j]
@@ -121,7 +133,6 @@ def allocate_kernel(vp: np.ndarray, nu: np.ndarray, acc_u: float, acc_w: float, 
     A[6, 3] = lam                               # lambda r_dot + beta sigma v_dot
     A[6, 1] = beta * sigma_v
     # n(nu) of M nu_dot = B a + n(nu), the nominal model (no current knowledge)
-    nom = np.empty(4)
     nominal_forces_kernel(vp, nu, nom)
     for i in range(4):
         rhs[i, 0] = nom[i]
@@ -137,7 +148,7 @@ def allocate_kernel(vp: np.ndarray, nu: np.ndarray, acc_u: float, acc_w: float, 
             A[4, j] = 0.0
         A[4, 4 + cols[0]] = 1.0                    # the propeller off
         rhs[4, 0] = rhs[4, 1] = 0.0
-    sol = solve_kernel(A, rhs)
+    solve_kernel(A, rhs, Aw, sol)
     lim0 = _B + _A_LIMITS * n
     lo, hi = -math.inf, math.inf
     for j in range(n):
@@ -152,33 +163,32 @@ def allocate_kernel(vp: np.ndarray, nu: np.ndarray, acc_u: float, acc_w: float, 
         au = min(max(acc_u, lo), hi)
     # the surge demand may be reduced to zero for the other channels, never reversed
     au = min(max(au, min(0.0, acc_u)), max(0.0, acc_u))
-    a = np.empty(n)
     for j in range(n):
         a[j] = sol[4 + j, 0] + sol[4 + j, 1] * au
     # an input still beyond its limit is held there and its channel equation dropped, so
     # the other inputs are solved for the force it really gives (no hidden cancellation)
-    rows = np.full(n, -1)
+    for j in range(n):
+        rows[j] = -1.0
     for i in range(3):
         rows[cols[i]] = 4 + i
     if sway_actuated != 0.0:
         rows[cols4[3]] = 7
-    fixed = np.zeros(n, dtype=np.bool_)
     for _ in range(n):
         worst, ratio = -1, 0.0
         for j in range(n):
             lim = vp[lim0 + j]
-            if abs(a[j]) > lim + 1e-9 and not fixed[j] and abs(a[j]) / lim > ratio:
+            if abs(a[j]) > lim + 1e-9 and fixed[j] == 0.0 and abs(a[j]) / lim > ratio:
                 worst, ratio = j, abs(a[j]) / lim
         if worst < 0:
             break
-        fixed[worst] = True
-        row = rows[worst]
+        fixed[worst] = 1.0
+        row = int(rows[worst])
         for j in range(m):
             A[row, j] = 0.0
         A[row, 4 + worst] = 1.0
         rhs[row, 0] = math.copysign(vp[lim0 + worst], a[worst])
         rhs[row, 1] = 0.0
-        sol = solve_kernel(A, rhs)
+        solve_kernel(A, rhs, Aw, sol)
         for j in range(n):
             a[j] = sol[4 + j, 0] + sol[4 + j, 1] * au
     for j in range(n):
@@ -186,7 +196,7 @@ def allocate_kernel(vp: np.ndarray, nu: np.ndarray, acc_u: float, acc_w: float, 
         a_out[j] = min(max(a[j], -lim), lim)
     for i in range(3):
         c = cols[i]
-        limited[i] = fixed[c] or abs(a[c] - a_out[c]) > 1e-9
+        limited[i] = fixed[c] != 0.0 or abs(a[c] - a_out[c]) > 1e-9
     limited[0] = limited[0] or abs(au - acc_u) > 1e-9
 
 

@@ -38,11 +38,16 @@ def memberships_kernel(x: float, out: np.ndarray) -> None:
 
 
 @njit
+def _degrees(x: float) -> Tuple[float, float, float]:
+    """:func:`memberships_kernel` as a tuple (no array)."""
+    x = min(1.0, max(-1.0, x))
+    return max(0.0, -x), 1.0 - abs(x), max(0.0, x)
+
+
+@njit
 def layer_weight_kernel(e: float, e_dot: float) -> float:
     """k for normalized e and e_dot: the weighted average of the nine rule outputs."""
-    me, md = np.empty(3), np.empty(3)
-    memberships_kernel(e, me)
-    memberships_kernel(e_dot, md)
+    me, md = _degrees(e), _degrees(e_dot)
     num, den = 0.0, 0.0
     for i in range(3):
         for j in range(3):

@@ -133,12 +133,15 @@ def sliding_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, gp: GuidancePa
         if lk[_FUZZY_WEIGHT] != 0.0:
             ls[L_KF] = layer_weight_kernel(e_psi / lk[_E_SCALE], de_psi / lk[_EDOT_SCALE])
         beta = ls[L_KF] * lk[_LAM] * lk[_C_V]
-    S = np.array([s_u, s_z, lk[_LAM] * s_r + beta * s_v])
+    n = int(vp[_N])
+    # one workspace: the surfaces, their basis functions and rates, and the commands
+    ws = np.empty(15 + n)
+    S, S_dot, a = ws[:3], ws[12:15], ws[15:]
+    xi = ws[3:12].reshape((3, 3))
+    S[0], S[1], S[2] = s_u, s_z, lk[_LAM] * s_r + beta * s_v
     # reaching law in force units, plus the adaptive estimate
-    xi = np.empty((3, 3))
     scale = (1.0, 1.0, lk[_LAM])
     om = (lp.om_x, lp.om_z, lp.om_n)
-    S_dot = np.empty(3)
     for j in range(3):
         basis_kernel(S[j] / lk[_A_SCALE], xi[j])
         d_hat = 0.0
@@ -154,8 +157,6 @@ def sliding_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, gp: GuidancePa
     acc_u = S_dot[0] + du_r - lk[_K1] * (u_p - u_ref)
     acc_w = S_dot[1] - lk[_K2] * (1.0 - th * th) * ez_dot
     acc_S = S_dot[2] + lk[_LAM] * (dr_r - lk[_K1] * (r - r_ref))
-    n = int(vp[_N])
-    a = np.empty(n)
     limited = np.zeros(3, dtype=np.bool_)
     allocate_kernel(vp, nu, acc_u, acc_w, acc_S, beta, lp.py, lk[_LAM], lk[_SIGMA_V], lp.om_x,
                     lk[_SWAY_ACTUATED], (int(lk[_COL_X]), int(lk[_COL_Z]), int(lk[_COL_N]),
