@@ -45,6 +45,16 @@ def test_a_factorial_design_has_every_combination_and_seeded_draws():
     assert spec.Study(dict(SMALL, seed=6)).run(1) != s.run(1)
 
 
+def test_a_study_sets_node_parameters_for_every_run():
+    s = spec.Study(dict(SMALL, params={'controller': {'guidance.line_cur_v0': 0.03},
+                                       'plant': {'physics_dt': 0.005}}))
+    for r in s.all_runs():
+        assert r['overrides']['controller']['guidance.line_cur_v0'] == 0.03
+        assert r['overrides']['plant']['physics_dt'] == 0.005
+    fam = [r for r in s.all_runs() if r['inputs']['vehicle'].startswith('family')]
+    assert all('model.m' in r['overrides']['controller'] for r in fam)   # kept beside them
+
+
 def test_the_shorthand_draws_what_the_flags_say():
     s = spec.shorthand(30, ['afhsmc'], seed=3, spread=0.2, current_max=0.2)
     runs = s.all_runs()
@@ -67,6 +77,8 @@ def test_the_shorthand_draws_what_the_flags_say():
     ({'duration': 'long'}, 'duration: expected a finite number'),
     ({'runs': 0}, 'runs: expected an integer >= 1'),
     ({'vehicle': ['paper']}, "unknown study keys ['vehicle']"),
+    ({'params': {'controller': {'guidance.nope': 1}}}, "unknown parameter 'guidance.nope'"),
+    ({'params': {'estimator': {}}}, 'params.estimator: expected plant, controller'),
 ])
 def test_a_bad_study_is_refused_naming_the_key(over, why):
     with pytest.raises(spec.StudyError) as exc:

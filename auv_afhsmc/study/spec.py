@@ -14,7 +14,9 @@ A study (``docs/studies.md``) names its factors, each a list of levels:
   ``{speed: S, directions: K}`` (K directions evenly spaced) or ``{random: MAX}`` (a speed
   U(0, MAX) towards a uniform direction, per run);
 - ``waves``: ``off`` or the plant's ``waves.*`` parameters as a mapping;
-- ``laws``: every run is run by each law, on the same draws (a paired comparison).
+- ``laws``: every run is run by each law, on the same draws (a paired comparison);
+- ``params``: parameters of the plant, controller or trajectory node for every run, over what
+  the levels set (``{controller: {guidance.line_cur_v0: 0.03}}``).
 
 The design is ``factorial`` (every combination of the levels, ``replicates`` times) or
 ``random`` (``runs`` draws, each picking a level of every factor at random). Run ``i`` draws
@@ -47,7 +49,7 @@ DESIGNS = ('factorial', 'random')
 DEFAULTS: Dict[str, Any] = {
     'name': 'study', 'duration': 120.0, 'seed': 0, 'design': 'random', 'runs': 20,
     'replicates': 1, 'laws': ['afhsmc'], 'vehicles': ['paper'], 'setpoints': ['case1'],
-    'currents': [0.0], 'waves': ['off'],
+    'currents': [0.0], 'waves': ['off'], 'params': {},
 }
 
 
@@ -178,6 +180,26 @@ def wave_levels(entries: Sequence[Any]) -> List[Dict[str, Any]]:
     return out
 
 
+def _params(tree: Any) -> Dict[str, Dict[str, Any]]:
+    """The ``params`` key: parameters of the plant, controller or trajectory node for every
+    run (``{controller: {guidance.line_cur_v0: 0.03}}``), checked against the nodes' schemas
+    when the runs are built."""
+    if not isinstance(tree, Mapping):
+        raise StudyError(f'params: expected a mapping of node -> parameters, got {tree!r}')
+    out: Dict[str, Dict[str, Any]] = {}
+    for node, values in tree.items():
+        if node not in ('plant', 'controller', 'trajectory') or not isinstance(values, Mapping):
+            raise StudyError(f'params.{node}: expected plant, controller or trajectory with a '
+                             'mapping of parameters')
+        out[str(node)] = {str(k): v for k, v in values.items()}
+    try:                    # a bad name or value is refused now, not in a worker
+        from ..core.config import run_config
+        run_config('case1', overrides=out)
+    except ValueError as exc:
+        raise StudyError(f'params: {exc}') from None
+    return out
+
+
 class Study:
     """A parsed study (module docstring): its settings and the levels of its factors.
 
@@ -207,6 +229,7 @@ class Study:
         if bad:
             raise StudyError(f'laws: unknown {bad} (known: {", ".join(LAWS)})')
         self.laws: List[str] = [str(x) for x in s['laws']]
+        self.params = _params(s['params'])
         self.levels = {'vehicles': vehicle_levels(s['vehicles']),
                        'setpoints': setpoint_levels(s['setpoints']),
                        'currents': current_levels(s['currents']),
@@ -237,7 +260,10 @@ class Study:
             picks = [int(rng.integers(len(self.levels[f]))) if len(self.levels[f]) > 1 else 0
                      for f in FACTORS]
         lv = {f: self.levels[f][int(k)] for f, k in zip(FACTORS, picks)}
-        return _draw(rng, index, self.seed, self.duration, lv)
+        run = _draw(rng, index, self.seed, self.duration, lv)
+        for node, values in self.params.items():       # the study's own settings last
+            run['overrides'][node].update(values)
+        return run
 
     def all_runs(self) -> List[Dict[str, Any]]:
         """Every run of the design, in order."""
