@@ -34,7 +34,10 @@ offset a yaw moment pushes the body origin sideways).
 3. *Re-approach*: stopped at the target with |c| past ``c_tol`` (or, once it had arrived
    within that, past twice it: hysteresis), the vehicle backs off astern along L to ``D_re``
    behind the target and runs in again, at most ``n_re`` times; the LOS takes the error out
-   both ways.
+   both ways. A plan that came along the bearing turns at the target first, whatever c is:
+   the turn moves the pivot by more than ``c_tol`` anyway, and a re-approach along the
+   bearing before it cost 20 s a time (3 of 50 envelope vehicles lost their settling time
+   to it).
 
 4. *Current*: holding still near the target, the current is estimated from the drag model
    (:func:`_current`); past ``cur_v0`` the hold's line turns upstream through the target (the
@@ -314,8 +317,11 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         # LOS taking the error out both ways
         if gs[GOAL_S] == 0.0 and abs(s) < lc.c_tol and abs(u) < 0.01 and not weathervane:
             tol = 2.0 * lc.c_tol if gs[ARRIVED] != 0.0 else lc.c_tol
-            if abs(c) <= tol and chi != psid:
-                gs[LINE_PSI] = psid             # at the target along the bearing: turn there
+            if chi != psid:
+                # at the target along the bearing: turn there. The turn moves the pivot by
+                # more than c_tol anyway; the hold along psi_d that follows takes out what
+                # is left (a re-approach along the bearing first cost 20 s a time)
+                gs[LINE_PSI] = psid
             elif abs(c) <= tol:
                 gs[ARRIVED] = 1.0
             elif gs[N_RE] < lc.n_re:
