@@ -46,10 +46,10 @@ def test_a_factorial_design_has_every_combination_and_seeded_draws():
 
 
 def test_a_study_sets_node_parameters_for_every_run():
-    s = spec.Study(dict(SMALL, params={'controller': {'guidance.line_cur_v0': 0.03},
+    s = spec.Study(dict(SMALL, params={'controller': {'guidance.line_cur_share': 0.08},
                                        'plant': {'physics_dt': 0.005}}))
     for r in s.all_runs():
-        assert r['overrides']['controller']['guidance.line_cur_v0'] == 0.03
+        assert r['overrides']['controller']['guidance.line_cur_share'] == 0.08
         assert r['overrides']['plant']['physics_dt'] == 0.005
     fam = [r for r in s.all_runs() if r['inputs']['vehicle'].startswith('family')]
     assert all('model.m' in r['overrides']['controller'] for r in fam)   # kept beside them

@@ -16,7 +16,7 @@ A study (``docs/studies.md``) names its factors, each a list of levels:
 - ``waves``: ``off`` or the plant's ``waves.*`` parameters as a mapping;
 - ``laws``: every run is run by each law, on the same draws (a paired comparison);
 - ``params``: parameters of the plant, controller or trajectory node for every run, over what
-  the levels set (``{controller: {guidance.line_cur_v0: 0.03}}``).
+  the levels set (``{controller: {guidance.line_cur_share: 0.08}}``).
 
 The design is ``factorial`` (every combination of the levels, ``replicates`` times) or
 ``random`` (``runs`` draws, each picking a level of every factor at random). Run ``i`` draws
@@ -182,7 +182,7 @@ def wave_levels(entries: Sequence[Any]) -> List[Dict[str, Any]]:
 
 def _params(tree: Any) -> Dict[str, Dict[str, Any]]:
     """The ``params`` key: parameters of the plant, controller or trajectory node for every
-    run (``{controller: {guidance.line_cur_v0: 0.03}}``), checked against the nodes' schemas
+    run (``{controller: {guidance.line_cur_share: 0.08}}``), checked against the nodes' schemas
     when the runs are built."""
     if not isinstance(tree, Mapping):
         raise StudyError(f'params: expected a mapping of node -> parameters, got {tree!r}')

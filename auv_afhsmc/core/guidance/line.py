@@ -128,7 +128,7 @@ class LineConstants(NamedTuple):
     d_u: float = 1.0            # nominal surge damping [N s/m, N s^2/m^2], for the current
     q_u: float = 0.0
     m_u: float = 1.0            # nominal surge inertia [kg]
-    cur_v0: float = 0.01        # a current past this turns the hold upstream [m/s]
+    cur_v0: float = 0.025       # a current past this turns the hold upstream [m/s]
     k_cur: float = 0.001        # the current estimate's low-pass step, dt / tau [-]
 
 
@@ -157,7 +157,10 @@ def line_constants(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
     - acceleration a: a share ``line_a_share`` of the surge authority X_max / M_uu;
     - r_max: a share ``line_r_share`` of the top yaw rate at full yaw moment (and r_max);
     - k_psi: a quarter of the law's yaw reaching rate (the outer loop well inside the inner),
-      at most k_psi.
+      at most k_psi;
+    - cur_v0: a share ``line_cur_share`` of U. The estimate's error in still water grows with
+      the vehicle's own manoeuvres (its sway after a turn, read as a cross-flow), and 1 cm/s
+      fixed turned 4 of 50 envelope vehicles (seed 21) to a current that was not there.
     """
     m_u, m_v = M[0, 0], M[1, 1]
     L = (M[0, 0] / 20.0) ** (1.0 / 3.0)
@@ -173,7 +176,7 @@ def line_constants(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
         D=p.line_leg * L, D_re=0.5 * p.line_leg * L, s_0=p.line_fade * L, c_tol=p.line_c_tol,
         n_re=p.line_n_re, align=p.line_align, u_band=p.u_band, px=pivot[0], py=pivot[1],
         mass_ratio=m_v / m_u, tilt_max=p.line_tilt, d_u=d_lin[0], q_u=d_quad[0], m_u=m_u,
-        cur_v0=p.line_cur_v0, k_cur=min(1.0, dt / p.line_cur_tau))
+        cur_v0=p.line_cur_share * U, k_cur=min(1.0, dt / p.line_cur_tau))
 
 
 @njit

@@ -148,8 +148,8 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
     ('line_n_re', 6.0, '... re-approaches at most [-]', schema.non_negative),
     ('line_tilt', 0.05, '... limit of the tilt of the bow that brakes the sway out [rad]',
      schema.non_negative),
-    ('line_cur_v0', 0.01, '... a current estimated past this turns the hold upstream [m/s]',
-     schema.positive),
+    ('line_cur_share', 0.05, '... a current estimated past this share of the cruise speed '
+     'turns the hold upstream [-]', schema.positive),
     ('line_cur_tau', 10.0, '... time constant of that estimate [s]', schema.positive),
 )
 
