@@ -263,8 +263,9 @@ def test_a_seeded_family_of_50_envelope_vehicles_keeps_its_share():
     calm water, 180 s): 34 meet every criterion of vehicles.md (none did at the start of
     issue 14, 29 before the line guidance turned at the target and the rest predicted its
     drift, 31 before a plan along the bearing turned at the target without re-approaching
-    first, 33 before the current detector's threshold became a share of the cruise speed). A floor two under that measurement catches a regression across the family,
-    not one vehicle's luck; raise it as the guidance improves."""
+    first, 33 before the current detector's threshold became a share of the cruise speed).
+    A floor two under that measurement catches a regression across the family, not one
+    vehicle's luck; raise it as the guidance improves."""
     from auv_afhsmc.sweep import run_sweep
     rows = run_sweep(50, ['afhsmc'], seed=21, duration=180.0, workers=2, current_max=0.0,
                      progress=False, family=True)

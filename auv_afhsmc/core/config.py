@@ -74,14 +74,22 @@ def load_params_file(path: str) -> Dict[str, Dict[str, Any]]:
     return copy.deepcopy(_PARSED[key])
 
 
-def _parse_params_file(path: str) -> Dict[str, Dict[str, Any]]:
-    """:func:`load_params_file` without the cache."""
+def read_yaml(path: str) -> Any:
+    """A YAML file's tree.
+
+    :raises ValueError: naming the file when it cannot be read or is not YAML.
+    """
     try:
-        tree = yaml.safe_load(Path(path).read_text())
+        return yaml.safe_load(Path(path).read_text())
     except OSError as exc:
         raise ValueError(f'{path}: cannot read ({exc.strerror})') from None
     except yaml.YAMLError as exc:
         raise ValueError(f'{path}: not valid YAML ({exc})') from None
+
+
+def _parse_params_file(path: str) -> Dict[str, Dict[str, Any]]:
+    """:func:`load_params_file` without the cache."""
+    tree = read_yaml(path)
     if tree is None:
         return {}
     if not isinstance(tree, dict):

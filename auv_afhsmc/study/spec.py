@@ -32,10 +32,9 @@ import itertools
 import json
 import math
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
-import yaml
 
 from ..core.family import as_overrides, family, random_setpoint, random_vehicle
 from ..core.trajectory import CASE1
@@ -81,103 +80,111 @@ def _one_key(where: str, entry: Mapping[str, Any], keys: Sequence[str]) -> str:
     return known[0]
 
 
-def vehicle_levels(entries: Sequence[Any]) -> List[Dict[str, Any]]:
-    """The levels of the ``vehicles`` factor (module docstring)."""
-    from ..core.config import vehicle_file, vehicles
+Levels = Optional[List[Dict[str, Any]]]
+
+
+def _levels(factor: str, entries: Sequence[Any], parse: Callable[[str, Any], Levels],
+            expected: str) -> List[Dict[str, Any]]:
+    """Every entry of a factor's list as its levels; ``parse(where, entry)`` gives them, or
+    None for an entry of no known form (refused, naming ``expected``)."""
     out: List[Dict[str, Any]] = []
     for n, e in enumerate(entries):
-        where = f'vehicles[{n}]'
-        if e == 'envelope':
-            out.append({'kind': 'envelope', 'label': 'envelope'})
-        elif isinstance(e, str):
-            if e not in vehicles():
-                raise StudyError(f'{where}: no shipped vehicle {e!r} (shipped: '
-                                 f'{", ".join(vehicles())}); a file goes as {{file: PATH}}')
-            out.append({'kind': 'shipped', 'label': e, 'vehicle': e})
-        elif isinstance(e, Mapping):
-            key = _one_key(where, e, ('file', 'family', 'perturbed'))
-            if key == 'file':
-                try:
-                    path = str(vehicle_file(str(e['file'])))
-                except ValueError as exc:
-                    raise StudyError(f'{where}: {exc}') from None
-                out.append({'kind': 'shipped', 'label': Path(path).stem, 'vehicle': path})
-            elif key == 'family':
-                k = _count(where + '.family', e['family'])
-                s = _count(where + '.seed', e.get('seed', 0), 0)
-                out.extend({'kind': 'fixed', 'label': f'family{s}:{j}', 'params': v}
-                           for j, v in enumerate(family(k, s)))
-            else:
-                out.append({'kind': 'perturbed', 'label': 'perturbed',
-                            'spread': _number(where + '.perturbed', e['perturbed'], 0.0)})
-        else:
-            raise StudyError(f'{where}: expected a vehicle name, envelope or a mapping, got {e!r}')
+        where = f'{factor}[{n}]'
+        got = parse(where, e)
+        if got is None:
+            raise StudyError(f'{where}: expected {expected}, got {e!r}')
+        out.extend(got)
     return out
+
+
+def _vehicle(where: str, e: Any) -> Levels:
+    from ..core.config import vehicle_file, vehicles
+    if e == 'envelope':
+        return [{'kind': 'envelope', 'label': 'envelope'}]
+    if isinstance(e, str):
+        if e not in vehicles():
+            raise StudyError(f'{where}: no shipped vehicle {e!r} (shipped: '
+                             f'{", ".join(vehicles())}); a file goes as {{file: PATH}}')
+        return [{'kind': 'shipped', 'label': e, 'vehicle': e}]
+    if not isinstance(e, Mapping):
+        return None
+    key = _one_key(where, e, ('file', 'family', 'perturbed'))
+    if key == 'file':
+        try:
+            path = str(vehicle_file(str(e['file'])))
+        except ValueError as exc:
+            raise StudyError(f'{where}: {exc}') from None
+        return [{'kind': 'shipped', 'label': Path(path).stem, 'vehicle': path}]
+    if key == 'family':
+        k = _count(where + '.family', e['family'])
+        s = _count(where + '.seed', e.get('seed', 0), 0)
+        return [{'kind': 'fixed', 'label': f'family{s}:{j}', 'params': v}
+                for j, v in enumerate(family(k, s))]
+    return [{'kind': 'perturbed', 'label': 'perturbed',
+             'spread': _number(where + '.perturbed', e['perturbed'], 0.0)}]
+
+
+def _setpoint(where: str, e: Any) -> Levels:
+    if e == 'case1':
+        return [{'kind': 'case1'}]
+    if isinstance(e, (list, tuple)):
+        if len(e) != 4:
+            raise StudyError(f'{where}: a set-point is [x, y, z, psi], got {e!r}')
+        return [{'kind': 'fixed',
+                 'setpoint': [_number(f'{where}[{i}]', v) for i, v in enumerate(e)]}]
+    if not isinstance(e, Mapping):
+        return None
+    if _one_key(where, e, ('random', 'around_case1')) == 'random':
+        return [{'kind': 'random', 'radius': _number(where + '.random', e['random'], 1.0)}]
+    a = dict({'xy': 2.0, 'z': 1.0, 'psi': 0.2}, **(e['around_case1'] or {}))
+    return [{'kind': 'around_case1',
+             **{k: _number(f'{where}.{k}', a[k], 0.0) for k in ('xy', 'z', 'psi')}}]
+
+
+def _current(where: str, e: Any) -> Levels:
+    if isinstance(e, (int, float)) and not isinstance(e, bool):
+        return [{'kind': 'fixed', 'speed': _number(where, e, 0.0), 'direction': 0.0}]
+    if isinstance(e, Mapping) and 'random' in e:
+        return [{'kind': 'random', 'max': _number(where + '.random', e['random'], 0.0)}]
+    if not (isinstance(e, Mapping) and 'speed' in e):
+        return None
+    s = _number(where + '.speed', e['speed'], 0.0)
+    if 'directions' in e:
+        k = _count(where + '.directions', e['directions'])
+        return [{'kind': 'fixed', 'speed': s, 'direction': 2.0 * math.pi * j / k}
+                for j in range(k)]
+    return [{'kind': 'fixed', 'speed': s,
+             'direction': _number(where + '.direction', e.get('direction', 0.0))}]
+
+
+def _waves(where: str, e: Any) -> Levels:
+    if e == 'off' or e is False:
+        return [{'label': 'off', 'params': {}}]
+    if isinstance(e, Mapping):
+        return [{'label': json.dumps(dict(e), sort_keys=True),
+                 'params': {f'waves.{k}': v for k, v in e.items()}}]
+    return None
+
+
+def vehicle_levels(entries: Sequence[Any]) -> List[Dict[str, Any]]:
+    """The levels of the ``vehicles`` factor (module docstring)."""
+    return _levels('vehicles', entries, _vehicle, 'a vehicle name, envelope or a mapping')
 
 
 def setpoint_levels(entries: Sequence[Any]) -> List[Dict[str, Any]]:
     """The levels of the ``setpoints`` factor (module docstring)."""
-    out: List[Dict[str, Any]] = []
-    for n, e in enumerate(entries):
-        where = f'setpoints[{n}]'
-        if e == 'case1':
-            out.append({'kind': 'case1'})
-        elif isinstance(e, (list, tuple)):
-            if len(e) != 4:
-                raise StudyError(f'{where}: a set-point is [x, y, z, psi], got {e!r}')
-            out.append({'kind': 'fixed',
-                        'setpoint': [_number(f'{where}[{i}]', v) for i, v in enumerate(e)]})
-        elif isinstance(e, Mapping):
-            key = _one_key(where, e, ('random', 'around_case1'))
-            if key == 'random':
-                out.append({'kind': 'random', 'radius': _number(where + '.random', e['random'],
-                                                                1.0)})
-            else:
-                a = dict({'xy': 2.0, 'z': 1.0, 'psi': 0.2}, **(e['around_case1'] or {}))
-                out.append({'kind': 'around_case1',
-                            **{k: _number(f'{where}.{k}', a[k], 0.0) for k in ('xy', 'z', 'psi')}})
-        else:
-            raise StudyError(f'{where}: expected case1, [x, y, z, psi] or a mapping, got {e!r}')
-    return out
+    return _levels('setpoints', entries, _setpoint, 'case1, [x, y, z, psi] or a mapping')
 
 
 def current_levels(entries: Sequence[Any]) -> List[Dict[str, Any]]:
     """The levels of the ``currents`` factor (module docstring)."""
-    out: List[Dict[str, Any]] = []
-    for n, e in enumerate(entries):
-        where = f'currents[{n}]'
-        if isinstance(e, (int, float)) and not isinstance(e, bool):
-            out.append({'kind': 'fixed', 'speed': _number(where, e, 0.0), 'direction': 0.0})
-        elif isinstance(e, Mapping) and 'random' in e:
-            out.append({'kind': 'random', 'max': _number(where + '.random', e['random'], 0.0)})
-        elif isinstance(e, Mapping) and 'speed' in e:
-            s = _number(where + '.speed', e['speed'], 0.0)
-            if 'directions' in e:
-                k = _count(where + '.directions', e['directions'])
-                out.extend({'kind': 'fixed', 'speed': s, 'direction': 2.0 * math.pi * j / k}
-                           for j in range(k))
-            else:
-                out.append({'kind': 'fixed', 'speed': s,
-                            'direction': _number(where + '.direction', e.get('direction', 0.0))})
-        else:
-            raise StudyError(f'{where}: expected a speed, {{speed, direction}}, '
-                             f'{{speed, directions}} or {{random: MAX}}, got {e!r}')
-    return out
+    return _levels('currents', entries, _current,
+                   'a speed, {speed, direction}, {speed, directions} or {random: MAX}')
 
 
 def wave_levels(entries: Sequence[Any]) -> List[Dict[str, Any]]:
     """The levels of the ``waves`` factor: ``off`` or plant ``waves.*`` values."""
-    out: List[Dict[str, Any]] = []
-    for n, e in enumerate(entries):
-        if e == 'off' or e is False:
-            out.append({'label': 'off', 'params': {}})
-        elif isinstance(e, Mapping):
-            params = {f'waves.{k}': v for k, v in e.items()}
-            out.append({'label': json.dumps(dict(e), sort_keys=True), 'params': params})
-        else:
-            raise StudyError(f'waves[{n}]: expected off or a mapping of waves.* parameters, '
-                             f'got {e!r}')
-    return out
+    return _levels('waves', entries, _waves, 'off or a mapping of waves.* parameters')
 
 
 def _params(tree: Any) -> Dict[str, Dict[str, Any]]:
@@ -326,12 +333,11 @@ def load(path: str, overrides: Optional[Mapping[str, Any]] = None) -> Study:
 
     :raises StudyError: when the file is missing, not YAML, or a key is bad.
     """
+    from ..core.config import read_yaml
     try:
-        tree = yaml.safe_load(Path(path).read_text())
-    except OSError as exc:
-        raise StudyError(f'{path}: cannot read ({exc.strerror})') from None
-    except yaml.YAMLError as exc:
-        raise StudyError(f'{path}: not valid YAML ({exc})') from None
+        tree = read_yaml(path)
+    except ValueError as exc:
+        raise StudyError(str(exc)) from None
     if not isinstance(tree, dict) or not isinstance(tree.get('study'), dict):
         raise StudyError(f'{path}: a study file has a top-level "study:" mapping')
     spec = dict(tree['study'])
