@@ -157,8 +157,12 @@ def main(argv: Optional[list] = None) -> int:
             results['vehicles'][(veh, law)] = vehicle_run(veh, law, a.runs)
     sys.stderr.write('the random family ...\n')
     results['family'] = family_runs()
+    # the estimation section is scripts/estimation_table.py's, between its markers: kept
+    old = open(a.out).read() if os.path.exists(a.out) else ''
+    begin, end = old.find('<!-- estimation: begin -->'), old.find('<!-- estimation: end -->')
+    kept = old[begin:end + len('<!-- estimation: end -->')] if 0 <= begin < end else ''
     with open(a.out, 'w') as fh:
-        fh.write(table(results))
+        fh.write(table(results).rstrip('\n') + ('\n\n' + kept + '\n' if kept else '\n'))
     n = len(LAWS) * (2 + len(results['vehicles']) // len(LAWS))
     print(f'{a.out} written from {n} recordings and {results["family"]["total"]} family runs '
           f'in {time.monotonic() - t0:.0f} s')
