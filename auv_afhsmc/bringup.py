@@ -344,10 +344,36 @@ def follow_clock(graph: Graph, duration: float, progress: Optional[Callable[[flo
                 if time.monotonic() - wall > stall_timeout:
                     raise NodeFailed(f'the simulated clock {topic} stopped at {t:.2f} s')
             node.destroy_subscription(sub)
+        _pause_and_drain(node, graph)
         return min(c[0] for c in clocks.values())
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
+
+
+#: how long the recorder gets to take what the paused plants published last [wall s]
+DRAIN_S = 0.5
+
+
+def _pause_and_drain(node: Any, graph: Graph, timeout: float = 2.0) -> None:
+    """Pause every plant (``plant/pause``), then give the recorder :data:`DRAIN_S` to take what
+    they published last, before the stop.
+
+    Why: a lockstep graph can run ahead of the recorder, and the samples a plant has published
+    but not yet delivered die with its process; a fleet's recording once ended at 5.11 s of a
+    6 s run on one vehicle. A plant that does not answer in ``timeout`` is stopped anyway.
+    """
+    import rclpy
+    from std_srvs.srv import SetBool
+    calls = []
+    for ns in graph.namespaces:
+        client = node.create_client(SetBool, f'{ns}/plant/pause')
+        if client.wait_for_service(timeout_sec=timeout):
+            calls.append(client.call_async(SetBool.Request(data=True)))
+    deadline = time.monotonic() + timeout
+    while calls and not all(c.done() for c in calls) and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    time.sleep(DRAIN_S)
 
 
 def run(config: Dict[str, Dict[str, Any]], duration: float, output: str,
