@@ -9,9 +9,10 @@ finish; the caller writes them (``table.write_part``), so a killed study keeps t
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import time
-from typing import Any, Callable, Dict, List, Sequence, Tuple
+from typing import Any, Callable, Dict, Iterator, List, Sequence, Tuple
 
 from .runs import run_batch
 
@@ -65,10 +66,8 @@ def run_tasks(tasks: Sequence[Task], laws: Sequence[str], on_done: Done,
         for batch, runs in tasks:
             on_done(batch, run_batch(runs, laws))
         return {'start_s': t1 - t0, 'wall_s': time.perf_counter() - t1, 'tasks': len(tasks)}
-    from dask.distributed import as_completed, Client
-    cluster = local_cluster(workers) if scheduler == 'local' else None
-    client = Client(cluster if cluster is not None else scheduler, timeout=30)
-    try:
+    from dask.distributed import as_completed
+    with _client(scheduler, workers) as client:
         t1 = time.perf_counter()
         futures = {client.submit(run_batch, runs, list(laws), key=f'auv-afhsmc-batch-{b}',
                                  pure=False): b for b, runs in tasks}
@@ -76,11 +75,22 @@ def run_tasks(tasks: Sequence[Task], laws: Sequence[str], on_done: Done,
             on_done(futures[fut], fut.result())
             fut.release()
         wall = time.perf_counter() - t1
+    return {'start_s': t1 - t0, 'wall_s': wall, 'tasks': len(tasks)}
+
+
+@contextlib.contextmanager
+def _client(scheduler: str, workers: int) -> Iterator[Any]:
+    """A Dask client of ``scheduler`` (``local``: a :func:`local_cluster` of ``workers``, shut
+    down with the client)."""
+    from dask.distributed import Client
+    cluster = local_cluster(workers) if scheduler == 'local' else None
+    client = Client(cluster if cluster is not None else scheduler, timeout=30)
+    try:
+        yield client
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
-    return {'start_s': t1 - t0, 'wall_s': wall, 'tasks': len(tasks)}
 
 
 def task_overhead(scheduler: str = 'local', workers: int = 2, n: int = 200) -> float:
@@ -88,15 +98,9 @@ def task_overhead(scheduler: str = 'local', workers: int = 2, n: int = 200) -> f
     the workers (the share of a worker's time a task costs beside its runs)."""
     if scheduler == 'none':
         return 0.0
-    from dask.distributed import Client, wait
-    cluster = local_cluster(workers) if scheduler == 'local' else None
-    client = Client(cluster if cluster is not None else scheduler, timeout=30)
-    try:
+    from dask.distributed import wait
+    with _client(scheduler, workers) as client:
         wait(client.map(len, [[i] for i in range(20)], pure=False))     # workers warm
         t0 = time.perf_counter()
         wait(client.map(run_batch, [[] for _ in range(n)], [[]] * n, pure=False))
         return (time.perf_counter() - t0) / n * workers
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()

@@ -122,13 +122,9 @@ def write_results(out: str, table: pa.Table, csv: bool = False) -> List[str]:
     return paths
 
 
-def _rows(table: pa.Table) -> List[Dict[str, Any]]:
-    return table.to_pylist()
-
-
 def summary(table: pa.Table) -> str:
     """Per law: runs within the final tolerance, meeting every criterion, median settling."""
-    rows = _rows(table)
+    rows = table.to_pylist()
     lines = []
     for law in sorted({r['law'] for r in rows}):
         mine = [r for r in rows if r['law'] == law]
@@ -150,7 +146,7 @@ def plots(table: pa.Table, out: str) -> List[str]:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-    rows = _rows(table)
+    rows = table.to_pylist()
     laws = sorted({r['law'] for r in rows})
     files = []
     panels = {'settle': [(f'settle_{d}', f'settle {d} [s]') for d in DOFS],
