@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from auv_afhsmc.core.metrics import FINAL_WINDOW, run_metrics
+from auv_afhsmc.core.metrics import criteria, FINAL_WINDOW, run_metrics
 
 CHECKER = Path(__file__).resolve().parents[2] / 'shared' / 'tools' / 'mcap_metrics.py'
 
@@ -39,6 +39,22 @@ def test_final_error_is_the_mean_of_the_last_seconds_and_its_largest_error_is_ke
     m = run_metrics(t, eta, np.array([0.0]), np.array([[10.0, 0.0, 0.0, 0.0]]))['x']
     assert m['final_error'] == pytest.approx(0.01, abs=5e-4)
     assert m['final_abs_error_max'] == pytest.approx(0.04, abs=5e-4)
+
+
+def test_the_criteria_from_a_runs_own_metrics_are_the_criteria():
+    """criteria(dofs=...) takes a run_metrics of the same samples instead of computing the
+    DOFs again (a study's row has both): the same figures; an N not quiet at rest fails."""
+    t = np.arange(0.0, 180.0, 0.01)
+    eta = _step_response(t / 15.0, np.zeros_like(t))           # x settles at 30 ln 20 s
+    eta_d = np.tile([10.0, 0.0, 0.0, 0.0], (len(t), 1))
+    wrench = np.zeros((len(t), 4))
+    wrench[:, 3] = 0.1 * np.sin(t)                               # N not quiet at rest
+    limits = (10.0, 10.0, 10.0)
+    m = run_metrics(t, eta, t, eta_d, t, wrench)
+    a = criteria(t, eta, eta_d, wrench, limits, dofs=m)
+    assert a == criteria(t, eta, eta_d, wrench, limits)
+    assert a['settle_s'] == pytest.approx(30.0 * np.log(20.0), abs=0.02) and not a['ok']
+    assert a['rest_rms'][2] == pytest.approx(0.1 / np.sqrt(2) / 10.0, rel=0.02)
 
 
 @pytest.fixture(scope='module')

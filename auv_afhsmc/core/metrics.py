@@ -9,7 +9,7 @@ run, as ``shared/tools/mcap_metrics.py`` takes it, and the largest error in that
 """
 from __future__ import annotations
 
-from typing import Any, Dict, Optional, Sequence, Tuple
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -145,18 +145,23 @@ CRITERIA = {
 
 
 def criteria(t: np.ndarray, eta: np.ndarray, eta_d: np.ndarray, wrench: np.ndarray,
-             limits: Sequence[float], overshoot: bool = False) -> Dict[str, Any]:
+             limits: Sequence[float], overshoot: bool = False,
+             dofs: Optional[Mapping[str, Dict[str, Any]]] = None) -> Dict[str, Any]:
     """vehicles.md's figures of one run towards a fixed set-point: worst settling time [s]
     (None: never), the largest final |error| in position [m] and heading [rad], the heading
     overshoot [rad], and the commands' RMS and peak-to-peak over the last 30 s as shares of
     the X, Z and N limits ``limits``; ``ok`` when every one meets :data:`CRITERIA` (the
-    overshoot only with ``overshoot``: vehicles.md asks it in case 1's geometry)."""
+    overshoot only with ``overshoot``: vehicles.md asks it in case 1's geometry).
+
+    ``dofs``: the per-DOF :func:`dof_metrics` of this run when they are at hand (a
+    :func:`run_metrics` of the same samples), instead of computing them again."""
     c = CRITERIA
     settle: Optional[float] = 0.0
     pos = psi = over = 0.0
     over_ok = True
     for i, name in enumerate(DOFS):
-        m = dof_metrics(t, eta[:, i], eta_d[:, i], name == 'psi')
+        m = dofs[name] if dofs is not None else \
+            dof_metrics(t, eta[:, i], eta_d[:, i], name == 'psi')
         if m['settling_s'] is None or settle is None:
             settle = None
         else:

@@ -71,7 +71,7 @@ def evaluate(run: Dict[str, Any], law: str) -> Dict[str, Any]:
     r = simulate(cfg, run['duration'])
     m = run_metrics(r.t, r.eta, r.t, r.eta_d, r.t, r.wrench)
     c = criteria(r.t, r.eta, r.eta_d, r.wrench, plant_vehicle(cfg).limits,
-                 overshoot=run['case1'])
+                 overshoot=run['case1'], dofs=m)
     row: Dict[str, Any] = dict(run['inputs'], run=run['run'], law=law,
                                mass=float(cfg['plant']['vehicle.m']), duration=run['duration'])
     for dof in DOFS:
