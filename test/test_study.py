@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from auv_afhsmc.cli import main
-from auv_afhsmc.study import driver, spec, table
+from auv_afhsmc.study import driver, engine, spec, table
 
 SMALL = {'name': 'small', 'design': 'factorial', 'duration': 12.0, 'seed': 5,
          'laws': ['afhsmc', 'pid'], 'vehicles': ['paper', {'family': 2, 'seed': 3}],
@@ -86,9 +86,14 @@ def test_a_bad_study_is_refused_naming_the_key(over, why):
     assert why in str(exc.value)
 
 
+def _profiling(dask_worker):
+    """Whether a Dask worker's statistical profiler runs (for ``Client.run``)."""
+    return dask_worker.periodic_callbacks['profile'].is_running()
+
+
 def test_in_process_a_two_worker_local_cluster_and_a_cluster_address_give_one_table(
         tmp_path):
-    from dask.distributed import LocalCluster
+    from dask.distributed import Client, LocalCluster
     s = spec.Study(dict(SMALL, vehicles=['paper', 'remus100'], currents=[0.0]))
     a = driver.run_study(s, str(tmp_path / 'a'), 'none', progress=False, outputs=False)
     b = driver.run_study(s, str(tmp_path / 'b'), 'local', 2, progress=False, outputs=False)
@@ -99,6 +104,14 @@ def test_in_process_a_two_worker_local_cluster_and_a_cluster_address_give_one_ta
                       dashboard_address=None) as cluster:
         c = driver.run_study(s, str(tmp_path / 'c'), cluster.scheduler_address,
                              progress=False, outputs=False)
+        # its workers' profiler is stopped for a study and runs again after it
+        with Client(cluster.scheduler_address) as probe:
+            def profiling():
+                return set(probe.run(_profiling).values())
+            assert profiling() == {True}
+            with engine._client(cluster.scheduler_address, 1):
+                assert profiling() == {False}
+            assert profiling() == {True}
     assert c.table.equals(a.table)
     rows = a.table.to_pylist()
     assert {r['law'] for r in rows} == {'afhsmc', 'pid'}

@@ -38,7 +38,7 @@ def check_scheduler(name: str) -> str:
 
 
 #: the local workers' Dask settings: the statistical profiler off, since its sampling (every
-#: 10 ms) made a run take 110 ms in a worker against 60 ms without it and 51 ms in-process
+#: 10 ms) makes a run 5-15 % slower (56-61 ms in a worker against 54 ms, docs/studies.md)
 LOCAL_CONFIG = {'distributed.worker.profile.enabled': False}
 
 
@@ -78,16 +78,42 @@ def run_tasks(tasks: Sequence[Task], laws: Sequence[str], on_done: Done,
     return {'start_s': t1 - t0, 'wall_s': wall, 'tasks': len(tasks)}
 
 
+#: a Dask worker's periodic callbacks of its statistical profiler
+PROFILER_CALLBACKS = ('profile', 'profile-cycle')
+
+
+def worker_profiler(dask_worker: Any, on: bool) -> bool:
+    """Start (``on``) or stop a Dask worker's statistical profiler; returns whether it was
+    running. ``Client.run`` calls it on each worker (it passes ``dask_worker``)."""
+    callbacks = [dask_worker.periodic_callbacks.get(k) for k in PROFILER_CALLBACKS]
+    was = any(pc is not None and pc.is_running() for pc in callbacks)
+    for pc in callbacks:
+        if pc is not None:
+            pc.start() if on else pc.stop()
+    return was
+
+
 @contextlib.contextmanager
 def _client(scheduler: str, workers: int) -> Iterator[Any]:
     """A Dask client of ``scheduler`` (``local``: a :func:`local_cluster` of ``workers``, shut
-    down with the client)."""
+    down with the client).
+
+    A user's cluster keeps its workers' settings, so their profiler is stopped here for the
+    study (:data:`LOCAL_CONFIG`) and started again afterwards on the workers where it ran.
+    """
     from dask.distributed import Client
     cluster = local_cluster(workers) if scheduler == 'local' else None
     client = Client(cluster if cluster is not None else scheduler, timeout=30)
+    profiled: List[str] = []
     try:
+        if cluster is None:
+            ran = client.run(worker_profiler, on=False)
+            profiled = [addr for addr, was in ran.items() if was]
         yield client
     finally:
+        if profiled:
+            with contextlib.suppress(Exception):      # a worker may have left meanwhile
+                client.run(worker_profiler, on=True, workers=profiled)
         client.close()
         if cluster is not None:
             cluster.close()
