@@ -45,6 +45,14 @@ def test_a_factorial_design_has_every_combination_and_seeded_draws():
     assert spec.Study(dict(SMALL, seed=6)).run(1) != s.run(1)
 
 
+@pytest.mark.parametrize('name', ['example', 'family200'])
+def test_the_shipped_study_files_load(name):
+    path = os.path.join(os.path.dirname(__file__), '..', 'config', 'studies', f'{name}.yaml')
+    s = spec.load(path)
+    assert s.n_runs == {'example': 70, 'family200': 200}[name]
+    assert s.run(s.n_runs - 1)['duration'] == 180.0
+
+
 def test_a_study_sets_node_parameters_for_every_run():
     s = spec.Study(dict(SMALL, params={'controller': {'guidance.line_cur_share': 0.08},
                                        'plant': {'physics_dt': 0.005}}))
