@@ -41,9 +41,10 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
     ('i_speed', 0.1, 'the integral runs only this slow relative to the set-point [m/s]',
      schema.positive),
     ('a_max', 0.6, 'limit of the demanded acceleration [m/s^2]', schema.positive),
-    ('f0', 0.5, 'along force below which the small-demand heading lead fades out [N]',
-     schema.positive),
-    ('f_big', 2.0, 'demanded force above which the bow turns along it [N]', schema.positive),
+    ('a0', 0.027, 'along acceleration below which the small-demand heading lead fades out '
+     '(the paper\'s 0.5 N over its 18.5 kg) [m/s^2]', schema.positive),
+    ('a_big', 0.108, 'demanded acceleration above which the bow turns along it (2 N over '
+     '18.5 kg) [m/s^2]', schema.positive),
     ('hold_radius', 0.0, 'within this of the set-point the bow never turns along the demand '
      '(0: off) [m]', schema.non_negative),
     ('lead_max', 1.5708, 'limit of the small-demand heading lead [rad]', schema.positive),
@@ -71,7 +72,8 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
     ('keep_k_m', 0.2, '... decay rate of the lateral drift it demands [1/s]', schema.positive),
     ('keep_v0', 0.002, '... drift at which its dither has 3/4 of its amplitude [m/s]',
      schema.positive),
-    ('keep_f0', 0.1, '... along force below which its lead fades [N]', schema.positive),
+    ('keep_a0', 0.0054, '... along acceleration below which its lead fades (0.1 N over '
+     '18.5 kg) [m/s^2]', schema.positive),
     ('dither_amp', 0.1, '... amplitude of its along-track dither [m]', schema.non_negative),
     ('dither_period', 20.0, '... period of its dither [s]', schema.positive),
     ('cur_v0', 0.03, 'a current estimated this fast turns station keeping downstream '

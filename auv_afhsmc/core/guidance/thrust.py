@@ -37,11 +37,11 @@ guided by three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) 
    quadrotor's thrust vector, in the plane). With F_a, F_l the components of F along and
    across psi_d:
 
-       lead    = atan(F_l F_a / (F_a^2 + f0^2))            small demand: the tilt that turns
+       lead    = atan(F_l F_a / (F_a^2 + (m a0)^2))        small demand: the tilt that turns
                                                            an along force into a lateral one
        psi_F   = arg(+-F), the end nearer psi_d             large demand (astern when nearer,
                                                            with hysteresis)
-       w       = q / (1 + q),   q = (|F| / f_big)^4
+       w       = q / (1 + q),   q = (|F| / (m a_big))^4
        psi_ref = psi_d + (1 - w) lead + w wrap(psi_F - psi_d)
        r_ref   = psi_d_dot + k_psi wrap(psi_ref - psi)    (limited to r_max)
 
@@ -66,7 +66,7 @@ guided by three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) 
 
    - v_k itself changes only by an along force on a tilted bow. While there is drift to
      remove (|v_k| against keep_v0), an along-track dither of dither_amp moves the set-point
-     along L, and the lead of stage 3 (with f0 = keep_f0) tilts the bow in step with the
+     along L, and the lead of stage 3 (with a0 = keep_a0) tilts the bow in step with the
      dither's along force towards the demand a_n = -keep_k_m v_k, so on average it pushes
      sideways against v_k. The lateral part of a_d is that demand alone.
 
@@ -238,7 +238,7 @@ def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray
     # 3. heading. For a large demand: along a_d (the net force of a puck whose drag acts
     # along its bow too), on the bow or astern, whichever is nearer psi_d. For a small one:
     # psi_d plus the lead that turns the along-psi_d force F_a into the lateral one F_l,
-    # atan(F_l F_a / (F_a^2 + f0^2)), which fades out with F_a, so near the set-point the
+    # atan(F_l F_a / (F_a^2 + (m a0)^2)), which fades out with F_a, so near the set-point the
     # bow does not swing for a lateral demand it could only meet by turning across.
     if keep:
         # station keeping: the lateral demand is the decay of the drift alone; the lateral
@@ -249,12 +249,15 @@ def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray
     fx, fy = mass * adx, mass * ady
     f_a, f_l = fx * tx + fy * ty, fx * nx + fy * ny
     f = math.hypot(f_a, f_l)
-    f0 = p.keep_f0 if keep else p.f0
+    # the thresholds are accelerations times the surge inertia: the same for any vehicle's
+    # size (as forces, tuned to the paper's 18.5 kg, a 130 kg vehicle swung its bow along a
+    # demand 7 times smaller)
+    f0 = (p.keep_a0 if keep else p.a0) * mass
     lead = math.atan(f_l * f_a / (f_a * f_a + f0 * f0))
     lead = max(-p.lead_max, min(p.lead_max, lead))
     off = lead
     # in the hold, wave forces would swing the bow back and forth along the demand
-    q = 0.0 if (keep or dist < p.hold_radius) else (f / p.f_big) ** 4
+    q = 0.0 if (keep or dist < p.hold_radius) else (f / (p.a_big * mass)) ** 4
     if q > 1e-9:
         psi_a = math.atan2(fy, fx)
         margin = p.hysteresis if gs[_REVERSE] != 0.0 else -p.hysteresis
