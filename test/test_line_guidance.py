@@ -78,6 +78,40 @@ def test_braking_tilts_the_bow_by_the_lateral_momentum_over_the_speed():
     assert go[3] == pytest.approx(zeta_over_mu / 0.3)
 
 
+def test_the_braking_decision_holds_while_the_bow_slows_the_reference():
+    """The vehicle a hair faster than the final leg's profile asks, the reference just above
+    it: braking, the bow tilted, every period. (Decided on the reference, the tilt's speed cut
+    took the reference under the profile the next period, the LOS took over, and psi_ref, N
+    and X alternated at 50 Hz.)"""
+    gs = np.zeros(lg.N_STATE)
+    _step(gs, [9.0, 0.0, -2.0, 0.0], [0.3, 0.0, 0.0, 0.0])
+    profile = LC.k_s * 0.2                              # 0.2 m to go: k_s e_s under the brake
+    gs[lg.UREF] = profile + 0.001
+    v = 0.004
+    nu = [profile + 0.001, v, 0.0, 0.0]
+    tilt = LC.mass_ratio * v / nu[0]
+    refs = [_step(gs, [9.8, 0.0, -2.0, 0.0], nu)[3] for _ in range(20)]
+    assert refs == pytest.approx([tilt] * 20)
+    assert gs[lg.UREF] == pytest.approx(profile, abs=1e-9)    # at the profile, not cut below
+
+
+def test_the_braking_ends_once_the_speed_falls_under_the_profile_by_the_hysteresis():
+    gs = np.zeros(lg.N_STATE)
+    _step(gs, [9.0, 0.0, -2.0, 0.0], [0.3, 0.0, 0.0, 0.0])
+    profile = LC.k_s * 0.2
+    v = 0.004
+    go = _step(gs, [9.8, 0.0, -2.0, 0.0], [profile + 0.01, v, 0.0, 0.0])
+    assert gs[lg.BRAKING] == 1.0 and go[3] != 0.0
+    go = _step(gs, [9.8, 0.0, -2.0, 0.0], [profile - 0.8 * lg.BRAKE_OFF * LC.U, v, 0.0, 0.0])
+    assert gs[lg.BRAKING] == 1.0 and go[3] != 0.0       # inside the hysteresis: still braking
+    u = profile - 1.2 * lg.BRAKE_OFF * LC.U
+    go = _step(gs, [9.8, 0.0, -2.0, 0.0], [u, v, 0.0, 0.0])
+    assert gs[lg.BRAKING] == 0.0
+    # on the line: the LOS asks for psi_d less the sideslip (faded by (u / U)^2)
+    slip = (u / LC.U) ** 2 * math.atan(v * u / (u * u + (0.1 * LC.U) ** 2))
+    assert go[3] == pytest.approx(-slip, rel=1e-9)
+
+
 def test_in_a_current_the_hold_turns_upstream():
     gs = np.zeros(lg.N_STATE)
     _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO)

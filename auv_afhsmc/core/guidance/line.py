@@ -55,9 +55,12 @@ turn changes it, only the damping and a surge acceleration on a tilted bow. What
 at the stop is sway, which quadratic sway damping hardly removes (0.2 mm/s carries a BlueROV2
 2 cm in 100 s). So while the final leg brakes the bow is tilted by zeta / (m_u u), at most
 ``tilt_max``: zeta then falls with u, and the vehicle stops without sway. The tilt is taken
-back at rest, where a turn changes no sway. Braking is the speed asked falling below the
-reference, decided before the cut for the bow below: a cut it decided on fed the tilt that
-caused it, and held a BlueROV2's bow 0.05 rad off L for 100 s.
+back at rest, where a turn changes no sway. Braking is the vehicle's speed past the final
+leg's profile (below cruise), and it ends once the speed falls ``BRAKE_OFF`` U under it. It is
+decided on the speed, not on the surge reference, and the tilt does not cut the speed: the
+cut moves the reference, and a decision on the reference switched the tilt on and off every
+period (N at 50 Hz and full authority), or fed the tilt that caused it (a BlueROV2's bow held
+0.05 rad off L for 100 s).
 
 In every phase the speed waits for the bow (``align``, ``guidance.line_align`` 0.1 rad: the
 line guidance has no turn on the spot, so this is what keeps a start from accelerating
@@ -88,20 +91,24 @@ from .params import set_output_kernel
 #: whether it stopped at the target within c_tol; the low-passed surge command [N], the
 #: current's world estimate [m/s], whether the hold weathervanes (0/1), how long the
 #: estimate has run [s], the last surge [m/s] and its low-passed rate [m/s^2], the direction
-#: of the final leg's line L [rad] (the bearing to the target, or its heading)
+#: of the final leg's line L [rad] (the bearing to the target, or its heading), whether the
+#: final leg brakes (0/1)
 FIELDS = ('key_set', 'key_x', 'key_y', 'key_psi', 'phase', 'wp_x', 'wp_y', 'u_ref',
           'u_ref_set', 'n_re', 'goal_s', 'arrived', 'x_lp', 'cur_x', 'cur_y', 'cur_on',
-          'cur_t', 'u_prev', 'udot_lp', 'line_psi')
+          'cur_t', 'u_prev', 'udot_lp', 'line_psi', 'braking')
 STATE = Layout('line guidance state', FIELDS)
 (KEY_SET, KEY_X, KEY_Y, KEY_PSI, PHASE, WP_X, WP_Y, UREF, UREF_SET, N_RE,
  GOAL_S, ARRIVED, X_LP, CUR_X, CUR_Y, CUR_ON, CUR_T, U_PREV, UDOT_LP,
- LINE_PSI) = (STATE.at(f) for f in STATE.names)
+ LINE_PSI, BRAKING) = (STATE.at(f) for f in STATE.names)
 N_STATE = STATE.size
 #: phases
 APPROACH, FINAL, PURSUIT = 0.0, 1.0, 2.0
 #: a plan whose final heading is more than this off the bearing to the target turns at the
 #: target instead of running past it to the far end of L and back [rad]
 TURN_AT = 0.5 * math.pi
+#: the braking ends once the vehicle's speed falls this share of the cruise speed below the
+#: final leg's speed profile (the hysteresis of the braking decision) [-]
+BRAKE_OFF = 0.05
 
 
 class LineConstants(NamedTuple):
@@ -333,18 +340,29 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
                 gs[ARRIVED] = 0.0
     if gs[UREF_SET] == 0.0:
         gs[UREF], gs[UREF_SET] = u, 1.0
-    if gs[PHASE] == FINAL and (u_t - gs[UREF]) * u < 0.0 and abs(u) > 0.02 * lc.U and \
-            not weathervane:
-        # braking: the lateral momentum zeta = m_v v + m_u u theta (theta = psi - psi_d)
-        # changes by no turn, only by m_u u_dot theta, and what is left of it at the stop is
-        # sway. The tilt zeta / (m_u u) brings it to zero with the speed (docs/controller.md).
-        # Decided on the speed asked before the bow's cut below, which it would else feed
+    # braking: the vehicle's own speed past the final leg's profile (below cruise), off again
+    # BRAKE_OFF U under it. On the speed, not on the reference: the bow's cut below moves the
+    # reference, and a decision on it switched the tilt on and off every period
+    over = (u - u_t) if u > 0.0 else (u_t - u)          # the speed past the profile [m/s]
+    if gs[PHASE] != FINAL or weathervane or abs(u) <= 0.02 * lc.U:
+        gs[BRAKING] = 0.0
+    elif gs[BRAKING] == 0.0 and over > 0.0 and abs(u_t) < lc.U:
+        gs[BRAKING] = 1.0
+    elif gs[BRAKING] != 0.0 and over < -BRAKE_OFF * lc.U:
+        gs[BRAKING] = 0.0
+    braking = gs[BRAKING] != 0.0
+    if braking:
+        # the lateral momentum zeta = m_v v + m_u u theta (theta = psi - psi_d) changes by no
+        # turn, only by m_u u_dot theta, and what is left of it at the stop is sway. The tilt
+        # zeta / (m_u u) brings it to zero with the speed (docs/controller.md)
         theta = wrap_kernel(psi - chi)
         zeta = lc.mass_ratio * v + u * theta            # zeta / m_u [m/s]
         psi_ref = wrap_kernel(chi + max(-lc.tilt_max, min(lc.tilt_max, zeta / u)))
     e_psi = wrap_kernel(psi_ref - psi)
-    # the speed waits for the bow, and stops in a spin (a Munk moment past the yaw authority)
-    u_t *= math.exp(-(e_psi / lc.align) ** 2)
+    # the speed waits for the bow (not for the braking tilt, which the profile's braking
+    # asks for), and stops in a spin (a Munk moment past the yaw authority)
+    if not braking:
+        u_t *= math.exp(-(e_psi / lc.align) ** 2)
     if abs(nu[3]) > 1.5 * lc.r_max:
         u_t = 0.0
     step = max(-lc.a * lc.dt, min(lc.a * lc.dt, u_t - gs[UREF]))
