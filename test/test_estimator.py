@@ -16,11 +16,11 @@ from auv_afhsmc.core.simulation import simulate
 CASE1 = np.array([11.0, 8.0, -5.0, 0.6])
 
 
-def _config(seed=0, plant=None, on_estimate=True):
+def _config(seed=0, plant=None, on_estimate=True, vehicle=None):
     over = {'plant': {'seed': seed, 'sensors.enabled': True, **(plant or {})}}
     if on_estimate:
         over['controller'] = {'state_topic': TOPIC}
-    return run_config('case1', overrides=over)
+    return run_config('case1', overrides=over, vehicle=vehicle)
 
 
 def _errors(r):
@@ -129,6 +129,18 @@ def test_twenty_seconds_without_dvl_and_back():
     assert np.abs(e[out, :3]).max() < 0.5
     assert np.abs(r.eta[out, :2] - CASE1[:2]).max() < 0.5
     assert np.abs(e[r.t >= 80.0, :3]).max() < 0.15
+
+
+def test_a_torpedo_at_rest_on_the_estimate_takes_no_current_from_its_own_commands():
+    """REMUS 100, case 1 on the estimate, seed 4: at rest its line guidance estimated a
+    current from the commands' few mN (its quadratic-only drag puts cm/s behind them), turned
+    the bow upstream and ended 3.1 rad off psi_d. The force the surge speed's uncertainty
+    hides counts as none: the run ends within the issue's 0.15 m and 0.03 rad."""
+    r = simulate(_config(seed=4, vehicle='remus100'), 180.0)
+    e = r.eta - r.eta_d
+    last = r.t >= 175.0
+    assert np.hypot(e[last, 0], e[last, 1]).max() <= 0.15
+    assert np.abs((e[last, 3] + np.pi) % (2 * np.pi) - np.pi).max() <= 0.03
 
 
 def test_the_sensors_draw_from_their_own_stream():
@@ -257,12 +269,15 @@ def test_an_odometry_covariance_gives_the_controller_its_std():
     from nav_msgs.msg import Odometry
     from auv_afhsmc.ros import convert
     m = Odometry()
-    assert convert.pose_std(m) is None                  # the plant's truth: no covariance
-    P = np.diag([0.04, 0.09, 0.0001, 0.0004, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4])
+    assert convert.state_std(m) is None                 # the plant's truth: no covariance
+    P = np.diag([0.04, 0.09, 0.0001, 0.0004, 1e-4, 4e-6, 1e-6, 9e-6, 1e-4])
     convert.odom_covariance(m, P)
-    np.testing.assert_allclose(convert.pose_std(m), [0.2, 0.3, 0.01, 0.02])
+    np.testing.assert_allclose(convert.state_std(m),
+                               [0.2, 0.3, 0.01, 0.02, 0.01, 0.002, 0.001, 0.003])
+    m.twist.covariance[0] = float('nan')                # a twist without it: 0 there
+    np.testing.assert_allclose(convert.state_std(m)[4:], [0.0, 0.002, 0.001, 0.003])
     m.pose.covariance[0] = float('nan')
-    assert convert.pose_std(m) is None
+    assert convert.state_std(m) is None
 
 
 def test_a_sample_of_the_first_step_that_comes_late_is_taken_at_once():

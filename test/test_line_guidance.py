@@ -135,6 +135,23 @@ def test_the_current_is_estimated_from_the_drag_while_holding_still():
     assert gs[lg.CUR_ON] == 1.0
 
 
+def test_on_an_estimate_a_force_its_speed_uncertainty_hides_is_no_current():
+    """Quadratic-only surge drag (a REMUS 100's) puts 5.6 cm/s of flow behind 5 mN. At rest on
+    the truth such a force is a current; on an estimate whose surge speed has a std of
+    1 mm/s, a force that small moves the vehicle within tau = 10 s by less than 3 std
+    (3 sigma_u m_u / tau = 6 mN), so it tells no current from none."""
+    lc = LC._replace(d_u=0.0, q_u=1.6)
+    found = []
+    for sd_u in (0.0, 0.001):
+        gs = np.zeros(lg.N_STATE)
+        gs[lg.SD_U] = sd_u
+        for _ in range(6000):
+            lg._current(lc, gs, 0.0, 0.0, 0.0, 0.005, True)
+        found.append((gs[lg.CUR_ON], math.hypot(gs[lg.CUR_X], gs[lg.CUR_Y])))
+    assert found[0][0] == 1.0 and found[0][1] == pytest.approx(math.sqrt(0.005 / 1.6), rel=0.01)
+    assert found[1] == (0.0, 0.0)
+
+
 def test_a_speed_cut_by_the_bow_is_no_braking():
     """At cruise with the bow 0.1 rad off the line the speed waits for the bow (line_align);
     that slowing is no braking, and the bow is steered by the LOS, not tilted (the tilt fed

@@ -19,7 +19,8 @@ from .dynamics import pack_vehicle
 from .guidance import floats, GuidanceParams, line_constants, LineConstants, may_rest_kernel, \
     note_wrench_kernel, PARAMETERS as GUIDANCE_PARAMETERS, pivot_point, sway_mass, \
     ThrustDirectionGuidance, turn_drift
-from .guidance.layout import Geometry
+from .guidance.layout import _LINE, Geometry
+from .guidance.line import SD_U
 from .guidance.params import O_CROSS_TRACK, O_DIST, O_PSI_REF, O_R_REF, O_REVERSE, O_U_REF
 from .jit import FLOATS, FLOATS_RO, function_type, njit, njit_typed, signature, typeof
 from .layout import Layout
@@ -295,12 +296,15 @@ class ControlLaw:
              eta_d_dot: np.ndarray, sigma: Optional[np.ndarray] = None) -> ControlOutput:
         """The command for the state (eta, nu) and the reference (eta_d, eta_d_dot).
 
-        ``sigma``: the std of eta [m, m, m, rad] when the state is an estimate; its errors
-        within ``rest.sigma`` of them count as none (:func:`rest.uncertainty_band`).
+        ``sigma``: the std of eta [m, m, m, rad] when the state is an estimate, optionally
+        followed by that of nu [m/s, m/s, m/s, rad/s]. The errors within ``rest.sigma`` of
+        eta's count as none (:func:`rest.uncertainty_band`); the surge speed's tells the line
+        guidance's current estimate what force the speed's uncertainty hides (``line._current``).
         """
-        if sigma is not None and self.sigma_band > 0.0:
-            eta = uncertainty_band(eta, floats(eta_d), self.sigma_band * np.asarray(sigma))
         g = self.guidance
+        if sigma is not None and self.sigma_band > 0.0:
+            eta = uncertainty_band(eta, floats(eta_d), self.sigma_band * np.asarray(sigma[:4]))
+        g.state[_LINE + SD_U] = float(sigma[4]) if sigma is not None and len(sigma) > 4 else 0.0
         self.kernel(self.params, self.constants, self.state, g.p, g.geo, g.state,
                     self.model_packed,
                     floats(eta), floats(nu), floats(eta_d), floats(eta_d_dot), g.out,

@@ -216,10 +216,10 @@ def _simulate_python(config, plant: Plant, law: ControlLaw, traj: Trajectory, pe
                 est.measure(m)
             est.advance(t)
             estimate = est.estimate()
-            std = np.sqrt(np.diag(estimate[2])[:4])
+            std = np.sqrt(np.diag(estimate[2])[:8])
             if on_estimate:
                 eta, nu, sigma = estimate[0], estimate[1], std
-            rows['estimate'].append(np.concatenate((estimate[0], std)))
+            rows['estimate'].append(np.concatenate((estimate[0], std[:4])))
         published = None
         if held is None or t >= next_ref - 1e-9:
             published = traj.reference(t, out.eta)

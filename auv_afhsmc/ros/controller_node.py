@@ -105,7 +105,8 @@ class ControllerNode(Node):
         self.law = make_law(self.values)
         self.period = 1.0 / float(self.values['rate'])
         self.state: Optional[Tuple[float, np.ndarray, np.ndarray]] = None
-        #: the std of the state's x, y, z, yaw from its odometry's covariance, None without one
+        #: the std of the state's x, y, z, yaw, then u, v, w, r from its odometry's covariance,
+        #: None without one
         self.sigma: Optional[np.ndarray] = None
         self.pose: Optional[Tuple[float, np.ndarray]] = None
         self.twist: Optional[Tuple[float, np.ndarray]] = None
@@ -162,7 +163,7 @@ class ControllerNode(Node):
     def _on_odom(self, msg: Odometry) -> None:
         t = convert.from_time(msg.header.stamp)
         eta, nu = convert.odom_from_msg(msg)
-        self.sigma = convert.pose_std(msg)
+        self.sigma = convert.state_std(msg)
         self._offer(t, eta, nu)
 
     def _on_pose(self, msg: PoseStamped) -> None:

@@ -242,14 +242,18 @@ def measurement_from_msg(kind: str, msg: Any) -> Measurement:
     return Measurement(kind, t, t, np.array(z, dtype=float), np.array(var, dtype=float))
 
 
-def pose_std(m: Odometry) -> Optional[np.ndarray]:
-    """The std of x, y, z and yaw of an Odometry's pose covariance, or None when it gives
-    none (all zero, as a simulator's truth; or not finite, or negative)."""
+def state_std(m: Odometry) -> Optional[np.ndarray]:
+    """The std of x, y, z and yaw of an Odometry's pose covariance, then of u, v, w and r of
+    its twist's (0 where it gives none), or None when the pose gives none (all zero, as a
+    simulator's truth; or not finite, or negative)."""
     c = m.pose.covariance
     var = np.array([c[0], c[7], c[14], c[35]], dtype=float)
     if not np.all(np.isfinite(var)) or np.any(var < 0.0) or not np.any(var > 0.0):
         return None
-    return np.sqrt(var)
+    ct = m.twist.covariance
+    tw = np.array([ct[0], ct[7], ct[14], ct[35]], dtype=float)
+    tw = np.where(np.isfinite(tw) & (tw > 0.0), tw, 0.0)
+    return np.sqrt(np.concatenate((var, tw)))
 
 
 def odom_covariance(m: Odometry, P: np.ndarray) -> Odometry:

@@ -92,14 +92,14 @@ from .params import set_output_kernel
 #: current's world estimate [m/s], whether the hold weathervanes (0/1), how long the
 #: estimate has run [s], the last surge [m/s] and its low-passed rate [m/s^2], the direction
 #: of the final leg's line L [rad] (the bearing to the target, or its heading), whether the
-#: final leg brakes (0/1)
+#: final leg brakes (0/1), the std of the surge speed given (0 for the truth) [m/s]
 FIELDS = ('key_set', 'key_x', 'key_y', 'key_psi', 'phase', 'wp_x', 'wp_y', 'u_ref',
           'u_ref_set', 'n_re', 'goal_s', 'arrived', 'x_lp', 'cur_x', 'cur_y', 'cur_on',
-          'cur_t', 'u_prev', 'udot_lp', 'line_psi', 'braking')
+          'cur_t', 'u_prev', 'udot_lp', 'line_psi', 'braking', 'sd_u')
 STATE = Layout('line guidance state', FIELDS)
 (KEY_SET, KEY_X, KEY_Y, KEY_PSI, PHASE, WP_X, WP_Y, UREF, UREF_SET, N_RE,
  GOAL_S, ARRIVED, X_LP, CUR_X, CUR_Y, CUR_ON, CUR_T, U_PREV, UDOT_LP,
- LINE_PSI, BRAKING) = (STATE.at(f) for f in STATE.names)
+ LINE_PSI, BRAKING, SD_U) = (STATE.at(f) for f in STATE.names)
 N_STATE = STATE.size
 #: phases
 APPROACH, FINAL, PURSUIT = 0.0, 1.0, 2.0
@@ -218,7 +218,14 @@ def _current(lc: LineConstants, gs: np.ndarray, psi: float, u: float, v: float,
     low-passed surge command less the inertia's share, and no
     relative sway (damped), so the current in the body frame is (u - u_r, v); low-passed in
     the world frame. It decides once it has run three time constants: past cur_v0 the hold
-    weathervanes; under half of it, no more."""
+    weathervanes; under half of it, no more.
+
+    On an estimate whose surge speed has the std sigma_u (``SD_U``), a force F left unopposed
+    changes the speed by F tau / m_u within the time constant tau, which is seen only past
+    the speed's uncertainty: forces within 3 sigma_u m_u / tau of zero tell no current from
+    none and count as none. (On a REMUS 100, whose quadratic-only drag puts 5.6 cm/s of flow
+    behind 5 mN, the commands' own 5 mN at rest turned the hold to a current that was not
+    there.)"""
     k = min(1.0, 50.0 * lc.k_cur)
     gs[X_LP] += (x_cmd - gs[X_LP]) * k
     gs[UDOT_LP] += ((u - gs[U_PREV]) / lc.dt - gs[UDOT_LP]) * k
@@ -226,7 +233,10 @@ def _current(lc: LineConstants, gs: np.ndarray, psi: float, u: float, v: float,
     if not steady or abs(gs[UDOT_LP]) > 0.01:
         return
     # the drag: the force less the inertia's share, and the speed through the water it meets
-    u_r = drag_speed(gs[X_LP] - lc.m_u * gs[UDOT_LP], lc.d_u, lc.q_u)
+    f = gs[X_LP] - lc.m_u * gs[UDOT_LP]
+    hidden = 3.0 * gs[SD_U] * lc.m_u * lc.k_cur / lc.dt   # 3 sigma_u m_u / tau [N]
+    f = math.copysign(max(0.0, abs(f) - hidden), f)
+    u_r = drag_speed(f, lc.d_u, lc.q_u)
     bx, by = u - u_r, v
     cp, sp = math.cos(psi), math.sin(psi)
     gs[CUR_X] += (cp * bx - sp * by - gs[CUR_X]) * lc.k_cur
