@@ -13,7 +13,7 @@ from auv_afhsmc.core.integrators import rk4_step
 from auv_afhsmc.core.laws import make_law
 from auv_afhsmc.core.metrics import criteria
 from auv_afhsmc.core.rest import coast_kernel, drift_kernel, N_REST_STATE, rest_kernel, \
-    rest_params, RestParams, resting_kernel
+    rest_params, RestParams, resting_kernel, S_NU_BAND
 from auv_afhsmc.core.simulation import simulate
 from auv_afhsmc.core.vehicle import VehicleParams
 
@@ -156,6 +156,19 @@ def test_rest_is_not_entered(eta, nu, dot, wrench):
     st[1:4] = np.array(wrench)[[0, 2, 3]]         # the low-pass has settled on the command
     resting, w, _ = _rest(eta, nu, dot, st=st, wrench=wrench)
     assert not resting and w[0] == wrench[0]
+
+
+def test_on_an_estimate_a_velocity_within_its_uncertainty_is_no_coast():
+    """1 cm/s of surge coasts the paper's vehicle out of the 1 cm band: no rest on the truth.
+    On an estimate whose surge speed has 1 cm/s within rest.sigma of its std (the law sets
+    the rest state's velocity band), that speed tells no coast from none, and it rests."""
+    nu = [0.01, 0.0, 0.0, 0.0]
+    resting, _, _ = _rest([0.004, 0.0, 0.0, 0.0], nu)
+    assert not resting
+    st = np.zeros(N_REST_STATE)
+    st[S_NU_BAND:S_NU_BAND + 4] = [0.012, 0.0, 0.0, 0.0]
+    resting, w, _ = _rest([0.004, 0.0, 0.0, 0.0], nu, st=st)
+    assert resting and np.all(w == 0.0)
 
 
 def test_the_drift_prediction_has_the_moment_still_in_flight_and_the_couplings():

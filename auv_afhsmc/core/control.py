@@ -25,7 +25,7 @@ from .guidance.params import O_CROSS_TRACK, O_DIST, O_PSI_REF, O_R_REF, O_REVERS
 from .jit import FLOATS, FLOATS_RO, function_type, njit, njit_typed, signature, typeof
 from .layout import Layout
 from .rest import N_REST_STATE, PARAMETERS as REST_PARAMETERS, rest_kernel, rest_params, \
-    RestParams, resting_kernel, uncertainty_band
+    RestParams, resting_kernel, S_NU_BAND, uncertainty_band
 from .vehicle import VehicleParams
 
 #: Layout of ``/auv/controller/state`` (std_msgs/Float64MultiArray, one dimension labelled with
@@ -304,7 +304,10 @@ class ControlLaw:
         g = self.guidance
         if sigma is not None and self.sigma_band > 0.0:
             eta = uncertainty_band(eta, floats(eta_d), self.sigma_band * np.asarray(sigma[:4]))
-        g.state[_LINE + SD_U] = float(sigma[4]) if sigma is not None and len(sigma) > 4 else 0.0
+        has_nu = sigma is not None and len(sigma) > 4
+        g.state[_LINE + SD_U] = float(sigma[4]) if has_nu else 0.0
+        band = self.state[L_REST + S_NU_BAND:L_REST + S_NU_BAND + 4]
+        band[:] = self.sigma_band * np.asarray(sigma[4:8]) if has_nu else 0.0
         self.kernel(self.params, self.constants, self.state, g.p, g.geo, g.state,
                     self.model_packed,
                     floats(eta), floats(nu), floats(eta_d), floats(eta_d_dot), g.out,

@@ -1,13 +1,18 @@
 """An extended Kalman filter over the 4-DOF state, fusing the navigation sensors
 (docs/estimation.md).
 
-State s = [x, y, z, psi, u, v, w, r, b]: position [m] in ``odom`` (z up), yaw [rad], body
-velocities [m/s, rad/s] and the heading sensor's bias b [rad]. The process is the nominal
-model (``model.*``, paper eq. 1 as ``core.dynamics``) driven by the commanded wrench through
-the actuators' nominal lags, whose outputs the filter carries alongside the state (they are
-known from the commands, so they hold no uncertainty of their own); without commands for
+State s = [x, y, z, psi, u, v, w, r, b, c_x, c_y]: position [m] in ``odom`` (z up), yaw
+[rad], body velocities over the ground [m/s, rad/s], the heading sensor's bias b [rad] and
+the horizontal current in ``odom`` [m/s]. The process is the nominal model (``model.*``,
+paper eq. 1 as ``core.dynamics``, whose damping and added mass act on the velocity through
+the water) in the estimated current, driven by the commanded wrench through the actuators'
+nominal lags, whose outputs the filter carries alongside the state (they are known from the
+commands, so they hold no uncertainty of their own); without commands for
 ``command_timeout`` it falls back to constant velocity (``process: kinematic`` always). The
-Jacobian of one step is taken by finite differences of the same RK4 step.
+current is a random walk: without it the model's still-water speed under the thrust that
+holds a vehicle in a current contradicts the DVL, and the filter, trusting its model, drifted
+13 m in 200 s of a 0.1 m/s current while its covariance claimed 7 cm. The Jacobian of one
+step is taken by finite differences of the same RK4 step.
 
 Time is the control grid (``period``): a measurement is fused at the grid step of its stamp.
 The filter keeps ``history`` seconds of its prior at every step with the measurements and the
@@ -17,7 +22,7 @@ beyond the ``gate`` quantile of the chi-square distribution (Mahalanobis) is rej
 ``gate_reset`` in a row of its sensor were (the filter, not the sensor, is then wrong); one
 with NaN/Inf is refused before it reaches the filter.
 
-Written on numpy (the state has 9 elements; the model's RK4 kernel is the plant's): no filter
+Written on numpy (the state has 11 elements; the model's RK4 kernel is the plant's): no filter
 library is taken, docs/estimation.md says why.
 """
 from __future__ import annotations
@@ -37,11 +42,12 @@ from .vehicle import VehicleParams
 #: the estimator's odometry topic (nav_msgs/Odometry), relative to the vehicle's namespace;
 #: a controller whose ``state_topic`` it is runs on the estimate
 TOPIC = 'estimate/odom'
-#: the filter's state: eta [m, rad] (``odom``, z up), nu [m/s, rad/s] (body), the heading
-#: sensor's bias [rad]; eta and nu in the plant's order (``dynamics``: x = [eta, nu, ...])
-STATE = Layout('estimator state', ('x', 'y', 'z', 'psi', 'u', 'v', 'w', 'r', 'b'))
+#: the filter's state: eta [m, rad] (``odom``, z up), nu [m/s, rad/s] (body, over the
+#: ground), the heading sensor's bias [rad], the current's x and y in ``odom`` [m/s]; eta and
+#: nu in the plant's order (``dynamics``: x = [eta, nu, ...])
+STATE = Layout('estimator state', ('x', 'y', 'z', 'psi', 'u', 'v', 'w', 'r', 'b', 'c_x', 'c_y'))
 N = STATE.size
-_PSI, _R, _B = (STATE.at(f) for f in ('psi', 'r', 'b'))
+_PSI, _R, _B, _CX = (STATE.at(f) for f in ('psi', 'r', 'b', 'c_x'))
 
 
 #: the estimator's parameters: name -> Param. The heading bias's prior and walk default to
@@ -57,6 +63,9 @@ SCHEMA: Dict[str, schema.Param] = {
                                '[m/s per sqrt(s)]', schema.positive),
     'q_yaw_rate': schema.Param(0.0002, 'process noise of r [rad/s per sqrt(s)]',
                                schema.positive),
+    'q_current': schema.Param(0.002, 'random walk of the current [m/s per sqrt(s)]: about '
+                              '0.1 m/s in an hour (case 2\'s current varies by 0.02 m/s '
+                              'over 60 s, 0.004)', schema.positive),
     'q_kinematic': schema.Param(0.05, 'process noise of u, v, w and r in the kinematic '
                                 'process [m/s, rad/s per sqrt(s)]', schema.positive),
     'command_timeout': schema.Param(0.5, 'without a command for this long the process is '
@@ -71,6 +80,8 @@ SCHEMA: Dict[str, schema.Param] = {
     'initial_yaw_std': schema.Param(3.0, 'its std in psi [rad]', schema.positive),
     'initial_speed_std': schema.Param(0.5, 'prior std of u, v, w [m/s] and r [rad/s] (prior '
                                       'mean 0)', schema.positive),
+    'initial_current_std': schema.Param(0.3, 'prior std of the current\'s x and y [m/s] '
+                                        '(prior mean 0)', schema.positive),
     'gate': schema.Param(0.999, 'a measurement whose Mahalanobis distance lies beyond this '
                          'chi-square quantile is rejected [-]', schema.between(0.5, 1.0)),
     'gate_reset': schema.Param(5, '... unless this many in a row of its sensor were (0: '
@@ -101,8 +112,8 @@ def predict_kernel(s: np.ndarray, P: np.ndarray, a: np.ndarray, cmd: np.ndarray,
 
     ``nominal``: the nominal model (``vp``, packed) under the command ``cmd`` [N, N m]
     through the nominal actuator lags, by the plant's RK4 step, its Jacobian by finite
-    differences; else constant velocity. ``q``: the process noise intensities of u, v, w, r
-    and b [per sqrt(s)].
+    differences, in the current (c_x, c_y); else constant velocity. ``q``: the process noise
+    intensities of u, v, w, r, b, c_x and c_y [per sqrt(s)].
     """
     n = int(vp[_N])
     F = np.eye(N)
@@ -111,6 +122,7 @@ def predict_kernel(s: np.ndarray, P: np.ndarray, a: np.ndarray, cmd: np.ndarray,
     if nominal:
         u = np.zeros(n + 7)
         command_kernel(cmd, vp, u)
+        u[n], u[n + 1] = s[_CX], s[_CX + 1]
         x = np.empty(8 + n)
         x[:8] = s[:8]
         x[8:] = a
@@ -122,6 +134,13 @@ def predict_kernel(s: np.ndarray, P: np.ndarray, a: np.ndarray, cmd: np.ndarray,
             xi = rk4_kernel(xp, u, dt, vp)
             for j in range(8):
                 F[j, i] = (xi[j] - x1[j]) / h
+        for i in range(2):                  # the current, an input of the model
+            h = 1e-6 * max(1.0, abs(u[n + i]))
+            up = u.copy()
+            up[n + i] += h
+            xi = rk4_kernel(x, up, dt, vp)
+            for j in range(8):
+                F[j, _CX + i] = (xi[j] - x1[j]) / h
         s1[:8] = x1[:8]
         a1[:] = x1[8:]
     else:
@@ -138,7 +157,7 @@ def predict_kernel(s: np.ndarray, P: np.ndarray, a: np.ndarray, cmd: np.ndarray,
     s1[_PSI] = wrap_kernel(s1[_PSI])
     FP = F @ P
     P1[:, :] = FP @ F.T
-    for i in range(5):
+    for i in range(7):
         P1[4 + i, 4 + i] += q[i] * q[i] * dt
     for i in range(N):
         for j in range(i):
@@ -192,9 +211,10 @@ class Estimator:
         self.n_act = self.model.n_act
         self.dt = float(p['period'])
         self.gates = {d: _chi2_quantile(p['gate'], d) for d in (1, 2, 3)}
-        self.q_nominal = np.array([p['q_velocity']] * 3 + [p['q_yaw_rate'],
-                                                           p['yaw_bias_walk']])
-        self.q_kinematic = np.array([p['q_kinematic']] * 4 + [p['yaw_bias_walk']])
+        self.q_nominal = np.array([p['q_velocity']] * 3 + [p['q_yaw_rate'], p['yaw_bias_walk']] +
+                                  [p['q_current']] * 2)
+        self.q_kinematic = np.array([p['q_kinematic']] * 4 + [p['yaw_bias_walk']] +
+                                    [p['q_current']] * 2)
         self._zero = np.zeros(4)
         #: the corrections the published estimate has still to take in, and their decay a step
         self.offset = np.zeros(N)
@@ -264,7 +284,9 @@ class Estimator:
         s = np.zeros(N)
         s[:4] = p['initial_pose']
         sd = np.array([p['initial_position_std']] * 3 + [p['initial_yaw_std']] +
-                      [p['initial_speed_std']] * 4 + [p['yaw_bias']])
+                      [p['initial_speed_std']] * 4 + [p['yaw_bias'],
+                                                      p['initial_current_std'],
+                                                      p['initial_current_std']])
         return s, np.diag(sd ** 2), np.zeros(self.n_act)
 
     def _cmd_for(self, k: int) -> Optional[np.ndarray]:
@@ -400,9 +422,15 @@ class Estimator:
                 del d[j]
 
     # -- outputs ---------------------------------------------------------------------------
+    @property
+    def current(self) -> Tuple[np.ndarray, np.ndarray]:
+        """The current's estimate: (c_x, c_y) in ``odom`` [m/s] and their std [m/s]."""
+        i = _CX
+        return self.s[i:i + 2].copy(), np.sqrt(np.diag(self.P)[i:i + 2])
+
     def estimate(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The published estimate: (eta [x, y, z, psi], nu [u, v, w, r], the filter's
-        covariance of its 9 states). It is the filter's state less the part of its recent
+        covariance of its 11 states). It is the filter's state less the part of its recent
         corrections not yet taken in (``output_tau``)."""
         out = self.s - self.offset
         out[_PSI] = wrap_angle(float(out[_PSI]))

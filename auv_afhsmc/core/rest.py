@@ -14,6 +14,10 @@ So every law's command passes :func:`rest_kernel`:
 - it *leaves* rest when an error passes ``rest.exit`` times the band, or the set-point moves
   or changes; the law then corrects as before.
 
+On an estimate the law hands the rest its velocities' uncertainty (``rest.sigma`` standard
+deviations, the rest state's ``nu_band``): a velocity within it tells no coast from none, as
+the errors within the position's uncertainty count as none (:func:`uncertainty_band`).
+
 The coast distance comes from the nominal model, per DOF with inertia m, linear and quadratic
 damping d, d_q and speed v: with d > 0 the vehicle stops after (m / d_q) ln(1 + d_q |v| / d)
 (m |v| / d when d_q = 0); with d_q only it never stops, and in the horizon T it goes
@@ -112,8 +116,9 @@ REST_STATE = Layout('rest state', (
     ('command_lp', 3),     # the low-passed |X|, |Z|, |N| command [N, N m]
     ('setpoint', 4),       # the set-point the rest began at
     ('applied', 3),        # the X, Z, N the actuators still apply (through their nominal lags)
+    ('nu_band', 4),        # the velocities' uncertainty band, rest.sigma std (0: the truth)
 ))
-S_RESTING, S_CMD, S_SETPOINT, S_APPLIED = (REST_STATE.at(f) for f in REST_STATE.names)
+S_RESTING, S_CMD, S_SETPOINT, S_APPLIED, S_NU_BAND = (REST_STATE.at(f) for f in REST_STATE.names)
 N_REST_STATE = REST_STATE.size
 
 
@@ -237,6 +242,12 @@ def rest_kernel(rp: Any, st: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np
     ex, ey, ez = eta[0] - eta_d[0], eta[1] - eta_d[1], eta[2] - eta_d[2]
     e_psi = abs(wrap_kernel(eta[3] - eta_d[3]))
     h = rp.horizon
+    band = st[S_NU_BAND:S_NU_BAND + 4]
+    if band[0] + band[1] + band[2] + band[3] > 0.0:
+        # an estimate's velocity within its uncertainty tells no coast from none
+        nu = nu.copy()
+        for i in range(4):
+            nu[i] = math.copysign(max(0.0, abs(nu[i]) - band[i]), nu[i])
     c_xy = coast_kernel(nu[0], rp.m_u, rp.d_u, rp.q_u, h) + \
         coast_kernel(nu[1], rp.m_v, rp.d_v, rp.q_v, h)
     near = abs(ex) + c_xy <= rp.band and abs(ey) + c_xy <= rp.band and \

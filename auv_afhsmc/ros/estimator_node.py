@@ -126,6 +126,9 @@ class EstimatorNode(Node):
             P = self.filter.P
             values['position std [m]'] = float(max(P[0, 0], P[1, 1]) ** 0.5)
             values['heading std [rad]'] = float(P[3, 3] ** 0.5)
+            c, c_sd = self.filter.current
+            values['current x, y [m/s]'] = f'{c[0]:.3f}, {c[1]:.3f}'
+            values['current std [m/s]'] = float(max(c_sd))
         for kind in KINDS:
             c = self.filter.counts[kind]
             values[f'{kind} fused/late/rejected/refused'] = \
