@@ -38,6 +38,7 @@ needs a restart.
 from __future__ import annotations
 
 import sys
+import time
 from typing import Any, Dict, Optional, Tuple
 
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
@@ -75,6 +76,11 @@ STATUS_LEVEL = {control.STATUS_OK: diagnostics.OK,
 #: a state older than the last by more than this many control periods is a clock that went
 #: back (a new run), not a message out of order [-]
 JUMP_BACK = 2.0
+#: at the start, a set-point's rate (``setpoint_twist``, sent beside it) is waited for this
+#: long after the first set-point, steady time [s]: a moving set-point's first command taken
+#: without its rate differs from the headless run's (a lockstep graph of case 2 ended 4 mm
+#: off, twice in some twenty runs); a source of set-points alone costs this at its start
+RATE_GRACE = 0.5
 
 
 def plausible(eta: np.ndarray, nu: np.ndarray) -> bool:
@@ -111,6 +117,7 @@ class ControllerNode(Node):
         self.pose: Optional[Tuple[float, np.ndarray]] = None
         self.twist: Optional[Tuple[float, np.ndarray]] = None
         self.refs = ReferenceBuffer()             # set-points and rates received
+        self.setpoint_heard: Optional[float] = None   # steady time of the first set-point [s]
         self.ref_t = 0.0                          # stamp of the set-point last used [s]
         self.last_stamp: Optional[float] = None   # stamp of the last command [s]
         self.restarts = 0                         # times the state went back in time
@@ -221,6 +228,8 @@ class ControllerNode(Node):
         eta = self._accept('set-point', msg.header.frame_id, convert.pose_from_msg(msg))
         if eta is not None:
             self.refs.add_pose(convert.from_time(msg.header.stamp), eta)
+            if self.setpoint_heard is None:
+                self.setpoint_heard = time.monotonic()
 
     def _on_setpoint_twist(self, msg: TwistStamped) -> None:
         nu = self._accept('set-point twist', msg.header.frame_id, convert.twist_from_msg(msg))
@@ -296,6 +305,9 @@ class ControllerNode(Node):
             self.pub_state.publish(convert.state_msg(
                 control.safe_output(control.STATUS_NO_SETPOINT).diagnostics))
             return
+        if not self.refs.rates and self.setpoint_heard is not None and \
+                time.monotonic() - self.setpoint_heard < RATE_GRACE:
+            return                 # its rate may still be on its way (a lockstep plant re-offers)
         self.ref_t, eta_d, eta_d_dot = self.refs.due(t)
         out = self.law.step(t, eta, nu, extrapolate(eta_d, eta_d_dot, t - self.ref_t),
                             eta_d_dot, self.sigma)
