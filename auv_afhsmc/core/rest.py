@@ -64,6 +64,12 @@ PARAMETERS: Dict[str, schema.Param] = {
 }
 
 
+@njit
+def dead_band(x: float, radius: float) -> float:
+    """``x`` shrunk towards zero by ``radius`` (>= 0), and zero inside it."""
+    return math.copysign(max(0.0, abs(x) - radius), x)
+
+
 def uncertainty_band(eta: np.ndarray, eta_d: np.ndarray, radius: np.ndarray) -> np.ndarray:
     """The state the law is given when eta is uncertain: its error from the set-point eta_d
     shrunk by ``radius`` [m, m, m, rad] (its std times ``rest.sigma``), horizontally as one
@@ -77,7 +83,7 @@ def uncertainty_band(eta: np.ndarray, eta_d: np.ndarray, radius: np.ndarray) -> 
         ei = out[i] - eta_d[i]
         if i == 3:
             ei = wrap_kernel(ei)
-        out[i] = eta_d[i] + math.copysign(max(0.0, abs(ei) - radius[i]), ei)
+        out[i] = eta_d[i] + dead_band(ei, radius[i])
     return out
 
 
@@ -247,7 +253,7 @@ def rest_kernel(rp: Any, st: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np
         # an estimate's velocity within its uncertainty tells no coast from none
         nu = nu.copy()
         for i in range(4):
-            nu[i] = math.copysign(max(0.0, abs(nu[i]) - band[i]), nu[i])
+            nu[i] = dead_band(nu[i], band[i])
     c_xy = coast_kernel(nu[0], rp.m_u, rp.d_u, rp.q_u, h) + \
         coast_kernel(nu[1], rp.m_v, rp.d_v, rp.q_v, h)
     near = abs(ex) + c_xy <= rp.band and abs(ey) + c_xy <= rp.band and \

@@ -82,6 +82,7 @@ import numpy as np
 from ..dynamics import wrap_kernel
 from ..jit import njit
 from ..layout import Layout
+from ..rest import dead_band
 from .model import _pivot_at
 from .params import set_output_kernel
 
@@ -235,8 +236,7 @@ def _current(lc: LineConstants, gs: np.ndarray, psi: float, u: float, v: float,
     # the drag: the force less the inertia's share, and the speed through the water it meets
     f = gs[X_LP] - lc.m_u * gs[UDOT_LP]
     hidden = 3.0 * gs[SD_U] * lc.m_u * lc.k_cur / lc.dt   # 3 sigma_u m_u / tau [N]
-    f = math.copysign(max(0.0, abs(f) - hidden), f)
-    u_r = drag_speed(f, lc.d_u, lc.q_u)
+    u_r = drag_speed(dead_band(f, hidden), lc.d_u, lc.q_u)
     bx, by = u - u_r, v
     cp, sp = math.cos(psi), math.sin(psi)
     gs[CUR_X] += (cp * bx - sp * by - gs[CUR_X]) * lc.k_cur
