@@ -9,6 +9,7 @@ from auv_afhsmc.core.control import channel_lags, CONTROLLER, depth_rate, FIELD_
     reaching_rates
 from auv_afhsmc.core.dynamics import pack_vehicle
 from auv_afhsmc.core.family import as_overrides, ENVELOPE, family
+from auv_afhsmc.core.guidance import steers_by_line
 from auv_afhsmc.core.integrators import rk4_step
 from auv_afhsmc.core.laws import make_law
 from auv_afhsmc.core.metrics import criteria
@@ -248,6 +249,25 @@ def test_the_line_guidance_is_chosen_by_the_sway_time_constant():
     assert make_law(rov).guidance.line is not None
     rov['guidance.puck_tau'] = 0.0
     assert make_law(rov).guidance.line is None
+
+
+def test_a_puck_without_turn_drift_is_steered_by_the_line():
+    """The thrust direction holds a set-point through the turn drift. Table 3's, -0.051 m/s
+    per rad, moves the pivot across keep_radius (0.5 m) at the tilt limit in 33 s, within
+    puck_tau (60 s). With the CG on the origin and no sway-yaw coupling (Y_r, N_v_dot) the
+    drift is zero, the hold could not move the vehicle sideways, and the line steers it,
+    though its sway is as slow."""
+    cfg = run_config('case1')['controller']
+    m = VehicleParams.from_dict(schema.section(cfg, 'model'))
+    args = (m.M, m.M_inv, m.d_lin, m.d_quad, m.d_vr)
+    assert m.M[1, 1] > 60.0 * (m.d_lin[1] + 0.05 * m.d_quad[1])   # the puck's sway
+    assert not steers_by_line(*args, 60.0, 0.5, 0.3)
+    assert steers_by_line(*args, 60.0, 0.5, 0.3 * 33.0 / 70.0)      # the drift too slow
+    assert not steers_by_line(*args, 0.0, 0.5, 0.3)                  # puck_tau 0: thrust
+    centred = dict(cfg, **{k: 0.0 for k in ('model.x_g', 'model.y_g', 'model.Y_r',
+                                            'model.N_v_dot')})
+    assert make_law(centred).guidance.line is not None
+    assert make_law(cfg).guidance.line is None
 
 
 DIRECTIONS = [float(d) for d in np.linspace(-np.pi, np.pi, 8, endpoint=False)]

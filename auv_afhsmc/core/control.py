@@ -18,7 +18,7 @@ from . import schema
 from .dynamics import pack_vehicle
 from .guidance import floats, GuidanceParams, line_constants, LineConstants, may_rest_kernel, \
     note_wrench_kernel, PARAMETERS as GUIDANCE_PARAMETERS, pivot_point, sway_mass, \
-    ThrustDirectionGuidance, turn_drift
+    steers_by_line, ThrustDirectionGuidance, turn_drift
 from .guidance.layout import _LINE, Geometry
 from .guidance.line import SD_U
 from .guidance.params import O_CROSS_TRACK, O_DIST, O_PSI_REF, O_R_REF, O_REVERSE, O_U_REF
@@ -243,8 +243,8 @@ class ControlLaw:
                                p('sliding.lag_ratio'), p('sliding.rate_max') / self.dt)
         gp = GuidanceParams(**{k: float(v) for k, v in schema.section(gains, 'guidance').items()})
         line = None
-        if gp.puck_tau > 0.0 and \
-                model.M[1, 1] < gp.puck_tau * (model.d_lin[1] + 0.05 * model.d_quad[1]):
+        if steers_by_line(model.M, model.M_inv, model.d_lin, model.d_quad, model.d_vr,
+                          gp.puck_tau, gp.keep_radius, gp.keep_tilt):
             line = line_constants(model.M, model.d_lin, model.d_quad, self.limits, dt,
                                   rates[2], gp, pivot_point(model.M_inv))
         self.guidance = ThrustDirectionGuidance(

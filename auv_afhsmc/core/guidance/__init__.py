@@ -16,11 +16,11 @@ the pivot point, the turn drift and the lever from the nominal model.
 from .dispatch import guidance_kernel, ThrustDirectionGuidance
 from .layout import N_OUT, N_STATE
 from .line import line_constants, LineConstants
-from .model import lever_floor, pivot_point, sway_mass, turn_drift
+from .model import lever_floor, pivot_point, steers_by_line, sway_mass, turn_drift
 from .params import floats, GuidanceOutput, GuidanceParams, output_of, PARAMETERS
 from .thrust import may_rest_kernel, note_wrench_kernel
 
 __all__ = ['floats', 'guidance_kernel', 'GuidanceOutput', 'GuidanceParams', 'lever_floor',
            'line_constants', 'LineConstants', 'may_rest_kernel', 'N_OUT', 'N_STATE',
-           'note_wrench_kernel', 'output_of', 'PARAMETERS', 'pivot_point', 'sway_mass',
-           'ThrustDirectionGuidance', 'turn_drift']
+           'note_wrench_kernel', 'output_of', 'PARAMETERS', 'pivot_point', 'steers_by_line',
+           'sway_mass', 'ThrustDirectionGuidance', 'turn_drift']

@@ -84,3 +84,28 @@ def lever_floor(M_inv: np.ndarray, psi: float) -> Tuple[float, float]:
     vx, vy = -s, c                          # the body y axis in the world
     dot = vx * lx + vy * ly
     return abs(vx - dot * lx), abs(vy - dot * ly)
+
+
+def steers_by_line(M: np.ndarray, M_inv: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
+                   d_vr: float, puck_tau: float, keep_radius: float, keep_tilt: float) -> bool:
+    """Whether the line-of-sight guidance steers this vehicle, not the thrust direction.
+
+    The thrust direction is for a puck, and it holds a set-point through the turn drift: a
+    held tilt theta0 moves the pivot sideways at drift * theta0, at most |drift| keep_tilt.
+    So it steers only a vehicle of both kinds, within the same time ``puck_tau`` [s]:
+
+    - its sway decays slower than puck_tau at 5 cm/s, M_vv / (Y_v + 0.05 Y_vv) > puck_tau
+      (its velocity does not follow the bow), and
+    - its station keeping, at the tilt limit, moves it across keep_radius [m] within
+      puck_tau: keep_radius / (|drift| keep_tilt) <= puck_tau (Table 3: 33 s).
+
+    Any other vehicle gets the line: on a puck without turn drift (its pivot near its origin)
+    the thrust direction's hold cannot move it sideways (docs/controller.md, "Which guidance
+    steers"). puck_tau 0 keeps the thrust direction for every vehicle.
+    """
+    if puck_tau <= 0.0:
+        return False
+    if M[1, 1] < puck_tau * (d_lin[1] + 0.05 * d_quad[1]):
+        return True
+    drift = abs(turn_drift(M_inv, d_lin, d_vr))
+    return keep_radius > puck_tau * drift * keep_tilt

@@ -124,9 +124,10 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
      'done, the heading held in a current, instead of station keeping, which weathervanes but '
      'comes to rest (0: off) [m]',
      schema.non_negative),
-    ('puck_tau', 60.0, 'a vehicle whose sway decays slower than this at 5 cm/s is steered by '
-     'the thrust direction; a faster one by the line-of-sight guidance (0: always the '
-     'thrust direction) [s]', schema.non_negative),
+    ('puck_tau', 60.0, 'a vehicle whose sway decays slower than this at 5 cm/s, and whose turn '
+     'drift at keep_tilt carries it across keep_radius within it, is steered by the thrust '
+     'direction; any other by the line-of-sight guidance (0: always the thrust direction) [s]',
+     schema.non_negative),
     ('line_u_share', 0.75, 'line guidance: cruise speed as a share of the top speed [-]',
      schema.positive),
     ('line_munk_share', 0.3, "... and at most where the Munk moment of a sideslip line_beta "
