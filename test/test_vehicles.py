@@ -81,11 +81,18 @@ def test_the_family_is_seeded_consistent_and_inside_the_envelope():
 def test_the_reaching_rates_are_bounded_by_the_lags():
     assert reaching_rates((30.0, 1.0, 50.0), (0.1, 0.2, 0.0), 2.5, 30.0) == (25.0, 1.0, 30.0)
     paper = make_law({})
-    assert paper.params.om_n == pytest.approx(200.0 / paper.model.M[3, 3])   # 24 /s: as before
+    # one rate, 15 /s, Table 3's yaw (k + delta / phi) / M_44 = 15.4 /s rounded
+    assert paper.params.om_n == pytest.approx(200.0 / paper.model.M[3, 3], rel=0.03)
+    assert paper.params.om_x == paper.params.om_z == paper.params.om_n == 15.0
+    heavy = make_law({'model.m': 185.0})      # ten times heavier: the same rate (was 1.1 /s)
+    assert heavy.params.om_x == paper.params.om_x
     rov = make_law({f'model.{k}': v for k, v in
                     schema.section(run_config('case1', vehicle='bluerov2_heavy')['plant'],
                                    'vehicle').items()})
-    assert rov.params.om_n == pytest.approx(CONTROLLER['sliding.lag_ratio'].default / 0.1)
+    assert rov.params.om_n == 15.0                # was 340 /s, the paper's k over 0.59 kg m^2
+    fast = dict(rov.gains, **{'sliding.rate': 100.0})
+    assert make_law(fast).params.om_n == pytest.approx(CONTROLLER['sliding.lag_ratio'].default
+                                                       / 0.1)
     slow = make_law({'model.actuator_lag': [0.3, 0.3, 0.3]})
     assert slow.params.om_n == pytest.approx(2.5 / 0.3)
 

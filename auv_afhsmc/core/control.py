@@ -176,14 +176,15 @@ def channel_lags(model: VehicleParams) -> Tuple[float, float, float]:
 
 def reaching_rates(rates: Tuple[float, ...], lags: Tuple[float, ...], lag_ratio: float,
                    rate_max: float) -> Tuple[float, ...]:
-    """The reaching rate of each surface [1/s]: ``rates`` (the paper's k and delta over the
-    channel's inertia, (k + delta / phi) / m_j) bounded by lag_ratio / T_j and rate_max.
+    """The reaching rate of each surface [1/s]: ``rates`` (``sliding.rate``) bounded by
+    lag_ratio / T_j and rate_max.
 
     Why: a surface S_dot = -omega S acting through a first-order actuator lag T has the
-    characteristic polynomial T s^2 + s + omega, of damping ratio 1 / (2 sqrt(omega T)). On the
-    paper's vehicle (M_11 = 18.5 kg, M_44 = 8.3 kg m^2, 0.1 s lags) the paper's constants give
-    11 /s and 24 /s (omega T 1.1 and 2.4); on a BlueROV2's yaw (0.59 kg m^2) 340 /s, omega T 34,
-    which went bang-bang against the lag (docs/controller.md, "Gains that carry over").
+    characteristic polynomial T s^2 + s + omega, of damping ratio 1 / (2 sqrt(omega T)). The
+    paper's k and delta are forces: over the paper vehicle's inertias (M_11 = 18.5 kg, M_44 =
+    12.97 kg m^2, 0.1 s lags) they give 10.8 /s and 15.4 /s (omega T 1.1 and 1.5), over a
+    BlueROV2's yaw (0.59 kg m^2) 340 /s, omega T 34, which went bang-bang against the lag, and
+    over a 185 kg vehicle's surge 1.1 /s (docs/controller.md, "Gains that carry over").
     """
     return tuple(min(w, lag_ratio / t, rate_max) if t > 0.0 else min(w, rate_max)
                  for w, t in zip(rates, lags))
@@ -237,9 +238,7 @@ class ControlLaw:
         p = self.parameter
         self.limits = model.B @ model.limits  # per-DOF force limit of the layout [N, N m]
         lags = channel_lags(model)
-        k, delta, phi = (p(n) for n in ('sliding.k', 'sliding.delta', 'sliding.phi'))
-        inertia = (model.M[0, 0], model.M[2, 2], model.M[3, 3])
-        rates = reaching_rates(tuple((k + delta / phi) / m for m in inertia), lags,
+        rates = reaching_rates((p('sliding.rate'),) * 3, lags,
                                p('sliding.lag_ratio'), p('sliding.rate_max') / self.dt)
         gp = GuidanceParams(**{k: float(v) for k, v in schema.section(gains, 'guidance').items()})
         line = None
@@ -259,7 +258,7 @@ class ControlLaw:
         values = {'dt': self.dt, 'py': self.guidance.pivot[1],
                   'lim_x': self.limits[0], 'lim_z': self.limits[2], 'lim_n': self.limits[3],
                   'om_x': rates[0], 'om_z': rates[1], 'om_n': rates[2],
-                  'share': delta / (k * phi + delta)}
+                  'share': p('sliding.share')}
         values.update(rest_params(model, self.limits, lags, g, self.dt))
         self.params = LawParams(**{k: float(v) for k, v in values.items()})
         own = {f: self.parameter(f) for f in self.CONSTANTS.names if '.' in f}
@@ -338,14 +337,16 @@ for _key, _default, _desc, _check in GUIDANCE_PARAMETERS:
     CONTROLLER[f'guidance.{_key}'] = schema.Param(_default, 'guidance: ' + _desc, _check)
 CONTROLLER.update({
     **REST_PARAMETERS,
-    'sliding.k': schema.Param(100.0, 'reaching gain k of Table 3 in force units [N per unit '
-                              'of S]; over each channel\'s inertia a rate, bounded by the lag',
-                              schema.positive),
-    'sliding.delta': schema.Param(5.0, 'switching gain delta of Table 3 [N]',
-                                  schema.non_negative),
+    'sliding.rate': schema.Param(15.0, 'reaching rate of every surface (S_X, S_Z, S_N), each '
+                                 'bounded by its actuator\'s lag (Table 3\'s fastest: yaw, '
+                                 '(k + delta / phi) / M_44 = 200 N m over 12.97 kg m^2 = '
+                                 '15.4) [1/s]', schema.positive),
+    'sliding.share': schema.Param(0.5, 'share of the switching term delta sat(S / phi) in the '
+                                  'reaching rate inside the boundary layer (Table 3: delta / '
+                                  '(k phi + delta) = 5 / (5 + 5)) [-]', schema.between(0.0, 1.0)),
     'sliding.lag_ratio': schema.Param(2.5, 'reaching rate of each surface at most this over '
                                       'its actuator\'s lag (damping ratio 1 / (2 sqrt(ratio)) '
-                                      'against the lag; Table 3\'s yaw runs at 2.4) [-]',
+                                      'against the lag; Table 3\'s yaw runs at 1.5) [-]',
                                       schema.positive),
     'sliding.rate_max': schema.Param(0.3, 'reaching rate at most, times the control period '
                                      '(a lag-free actuator) [-]', schema.positive),

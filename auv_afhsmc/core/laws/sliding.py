@@ -14,14 +14,14 @@ Second layer (eq. 7, 14): one surface per input,
 with k from the fuzzy system of Table 2 (AFHSMC) or fixed (HSMC); SMC has beta = 0.
 Reaching law (eq. 11-13 with a boundary layer):
     S_dot = -omega_j ((1 - sigma_s) S + sigma_s phi_j sat(S / phi_j)) - d_hat
-with omega_j the channel's reaching rate (:func:`control.reaching_rates`) and sigma_s the
-switching term's share of it in the layer, delta / (k phi + delta): the
-paper's k S + delta sat(S/phi), divided by the channel's inertia, with k phi = delta as in
-Table 3, is this law with omega = (k + delta / phi) / m_j, the rate bounded by the actuator's
-lag (docs/controller.md). The equivalent control (eq. 5, 12, 13) solves the nominal model
-M nu_dot + n(nu) = B a together with the three surface-rate equations for nu_dot and a (the
-unactuated sway acceleration included), which generalizes eq. 13's division by
-lambda g1 + beta g2: the sign sigma_v makes that denominator lambda g_r + beta |g_v| > 0.
+with omega_j the channel's reaching rate (``sliding.rate``, bounded by the actuator's lag:
+:func:`control.reaching_rates`) and sigma_s (``sliding.share``) the switching term's share of
+it in the layer: the paper's k S + delta sat(S/phi), divided by the channel's inertia, is this
+law with omega = (k + delta / phi) / m_j and sigma_s = delta / (k phi + delta), 0.5 in Table 3
+(docs/controller.md, "Gains that carry over"). The equivalent control (eq. 5, 12, 13) solves
+the nominal model M nu_dot + n(nu) = B a together with the three surface-rate equations for
+nu_dot and a (the unactuated sway acceleration included), which generalizes eq. 13's division
+by lambda g1 + beta g2: the sign sigma_v makes that denominator lambda g_r + beta |g_v| > 0.
 Adaptive part: d_hat_j = theta_j . xi(S_j) (fuzzy basis on S_j), theta_dot = gamma S_j xi -
 sigma theta (Lyapunov V = S^2/2 + |theta~|^2/(2 gamma), sigma-modification); frozen while the
 channel is saturated. Saturation is handled in the allocation: yaw and depth keep priority and
