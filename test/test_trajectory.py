@@ -102,7 +102,9 @@ def test_the_reference_buffer_gives_the_sample_due_at_a_states_time():
     assert not buf
     buf.add_pose(0.0, [1.0, 0, 0, 0])
     buf.add_pose(0.05, [2.0, 0, 0, 0])          # sent a period ahead
+    assert buf and not buf.has_rate
     buf.add_rate(0.05, [0.2, 0, 0, 0])          # its rate came before the rate of stamp 0
+    assert buf.has_rate
     buf.add_rate(0.0, [0.1, 0, 0, 0])
     for t, (stamp, x, rate) in ((0.0, (0.0, 1.0, 0.1)), (0.04, (0.0, 1.0, 0.1)),
                                 (0.05, (0.05, 2.0, 0.2)), (0.07, (0.05, 2.0, 0.2))):

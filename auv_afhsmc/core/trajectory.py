@@ -191,6 +191,11 @@ class ReferenceBuffer:
         """Whether any set-point came."""
         return bool(self.poses)
 
+    @property
+    def has_rate(self) -> bool:
+        """Whether any set-point rate came."""
+        return bool(self.rates)
+
     def add_pose(self, stamp: float, eta_d: np.ndarray) -> None:
         """A set-point eta_d [m, rad] stamped ``stamp`` [s]."""
         self.poses.append((float(stamp), np.array(eta_d, dtype=float)))

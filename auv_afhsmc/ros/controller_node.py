@@ -305,7 +305,7 @@ class ControllerNode(Node):
             self.pub_state.publish(convert.state_msg(
                 control.safe_output(control.STATUS_NO_SETPOINT).diagnostics))
             return
-        if not self.refs.rates and self.setpoint_heard is not None and \
+        if not self.refs.has_rate and self.setpoint_heard is not None and \
                 time.monotonic() - self.setpoint_heard < RATE_GRACE:
             return                 # its rate may still be on its way (a lockstep plant re-offers)
         self.ref_t, eta_d, eta_d_dot = self.refs.due(t)
