@@ -127,20 +127,22 @@ def predict_kernel(s: np.ndarray, P: np.ndarray, a: np.ndarray, cmd: np.ndarray,
         x[:8] = s[:8]
         x[8:] = a
         x1 = rk4_kernel(x, u, dt, vp)
-        for i in range(8):
-            h = 1e-6 * max(1.0, abs(x[i]))
+        # one column per perturbed value: the 8 of eta and nu, then the current (c_x, c_y),
+        # an input of the model
+        for i in range(10):
             xp = x.copy()
-            xp[i] += h
-            xi = rk4_kernel(xp, u, dt, vp)
-            for j in range(8):
-                F[j, i] = (xi[j] - x1[j]) / h
-        for i in range(2):                  # the current, an input of the model
-            h = 1e-6 * max(1.0, abs(u[n + i]))
             up = u.copy()
-            up[n + i] += h
-            xi = rk4_kernel(x, up, dt, vp)
+            if i < 8:
+                h = 1e-6 * max(1.0, abs(x[i]))
+                xp[i] += h
+                col = i
+            else:
+                h = 1e-6 * max(1.0, abs(u[n + i - 8]))
+                up[n + i - 8] += h
+                col = _CX + i - 8
+            xi = rk4_kernel(xp, up, dt, vp)
             for j in range(8):
-                F[j, _CX + i] = (xi[j] - x1[j]) / h
+                F[j, col] = (xi[j] - x1[j]) / h
         s1[:8] = x1[:8]
         a1[:] = x1[8:]
     else:
