@@ -9,7 +9,7 @@ from auv_afhsmc.core.control import channel_lags, CONTROLLER, depth_rate, FIELD_
     reaching_rates
 from auv_afhsmc.core.dynamics import pack_vehicle
 from auv_afhsmc.core.family import as_overrides, ENVELOPE, family
-from auv_afhsmc.core.guidance import steers_by_line
+from auv_afhsmc.core.guidance import steers_by_line, turn_drift
 from auv_afhsmc.core.integrators import rk4_step
 from auv_afhsmc.core.laws import make_law
 from auv_afhsmc.core.metrics import criteria
@@ -266,7 +266,7 @@ def test_a_puck_without_turn_drift_is_steered_by_the_line():
     though its sway is as slow."""
     cfg = run_config('case1')['controller']
     m = VehicleParams.from_dict(schema.section(cfg, 'model'))
-    args = (m.M, m.M_inv, m.d_lin, m.d_quad, m.d_vr)
+    args = (m.M, m.d_lin, m.d_quad, turn_drift(m.M_inv, m.d_lin, m.d_vr))
     assert m.M[1, 1] > 60.0 * (m.d_lin[1] + 0.05 * m.d_quad[1])   # the puck's sway
     assert not steers_by_line(*args, 60.0, 0.5, 0.3)
     assert steers_by_line(*args, 60.0, 0.5, 0.3 * 33.0 / 70.0)      # the drift too slow

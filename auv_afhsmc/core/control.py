@@ -241,15 +241,15 @@ class ControlLaw:
         rates = reaching_rates((p('sliding.rate'),) * 3, lags,
                                p('sliding.lag_ratio'), p('sliding.rate_max') / self.dt)
         gp = GuidanceParams(**{k: float(v) for k, v in schema.section(gains, 'guidance').items()})
+        pivot = pivot_point(model.M_inv)
+        drift = turn_drift(model.M_inv, model.d_lin, model.d_vr)
         line = None
-        if steers_by_line(model.M, model.M_inv, model.d_lin, model.d_quad, model.d_vr,
-                          gp.puck_tau, gp.keep_radius, gp.keep_tilt):
+        if steers_by_line(model.M, model.d_lin, model.d_quad, drift, gp.puck_tau,
+                          gp.keep_radius, gp.keep_tilt):
             line = line_constants(model.M, model.d_lin, model.d_quad, self.limits, dt,
-                                  rates[2], gp, pivot_point(model.M_inv))
+                                  rates[2], gp, pivot)
         self.guidance = ThrustDirectionGuidance(
-            gp, mass=model.M[0, 0], dt=dt,
-            pivot=pivot_point(model.M_inv),
-            drift=turn_drift(model.M_inv, model.d_lin, model.d_vr),
+            gp, mass=model.M[0, 0], dt=dt, pivot=pivot, drift=drift,
             damping=(model.d_lin[0], model.d_quad[0], model.d_lin[1], model.d_quad[1]),
             sway_mass=sway_mass(model.M_inv), line=line)
         self.model_packed = pack_vehicle(model)

@@ -86,9 +86,11 @@ def lever_floor(M_inv: np.ndarray, psi: float) -> Tuple[float, float]:
     return abs(vx - dot * lx), abs(vy - dot * ly)
 
 
-def steers_by_line(M: np.ndarray, M_inv: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
-                   d_vr: float, puck_tau: float, keep_radius: float, keep_tilt: float) -> bool:
-    """Whether the line-of-sight guidance steers this vehicle, not the thrust direction.
+def steers_by_line(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray, drift: float,
+                   puck_tau: float, keep_radius: float, keep_tilt: float) -> bool:
+    """Whether the line-of-sight guidance steers this vehicle, not the thrust direction:
+    nominal mass matrix ``M``, damping ``d_lin``/``d_quad``, its :func:`turn_drift` ``drift``
+    [m/s per rad] and the guidance's ``puck_tau`` [s], ``keep_radius`` [m], ``keep_tilt`` [rad].
 
     The thrust direction is for a puck, and it holds a set-point through the turn drift: a
     held tilt theta0 moves the pivot sideways at drift * theta0, at most |drift| keep_tilt.
@@ -107,5 +109,4 @@ def steers_by_line(M: np.ndarray, M_inv: np.ndarray, d_lin: np.ndarray, d_quad: 
         return False
     if M[1, 1] < puck_tau * (d_lin[1] + 0.05 * d_quad[1]):
         return True
-    drift = abs(turn_drift(M_inv, d_lin, d_vr))
-    return keep_radius > puck_tau * drift * keep_tilt
+    return keep_radius > puck_tau * abs(drift) * keep_tilt
