@@ -46,6 +46,39 @@ def test_a_start_off_the_line_approaches_the_waypoint_behind_the_target():
     assert abs(go[0]) < 1e-6
 
 
+def _approach_near_w(bearing_off_l):
+    """A vehicle in the approach, 1 m from W (inside the lookahead, outside s_0), moving at
+    the cruise speed with the bow on the bearing to W, which lies ``bearing_off_l`` off L."""
+    gs = np.zeros(lg.N_STATE)
+    _step(gs, [-10.0, 0.0, -2.0, 0.0], ZERO)              # plan: W at (5, 0), L along +x
+    wx, wy = 10.0 - LC.D, 0.0
+    x, y = wx - math.cos(bearing_off_l), wy - math.sin(bearing_off_l)
+    gs[lg.PHASE], gs[lg.UREF], gs[lg.UREF_SET] = lg.APPROACH, LC.U, 1.0
+    return gs, _step(gs, [x, y, -2.0, bearing_off_l], [LC.U, 0.0, 0.0, 0.0])
+
+
+def test_a_steep_approach_stops_at_the_waypoint_before_it_turns_onto_the_line():
+    gs, go = _approach_near_w(1.2)
+    # inside the lookahead of W, but a steep entry runs on to within s_0 of W
+    assert gs[lg.PHASE] == lg.APPROACH
+    assert go[3] == pytest.approx(1.2)                   # still on the bearing to W
+    # and brakes: the speed it asks for is the profile to a creep at s_0 from W
+    target = math.sqrt(2.0 * LC.a * (1.0 - LC.s_0)) + lg.CREEP * LC.U
+    assert target < LC.U - LC.a * LC.dt
+    assert go[0] == pytest.approx(LC.U - LC.a * LC.dt)  # slowing at the ramp's rate
+    gs[lg.UREF] = 0.0
+    wx = 10.0 - LC.D
+    x, y = wx - 0.4 * math.cos(1.2), -0.4 * math.sin(1.2)
+    _step(gs, [x, y, -2.0, 1.2], [0.02, 0.0, 0.0, 0.0])
+    assert gs[lg.PHASE] == lg.FINAL                      # within s_0: the final leg
+
+
+def test_a_shallow_approach_runs_onto_the_final_leg_within_the_lookahead():
+    gs, go = _approach_near_w(0.3)
+    assert gs[lg.PHASE] == lg.FINAL
+    assert go[0] >= LC.U - LC.a * LC.dt - 1e-12         # at speed: no stop at W
+
+
 def test_stopped_at_the_target_with_a_lateral_error_it_backs_off_astern():
     gs = np.zeros(lg.N_STATE)
     _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO)              # plan from behind, on the line

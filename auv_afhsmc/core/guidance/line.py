@@ -14,10 +14,15 @@ offset a yaw moment pushes the body origin sideways).
    before, cost a REMUS 100 two half-turns at 0.12 rad/s and 2 D of travel. Otherwise L runs
    through the target along its heading psi_d, and the phases below follow.
 1. *Approach* (phase ``APPROACH``): to the waypoint W = p_d - D t on L, D behind the target
-   (t = [cos psi_d, sin psi_d]), with the bow on the bearing to W.
-2. *Final leg* (phase ``FINAL``), once within the lookahead of W, or from a start already on
-   L behind the target. With the along-track error s = e . t to the leg's goal and the
-   cross-track error c = e . n:
+   (t = [cos psi_d, sin psi_d]), with the bow on the bearing to W. A bearing more than
+   ``STOP_ANGLE`` off L stops at W before the bow turns onto L. The lateral momentum
+   zeta = m_v v + m_u u theta (below) changes by no turn: turned onto L at speed from a
+   steep theta, the bow left m_u U sin(theta) of it, which a vehicle with little sway damping
+   carried metres across L as sway (a final leg begun 1.6-5.5 m off L, then 3-6
+   re-approaches). Stopped, the vehicle has none to carry.
+2. *Final leg* (phase ``FINAL``), once within the lookahead of W (a steep approach: within
+   s_0 of it), or from a start already on L behind the target. With the along-track error
+   s = e . t to the leg's goal and the cross-track error c = e . n:
 
        u_ref   = sat(-k_s s, U), |u_ref| <= sqrt(2 a |s|)           (brakes to the goal)
        sigma   = tanh(-s / s_0)                                    (+1 ahead, -1 astern)
@@ -107,6 +112,12 @@ APPROACH, FINAL, PURSUIT = 0.0, 1.0, 2.0
 #: a plan whose final heading is more than this off the bearing to the target turns at the
 #: target instead of running past it to the far end of L and back [rad]
 TURN_AT = 0.5 * math.pi
+#: an approach whose bearing to W lies more than this off L stops at W (within s_0, creeping
+#: the last of it at ``CREEP`` U) and turns onto L there; a shallower one runs onto the final
+#: leg within the lookahead of W, at speed [rad]
+STOP_ANGLE = 0.5
+#: the speed of that creep, as a share of the cruise speed [-]
+CREEP = 0.05
 #: the braking ends once the vehicle's speed falls this share of the cruise speed below the
 #: final leg's speed profile (the hysteresis of the braking decision) [-]
 BRAKE_OFF = 0.05
@@ -305,10 +316,17 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
     elif gs[PHASE] == APPROACH:
         wx, wy = gs[WP_X] - x, gs[WP_Y] - y
         d_w = math.hypot(wx, wy)
-        if d_w < lc.look:
-            gs[PHASE] = FINAL
         psi_ref = math.atan2(wy, wx)
-        u_t = min(lc.U, math.sqrt(2.0 * lc.a * max(d_w, 0.0)) + 0.5 * lc.U)
+        if abs(wrap_kernel(psi_ref - chi)) > STOP_ANGLE:
+            # a steep entry onto L stops at W: turned there at speed, the bow would leave the
+            # vehicle's lateral momentum m_u u sin(theta) to carry it across L
+            if d_w < lc.s_0:
+                gs[PHASE] = FINAL
+            u_t = min(lc.U, math.sqrt(2.0 * lc.a * max(d_w - lc.s_0, 0.0)) + CREEP * lc.U)
+        else:
+            if d_w < lc.look:
+                gs[PHASE] = FINAL
+            u_t = min(lc.U, math.sqrt(2.0 * lc.a * max(d_w, 0.0)) + 0.5 * lc.U)
     if gs[PHASE] == FINAL:
         # along L to the goal: the target, or a point behind it while backing off
         e_s = s - gs[GOAL_S]
