@@ -1,8 +1,8 @@
 """Step-response and tracking metrics per DOF (docs/interfaces.md, "Metrics").
 
 Settling time: the first time after which the error to the final set-point stays inside 5 % of
-the set-point's magnitude (5 % of 1 rad for a zero yaw set-point, 0.25 m for a zero position
-set-point). Overshoot: the largest excursion past the final set-point in % of the step.
+the step, at least 1 mm (or 1 mrad), as ``shared/tools/mcap_metrics.py`` measures it.
+Overshoot: the largest excursion past the final set-point in % of the step.
 Final error: the mean error to the final set-point over the last :data:`FINAL_WINDOW` of the
 run, as ``shared/tools/mcap_metrics.py`` takes it, and the largest error in that window
 (``final_abs_error_max``), so a run still oscillating at its end does not pass for settled.
@@ -26,11 +26,14 @@ def hold(t_ref: np.ndarray, ref: np.ndarray, t: np.ndarray) -> np.ndarray:
     return ref[np.clip(idx, 0, len(ref) - 1)]
 
 
-def band(final: float, is_angle: bool) -> float:
-    """The 5 % settling band of a set-point [m or rad]."""
-    if abs(final) > 1e-9:
-        return 0.05 * abs(final)
-    return 0.05 if is_angle else 0.25
+#: the settling band's floor [m or rad]: a step of under 2 cm (or 0.02 rad) settles within
+#: 1 mm (1 mrad), as ``../shared/tools/mcap_metrics.py`` measures it
+BAND_FLOOR = 1e-3
+
+
+def band(step: float) -> float:
+    """The 5 % settling band of a step [m or rad], at least :data:`BAND_FLOOR`."""
+    return max(0.05 * abs(step), BAND_FLOOR)
 
 
 def dof_metrics(t: np.ndarray, y: np.ndarray, r: np.ndarray, is_angle: bool,
@@ -40,7 +43,7 @@ def dof_metrics(t: np.ndarray, y: np.ndarray, r: np.ndarray, is_angle: bool,
     r_f = float(r[-1])
     step = float(wrap_angle(r_f - y[0]) if is_angle else r_f - y[0])
     e_f = wrap_angle(y - r_f) if is_angle else y - r_f
-    b = band(r_f, is_angle)
+    b = band(step)
     outside = np.nonzero(np.abs(e_f) > b)[0]
     if len(outside) == 0:
         settle: Optional[float] = 0.0
