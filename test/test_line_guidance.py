@@ -91,13 +91,35 @@ def test_stopped_at_the_target_with_a_lateral_error_it_backs_off_astern():
 
 def test_within_the_tolerance_it_counts_as_arrived_and_holds():
     gs = np.zeros(lg.N_STATE)
-    _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO)
+    _step(gs, [0.0, -0.5, -2.0, 0.0], ZERO)             # a y step of 0.5 m: band 2.5 cm
     go = _step(gs, [10.0, 0.005, -2.0, 0.0], ZERO)
     assert gs[lg.ARRIVED] == 1.0 and gs[lg.GOAL_S] == 0.0
     # the hysteresis: 1.5 cm (under 2 c_tol) keeps it arrived
     go = _step(gs, [10.0, 0.015, -2.0, 0.0], ZERO)
     assert gs[lg.ARRIVED] == 1.0 and gs[lg.GOAL_S] == 0.0
     assert abs(go[3]) < 1e-3                            # the heading ends on psi_d
+
+
+def test_the_lateral_tolerance_keeps_a_short_step_within_its_settling_band():
+    """No step in y (the start on L): y settles within 1 mm (5 % of the step, at least
+    1 mm), so 5 mm across L calls for a re-approach, and 0.4 mm is arrived. With L along y the
+    same holds for x, and y, along L, leaves c_tol as it is."""
+    gs = np.zeros(lg.N_STATE)
+    _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO)
+    _step(gs, [10.0, 0.005, -2.0, 0.0], ZERO)
+    assert gs[lg.N_RE] == 1.0 and gs[lg.ARRIVED] == 0.0
+    gs = np.zeros(lg.N_STATE)
+    _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO)
+    _step(gs, [10.0, 0.0004, -2.0, 0.0], ZERO)
+    assert gs[lg.N_RE] == 0.0 and gs[lg.ARRIVED] == 1.0
+    along_y = np.array([0.0, 10.0, -2.0, 0.5 * math.pi])
+    gs = np.zeros(lg.N_STATE)
+    _step(gs, [0.0, 0.0, -2.0, 0.5 * math.pi], ZERO, target=along_y)
+    _step(gs, [0.003, 10.0, -2.0, 0.5 * math.pi], ZERO, target=along_y)
+    assert gs[lg.N_RE] == 1.0
+    assert lg._lateral_tol(LC, gs, along_y, 0.5 * math.pi) == pytest.approx(0.0005)
+    gs[lg.FROM_X] = -1.0                                # an x step of 1 m: band 5 cm
+    assert lg._lateral_tol(LC, gs, along_y, 0.5 * math.pi) == pytest.approx(LC.c_tol)
 
 
 def test_braking_tilts_the_bow_by_the_lateral_momentum_over_the_speed():

@@ -14,7 +14,7 @@ from auv_afhsmc.core.integrators import rk4_step
 from auv_afhsmc.core.laws import make_law
 from auv_afhsmc.core.metrics import criteria
 from auv_afhsmc.core.rest import coast_kernel, drift_kernel, N_REST_STATE, rest_kernel, \
-    rest_params, RestParams, resting_kernel, S_NU_BAND
+    rest_params, RestParams, resting_kernel, S_NU_BAND, S_STEP_FROM, S_STEP_KEY
 from auv_afhsmc.core.simulation import simulate
 from auv_afhsmc.core.vehicle import VehicleParams
 
@@ -130,9 +130,21 @@ PAPER = plant_vehicle(run_config('case1'))
 REST = RestParams(**rest_params(PAPER, PAPER.B @ PAPER.limits, channel_lags(PAPER), {}, 0.01))
 
 
+#: the rest band of every DOF when the step was long (rest.position, rest.heading)
+BANDS = np.array([REST.band] * 3 + [REST.band_psi])
+
+
+def _state(start=(-10.0, -10.0, 10.0, 1.0)):
+    """A rest state whose set-point (the origin) came with the vehicle at ``start``."""
+    st = np.zeros(N_REST_STATE)
+    st[S_STEP_KEY] = 1.0
+    st[S_STEP_FROM:S_STEP_FROM + 4] = start
+    return st
+
+
 def _rest(eta, nu, eta_d_dot=(0.0, 0.0, 0.0, 0.0), st=None, wrench=(0.1, 0.0, 0.0, 0.01)):
     rp = REST
-    st = np.zeros(N_REST_STATE) if st is None else st
+    st = _state() if st is None else st
     w = np.array(wrench, dtype=float)
     eta, dot = np.array(eta, float), np.array(eta_d_dot, float)
     # as the laws do: a rest goes on (the law not stepped), or the law's command may start one
@@ -153,6 +165,26 @@ def test_rest_zeroes_the_command_inside_the_band_and_leaves_it_past_the_exit():
     assert not resting and w[0] == 0.1
 
 
+def test_a_short_step_rests_only_within_its_settling_band():
+    """A set-point 2 cm from where the vehicle was in x settles within 1 mm there (5 % of
+    the step, at least 1 mm): the rest band in x is half of it, so the rest, which lasts
+    until 2 bands, stays settled. 4 mm off in x rests after a 10 m step, not after this one;
+    the other DOFs keep their bands."""
+    assert _rest([0.004, -0.003, 0.002, 0.002], [0.0] * 4, st=_state())[0]
+    short = (-0.02, -10.0, 10.0, 1.0)
+    assert not _rest([0.004, -0.003, 0.002, 0.002], [0.0] * 4, st=_state(short))[0]
+    resting, w, st = _rest([0.0004, -0.003, 0.002, 0.002], [0.0] * 4, st=_state(short))
+    assert resting and np.all(w == 0.0)
+    assert resting_kernel(REST, st, np.array([0.0009, -0.003, 0.002, 0.002]), np.zeros(4),
+                          np.zeros(4))
+    assert not resting_kernel(REST, st, np.array([0.0011, -0.003, 0.002, 0.002]), np.zeros(4),
+                              np.zeros(4))
+    # a new set-point starts a new step, from where the vehicle is then
+    st = np.zeros(N_REST_STATE)
+    assert not _rest([0.004, 0.0, 0.0, 0.0], [0.0] * 4, st=st)[0]
+    assert st[S_STEP_KEY] == 1.0 and st[S_STEP_FROM] == 0.004
+
+
 @pytest.mark.parametrize('eta, nu, dot, wrench', [
     ([0.004, 0.0, 0.0, 0.0], [0.0] * 4, [0.01, 0.0, 0.0, 0.0], (0.1, 0, 0, 0)),   # moving
     ([0.004, 0.0, 0.0, 0.0], [0.01, 0.0, 0.0, 0.0], [0.0] * 4, (0.1, 0, 0, 0)),   # coasting
@@ -160,7 +192,7 @@ def test_rest_zeroes_the_command_inside_the_band_and_leaves_it_past_the_exit():
     ([0.004, 0.0, 0.0, 0.0], [0.0] * 4, [0.0] * 4, (5.0, 0, 0, 0)),   # holding a force
 ])
 def test_rest_is_not_entered(eta, nu, dot, wrench):
-    st = np.zeros(N_REST_STATE)
+    st = _state()
     st[1:4] = np.array(wrench)[[0, 2, 3]]         # the low-pass has settled on the command
     resting, w, _ = _rest(eta, nu, dot, st=st, wrench=wrench)
     assert not resting and w[0] == wrench[0]
@@ -173,7 +205,7 @@ def test_on_an_estimate_a_velocity_within_its_uncertainty_is_no_coast():
     nu = [0.01, 0.0, 0.0, 0.0]
     resting, _, _ = _rest([0.004, 0.0, 0.0, 0.0], nu)
     assert not resting
-    st = np.zeros(N_REST_STATE)
+    st = _state()
     st[S_NU_BAND:S_NU_BAND + 4] = [0.012, 0.0, 0.0, 0.0]
     resting, w, _ = _rest([0.004, 0.0, 0.0, 0.0], nu, st=st)
     assert resting and np.all(w == 0.0)
@@ -184,15 +216,16 @@ def test_the_drift_prediction_has_the_moment_still_in_flight_and_the_couplings()
     lagged thruster, or a yaw rate whose decay leaves a sway through the paper's CG offset,
     carries it out of the band, although each DOF's own coast distance is inside it."""
     vp, eta_d = pack_vehicle(PAPER), np.array([1.0, 2.0, -3.0, 0.5])
-    assert drift_kernel(REST, vp, eta_d.copy(), np.zeros(4), eta_d, np.zeros(3))
+    assert drift_kernel(REST, vp, eta_d.copy(), np.zeros(4), eta_d, np.zeros(3), BANDS)
     # 1 N m through the 0.1 s lag: 0.1 N m s, 0.012 rad/s on 8.3 kg m^2, past 0.005 rad
-    assert not drift_kernel(REST, vp, eta_d.copy(), np.zeros(4), eta_d, np.array([0, 0, 1.0]))
+    assert not drift_kernel(REST, vp, eta_d.copy(), np.zeros(4), eta_d, np.array([0, 0, 1.0]),
+                            BANDS)
     nu = np.array([0.0, 0.0, 0.0, -4.6e-4])
     assert coast_kernel(nu[3], REST.m_r, REST.d_r, REST.q_r, REST.horizon) < 0.5 * REST.band_psi
-    far = drift_kernel(REST, vp, eta_d.copy(), nu, eta_d, np.zeros(3))
+    far = drift_kernel(REST, vp, eta_d.copy(), nu, eta_d, np.zeros(3), BANDS)
     e = eta_d.copy()
     e[:2] += 0.006                      # the paper's case: 6 mm off, the sway not yet there
-    assert far and not drift_kernel(REST, vp, e, nu, eta_d, np.zeros(3))
+    assert far and not drift_kernel(REST, vp, e, nu, eta_d, np.zeros(3), BANDS)
 
 
 def test_the_depth_rate_keeps_the_heave_loop_stable_against_its_lag():

@@ -14,6 +14,13 @@ So every law's command passes :func:`rest_kernel`:
 - it *leaves* rest when an error passes ``rest.exit`` times the band, or the set-point moves
   or changes; the law then corrects as before.
 
+The band of a DOF is also at most its settling band over ``rest.exit``
+(:func:`bands_kernel`): 5 % of the step from where the vehicle was when the set-point came, at
+least 1 mm or 1 mrad (``metrics.band``). So a rest, which lasts until an error passes
+``rest.exit`` bands, stays settled: a set-point 2 cm away in x rests within 0.5 mm in x, and
+resting 8 mm off there was never settled (vehicles.md's criterion, as
+``../shared/tools/mcap_metrics.py`` measures it).
+
 On an estimate the law hands the rest its velocities' uncertainty (``rest.sigma`` standard
 deviations, the rest state's ``nu_band``): a velocity within it tells no coast from none, as
 the errors within the position's uncertainty count as none (:func:`uncertainty_band`).
@@ -41,14 +48,17 @@ from . import schema
 from .dynamics import _N, command_kernel, rk4_step_kernel, rk4_work, wrap_kernel
 from .jit import njit
 from .layout import Layout
+from .metrics import BAND_FLOOR
 from .vehicle import VehicleParams
 
 #: Controller parameters ``rest.*``
 PARAMETERS: Dict[str, schema.Param] = {
     'rest.position': schema.Param(0.01, 'rest: position band, error plus coast distance, per '
-                                  'axis of x-y and in z (0: never rest) [m]',
+                                  'axis of x-y and in z, at most the settling band of the '
+                                  'step over rest.exit (0: never rest) [m]',
                                   schema.non_negative),
-    'rest.heading': schema.Param(0.005, 'rest: heading band, error plus coast angle [rad]',
+    'rest.heading': schema.Param(0.005, 'rest: heading band, error plus coast angle, at most '
+                                 'the settling band of the step over rest.exit [rad]',
                                  schema.positive),
     'rest.exit': schema.Param(2.0, 'rest: an error past this many bands ends the rest '
                               '(hysteresis) [-]', schema.positive),
@@ -123,8 +133,11 @@ REST_STATE = Layout('rest state', (
     ('setpoint', 4),       # the set-point the rest began at
     ('applied', 3),        # the X, Z, N the actuators still apply (through their nominal lags)
     ('nu_band', 4),        # the velocities' uncertainty band, rest.sigma std (0: the truth)
+    ('step_key', 5),       # 1 once set, and the set-point of the step below
+    ('step_from', 4),      # where the vehicle was when that set-point came [m, rad]
 ))
-S_RESTING, S_CMD, S_SETPOINT, S_APPLIED, S_NU_BAND = (REST_STATE.at(f) for f in REST_STATE.names)
+S_RESTING, S_CMD, S_SETPOINT, S_APPLIED, S_NU_BAND, S_STEP_KEY, S_STEP_FROM = (
+    REST_STATE.at(f) for f in REST_STATE.names)
 N_REST_STATE = REST_STATE.size
 
 
@@ -166,9 +179,30 @@ COAST_STEP = 0.05
 
 
 @njit
+def bands_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray) -> np.ndarray:
+    """The rest band of x, y, z [m] and psi [rad]: ``rest.position`` and ``rest.heading``,
+    each at most its settling band over ``rest.exit`` (module docstring). A set-point not seen
+    before starts a step from ``eta``."""
+    key = st[S_STEP_KEY:S_STEP_KEY + 5]
+    if key[0] == 0.0 or eta_d[0] != key[1] or eta_d[1] != key[2] or eta_d[2] != key[3] or \
+            eta_d[3] != key[4]:
+        key[0] = 1.0
+        key[1:5] = eta_d[:4]
+        st[S_STEP_FROM:S_STEP_FROM + 4] = eta[:4]
+    start = st[S_STEP_FROM:S_STEP_FROM + 4]
+    out = np.empty(4)
+    for i in range(4):
+        step = wrap_kernel(eta_d[i] - start[i]) if i == 3 else eta_d[i] - start[i]
+        settle = max(0.05 * abs(step), BAND_FLOOR) / rp.exit
+        out[i] = min(rp.band_psi if i == 3 else rp.band, settle)
+    return out
+
+
+@njit
 def drift_kernel(rp: Any, vp: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
-                 applied: np.ndarray) -> bool:
-    """Whether the vehicle, left alone now, stays inside the band for the horizon: the nominal
+                 applied: np.ndarray, bands: np.ndarray) -> bool:
+    """Whether the vehicle, left alone now, stays inside the ``bands`` (x, y, z [m], psi
+    [rad]; :func:`bands_kernel`) for the horizon: the nominal
     model (``vp``, :func:`dynamics.pack_vehicle`) in still water, integrated by the plant's own
     :func:`dynamics.rk4_kernel` from (eta, nu) with a zero command, its actuators starting from
     the X, Z, N they still apply (``applied``) and dying out through their lags. Unlike the
@@ -186,8 +220,8 @@ def drift_kernel(rp: Any, vp: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d
     while t < rp.horizon:
         rk4_step_kernel(x, u, COAST_STEP, vp, work, x)
         t += COAST_STEP
-        if max(abs(x[0] - eta_d[0]), abs(x[1] - eta_d[1]), abs(x[2] - eta_d[2])) > rp.band or \
-                abs(wrap_kernel(x[3] - eta_d[3])) > rp.band_psi:
+        if abs(x[0] - eta_d[0]) > bands[0] or abs(x[1] - eta_d[1]) > bands[1] or \
+                abs(x[2] - eta_d[2]) > bands[2] or abs(wrap_kernel(x[3] - eta_d[3])) > bands[3]:
             return False
     return True
 
@@ -208,8 +242,10 @@ def resting_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray,
     if st[S_RESTING] == 0.0:
         return False
     moving = moving_kernel(eta_d_dot)
-    far = max(abs(eta[0] - eta_d[0]), abs(eta[1] - eta_d[1]), abs(eta[2] - eta_d[2])) > \
-        rp.exit * rp.band or abs(wrap_kernel(eta[3] - eta_d[3])) > rp.exit * rp.band_psi
+    b = bands_kernel(rp, st, eta, eta_d)
+    far = abs(eta[0] - eta_d[0]) > rp.exit * b[0] or abs(eta[1] - eta_d[1]) > rp.exit * b[1] or \
+        abs(eta[2] - eta_d[2]) > rp.exit * b[2] or \
+        abs(wrap_kernel(eta[3] - eta_d[3])) > rp.exit * b[3]
     sp = st[S_SETPOINT:S_SETPOINT + 4]
     changed = eta_d[0] != sp[0] or eta_d[1] != sp[1] or eta_d[2] != sp[2] or eta_d[3] != sp[3]
     if moving or far or changed:
@@ -242,6 +278,7 @@ def rest_kernel(rp: Any, st: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np
     st[S_CMD] += (abs(wrench[0]) - st[S_CMD]) * k
     st[S_CMD + 1] += (abs(wrench[2]) - st[S_CMD + 1]) * k
     st[S_CMD + 2] += (abs(wrench[3]) - st[S_CMD + 2]) * k
+    b = bands_kernel(rp, st, eta, eta_d)      # every period: a new set-point starts its step
     if rp.band <= 0.0 or not allowed or moving_kernel(eta_d_dot):
         _applied_kernel(rp, st, wrench[0], wrench[2], wrench[3])
         return False
@@ -256,14 +293,14 @@ def rest_kernel(rp: Any, st: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np
             nu[i] = dead_band(nu[i], band[i])
     c_xy = coast_kernel(nu[0], rp.m_u, rp.d_u, rp.q_u, h) + \
         coast_kernel(nu[1], rp.m_v, rp.d_v, rp.q_v, h)
-    near = abs(ex) + c_xy <= rp.band and abs(ey) + c_xy <= rp.band and \
-        abs(ez) + coast_kernel(nu[2], rp.m_w, rp.d_w, rp.q_w, h) <= rp.band and \
-        e_psi + coast_kernel(nu[3], rp.m_r, rp.d_r, rp.q_r, h) <= rp.band_psi
+    near = abs(ex) + c_xy <= b[0] and abs(ey) + c_xy <= b[1] and \
+        abs(ez) + coast_kernel(nu[2], rp.m_w, rp.d_w, rp.q_w, h) <= b[2] and \
+        e_psi + coast_kernel(nu[3], rp.m_r, rp.d_r, rp.q_r, h) <= b[3]
     cmd = st[S_CMD:S_CMD + 3]
     quiet = abs(cmd[0]) <= rp.force * rp.lim_x and abs(cmd[1]) <= rp.force * rp.lim_z and \
         abs(cmd[2]) <= rp.force * rp.lim_n
     if not (near and quiet and drift_kernel(rp, vp, eta, nu, eta_d,
-                                            st[S_APPLIED:S_APPLIED + 3])):
+                                            st[S_APPLIED:S_APPLIED + 3], b)):
         _applied_kernel(rp, st, wrench[0], wrench[2], wrench[3])
         return False
     _applied_kernel(rp, st, 0.0, 0.0, 0.0)

@@ -87,6 +87,7 @@ import numpy as np
 from ..dynamics import wrap_kernel
 from ..jit import njit
 from ..layout import Layout
+from ..metrics import BAND_FLOOR
 from ..rest import dead_band
 from .model import _pivot_at
 from .params import set_output_kernel
@@ -98,14 +99,15 @@ from .params import set_output_kernel
 #: current's world estimate [m/s], whether the hold weathervanes (0/1), how long the
 #: estimate has run [s], the last surge [m/s] and its low-passed rate [m/s^2], the direction
 #: of the final leg's line L [rad] (the bearing to the target, or its heading), whether the
-#: final leg brakes (0/1), the std of the surge speed given (0 for the truth) [m/s]
+#: final leg brakes (0/1), the std of the surge speed given (0 for the truth) [m/s], where
+#: the body origin was when the key set-point came (the step's start) [m]
 FIELDS = ('key_set', 'key_x', 'key_y', 'key_psi', 'phase', 'wp_x', 'wp_y', 'u_ref',
           'u_ref_set', 'n_re', 'goal_s', 'arrived', 'x_lp', 'cur_x', 'cur_y', 'cur_on',
-          'cur_t', 'u_prev', 'udot_lp', 'line_psi', 'braking', 'sd_u')
+          'cur_t', 'u_prev', 'udot_lp', 'line_psi', 'braking', 'sd_u', 'from_x', 'from_y')
 STATE = Layout('line guidance state', FIELDS)
 (KEY_SET, KEY_X, KEY_Y, KEY_PSI, PHASE, WP_X, WP_Y, UREF, UREF_SET, N_RE,
  GOAL_S, ARRIVED, X_LP, CUR_X, CUR_Y, CUR_ON, CUR_T, U_PREV, UDOT_LP,
- LINE_PSI, BRAKING, SD_U) = (STATE.at(f) for f in STATE.names)
+ LINE_PSI, BRAKING, SD_U, FROM_X, FROM_Y) = (STATE.at(f) for f in STATE.names)
 N_STATE = STATE.size
 #: phases
 APPROACH, FINAL, PURSUIT = 0.0, 1.0, 2.0
@@ -263,6 +265,21 @@ def _current(lc: LineConstants, gs: np.ndarray, psi: float, u: float, v: float,
 
 
 @njit
+def _lateral_tol(lc: LineConstants, gs: np.ndarray, eta_d: np.ndarray, chi: float) -> float:
+    """The lateral error [m] that calls for a re-approach: ``c_tol``, and at most what keeps
+    x and y within half their settling band, 5 % of the step at least 1 mm (``metrics.band``;
+    the other half is the hysteresis once arrived). Across L along ``chi`` a lateral error c
+    is -c sin(chi) in x and c cos(chi) in y."""
+    tol = lc.c_tol
+    sx, sy = abs(math.sin(chi)), abs(math.cos(chi))
+    for step, share in ((eta_d[0] - gs[FROM_X], sx), (eta_d[1] - gs[FROM_Y], sy)):
+        half = 0.5 * max(0.05 * abs(step), BAND_FLOOR)
+        if share * tol > half:
+            tol = half / share
+    return tol
+
+
+@njit
 def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarray,
                 eta_d: np.ndarray, eta_d_dot: np.ndarray, x_cmd: float,
                 go: np.ndarray) -> None:
@@ -280,6 +297,7 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
             eta_d[3] != gs[KEY_PSI]:
         gs[KEY_SET], gs[KEY_X], gs[KEY_Y], gs[KEY_PSI] = 1.0, eta_d[0], eta_d[1], eta_d[3]
         gs[N_RE] = 0.0
+        gs[FROM_X], gs[FROM_Y] = eta[0], eta[1]
         _plan(lc, gs, x, y, eta_d, True)
     psid = eta_d[3]
     near = math.hypot(x - eta_d[0], y - eta_d[1]) < 2.0 * lc.look
@@ -354,7 +372,8 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         # once it had arrived within it): back off along L, astern, and run in again, the
         # LOS taking the error out both ways
         if gs[GOAL_S] == 0.0 and abs(s) < lc.c_tol and abs(u) < 0.01 and not weathervane:
-            tol = 2.0 * lc.c_tol if gs[ARRIVED] != 0.0 else lc.c_tol
+            tol = _lateral_tol(lc, gs, eta_d, chi)
+            tol = 2.0 * tol if gs[ARRIVED] != 0.0 else tol
             if chi != psid:
                 # at the target along the bearing: turn there. The turn moves the pivot by
                 # more than c_tol anyway; the hold along psi_d that follows takes out what

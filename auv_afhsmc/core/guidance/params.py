@@ -146,8 +146,8 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
     ('line_leg', 5.0, '... final leg length [vehicle lengths]', schema.positive),
     ('line_fade', 0.5, '... distance over which the LOS direction fades at the target '
      '[vehicle lengths]', schema.positive),
-    ('line_c_tol', 0.01, '... lateral error at the target that calls for a re-approach [m]',
-     schema.positive),
+    ('line_c_tol', 0.01, '... lateral error at the target that calls for a re-approach, at '
+     'most what keeps x and y within half their settling band [m]', schema.positive),
     ('line_n_re', 6.0, '... re-approaches at most [-]', schema.non_negative),
     ('line_tilt', 0.05, '... limit of the tilt of the bow that brakes the sway out [rad]',
      schema.non_negative),
