@@ -333,14 +333,16 @@ def test_every_shipped_vehicle_holds_position_in_a_0_1_m_s_current_from_8_direct
 
 def test_a_seeded_family_of_50_envelope_vehicles_keeps_its_share():
     """50 vehicles of the envelope, each with a set-point within 30 m (sweep --family, seed 21,
-    calm water, 180 s): 34 meet every criterion of vehicles.md (none did at the start of
-    issue 14, 29 before the line guidance turned at the target and the rest predicted its
-    drift, 31 before a plan along the bearing turned at the target without re-approaching
-    first, 33 before the current detector's threshold became a share of the cruise speed).
-    A floor two under that measurement catches a regression across the family, not one
-    vehicle's luck; raise it as the guidance improves."""
+    calm water, 180 s): 44 meet every criterion of vehicles.md by the checker's settling band
+    (none did at the start of issue 14, 29 before the line guidance turned at the target and
+    the rest predicted its drift, 31 before a plan along the bearing turned at the target
+    without re-approaching first, 33 before the current detector's threshold became a share
+    of the cruise speed, 34 before one reaching rate, 41 before a steep approach stopped at
+    its waypoint, 42 before the rest and the lateral tolerance kept a short step within its
+    settling band). A floor two under that measurement catches a regression across the
+    family, not one vehicle's luck; raise it as the guidance improves."""
     from auv_afhsmc.sweep import run_sweep
     rows = run_sweep(50, ['afhsmc'], seed=21, duration=180.0, workers=2, current_max=0.0,
                      progress=False, family=True)
     ok = sum(r['criteria_ok'] for r in rows)
-    assert ok >= 32, ok
+    assert ok >= 42, ok
