@@ -184,15 +184,3 @@ def test_a_turn_on_the_spot_that_cannot_finish_gives_up_after_turn_timeout():
     spinning = np.array([0.0, 0.0, 0.0, 0.2])          # turning at 0.2 rad/s all the time
     coasts = [g.step(np.zeros(4), spinning, target, np.zeros(4)).coast for _ in range(400)]
     assert coasts[0] and coasts[150] and not coasts[250] and not coasts[-1]
-
-
-@pytest.mark.parametrize('hold', (False, True))
-def test_the_hold_keeps_the_bow_near_psi_d_under_a_large_demand(hold):
-    """Case 2's hold: within hold_radius a large demanded force (here from a 0.4 m/s lateral
-    velocity error) tilts the bow by at most lead_max instead of turning it along the force."""
-    params = GuidanceParams(hold_radius=1.5, lead_max=0.3) if hold else GuidanceParams()
-    g = ThrustDirectionGuidance(params, mass=18.5, dt=0.01)
-    target = np.array([0.0, 0.0, 0.0, 0.0])
-    eta = np.array([-0.5, 0.0, 0.0, 0.0])
-    out = g.step(eta, np.array([0.1, 0.4, 0.0, 0.0]), target, np.zeros(4))
-    assert (abs(out.psi_ref) <= 0.3) == hold, out.psi_ref

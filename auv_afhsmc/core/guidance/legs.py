@@ -24,7 +24,7 @@ def _leg_kernel(p: GuidanceParams, px: float, py: float, gs: np.ndarray, psi: fl
     A fixed set-point farther than d_wp / 2 is reached in legs that each start from rest
     with a turn on the spot, the propeller off (``turn_tol``), and then run straight:
 
-    - unless the start is lined up with L (within ``wp_cone``), the first leg runs to a
+    - the first leg runs to a
       waypoint W on L, d_wp behind the target (or ahead of it, to back in, whichever is
       nearer), with the bow held on the leg's bearing (``leg_tilt``), and stops there;
     - the final leg turns onto L and runs it to the target.
@@ -74,15 +74,12 @@ def _leg_kernel(p: GuidanceParams, px: float, py: float, gs: np.ndarray, psi: fl
                 d = max(min(d, abs(s0) - abs(c0) / math.tan(p.wp_angle)), min(d, p.d_wp_min))
             if math.hypot(s0, c0) >= 0.5 * min(p.d_wp, p.d_wp_min):
                 gs[_TURNING] = 1.0
-                if abs(c0) >= math.tan(p.wp_cone) * abs(s0):
-                    wx, wy = gx - d * tx, gy - d * ty
-                    if math.hypot(gx + d * tx - hx, gy + d * ty - hy) < \
-                            math.hypot(wx - hx, wy - hy):
-                        wx, wy = gx + d * tx, gy + d * ty
-                    brg = math.atan2(wy - hy, wx - hx)
-                    gs[_WP_SET], gs[_WP_X], gs[_WP_Y] = 1.0, wx, wy
-                    gs[_WP_ASTERN] = 1.0 if abs(wrap_kernel(brg - psi)) > 0.5 * math.pi \
-                        else 0.0
+                wx, wy = gx - d * tx, gy - d * ty
+                if math.hypot(gx + d * tx - hx, gy + d * ty - hy) < math.hypot(wx - hx, wy - hy):
+                    wx, wy = gx + d * tx, gy + d * ty
+                brg = math.atan2(wy - hy, wx - hx)
+                gs[_WP_SET], gs[_WP_X], gs[_WP_Y] = 1.0, wx, wy
+                gs[_WP_ASTERN] = 1.0 if abs(wrap_kernel(brg - psi)) > 0.5 * math.pi else 0.0
     target[:] = eta_d
     if gs[_WP_SET] == 0.0:
         return

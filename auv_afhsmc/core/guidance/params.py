@@ -30,8 +30,6 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
      'shortens it [m]', schema.non_negative),
     ('wp_angle', 0.03, "... so that the first leg runs within this of the line's direction [rad]",
      schema.positive),
-    ('wp_cone', 0.0, 'a start within this angle of the set-point line needs no waypoint '
-     '(0: every far start gets one) [rad]', schema.non_negative),
     ('wp_radius', 0.15, 'the waypoint counts as reached this close [m]', schema.positive),
     ('wp_speed', 0.05, 'the waypoint counts as reached this slow [m/s]', schema.positive),
     ('k_v', 1.0, 'velocity-error gain [1/s]', schema.positive),
@@ -45,8 +43,6 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
      '(the paper\'s 0.5 N over its 18.5 kg) [m/s^2]', schema.positive),
     ('a_big', 0.108, 'demanded acceleration above which the bow turns along it (2 N over '
      '18.5 kg) [m/s^2]', schema.positive),
-    ('hold_radius', 0.0, 'within this of the set-point the bow never turns along the demand '
-     '(0: off) [m]', schema.non_negative),
     ('lead_max', 1.5708, 'limit of the small-demand heading lead [rad]', schema.positive),
     ('k_psi', 3.0, 'heading gain [1/s]', schema.positive),
     ('r_max', 0.5, 'yaw-rate reference limit [rad/s]', schema.positive),

@@ -256,8 +256,8 @@ def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray
     lead = math.atan(f_l * f_a / (f_a * f_a + f0 * f0))
     lead = max(-p.lead_max, min(p.lead_max, lead))
     off = lead
-    # in the hold, wave forces would swing the bow back and forth along the demand
-    q = 0.0 if (keep or dist < p.hold_radius) else (f / (p.a_big * mass)) ** 4
+    # in station keeping, wave forces would swing the bow back and forth along the demand
+    q = 0.0 if keep else (f / (p.a_big * mass)) ** 4
     if q > 1e-9:
         psi_a = math.atan2(fy, fx)
         margin = p.hysteresis if gs[_REVERSE] != 0.0 else -p.hysteresis
