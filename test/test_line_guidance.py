@@ -122,6 +122,20 @@ def test_the_lateral_tolerance_keeps_a_short_step_within_its_settling_band():
     assert lg._lateral_tol(LC, gs, along_y, 0.5 * math.pi) == pytest.approx(LC.c_tol)
 
 
+def test_a_set_point_that_stopped_keeps_the_step_its_motion_began():
+    """Pursued from (0, -5) and stopped at the target: the y step is the motion's 5 m, so
+    5 mm across L is arrived (tolerance c_tol), not the re-approach of a step of 5 mm."""
+    gs = np.zeros(lg.N_STATE)
+    go = np.zeros(9)
+    line_kernel(LC, gs, np.array([0.0, -5.0, -2.0, 0.0]), np.zeros(4), TARGET,
+                np.array([0.1, 0.0, 0.0, 0.0]), 0.0, go)
+    assert gs[lg.PHASE] == lg.PURSUIT and gs[lg.FROM_Y] == -5.0
+    _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO)                # the set-point stops
+    assert gs[lg.FROM_Y] == -5.0
+    _step(gs, [10.0, 0.005, -2.0, 0.0], ZERO)
+    assert gs[lg.ARRIVED] == 1.0 and gs[lg.N_RE] == 0.0
+
+
 def test_braking_tilts_the_bow_by_the_lateral_momentum_over_the_speed():
     gs = np.zeros(lg.N_STATE)
     _step(gs, [9.0, 0.0, -2.0, 0.0], [0.3, 0.0, 0.0, 0.0])

@@ -185,6 +185,22 @@ def test_a_short_step_rests_only_within_its_settling_band():
     assert st[S_STEP_KEY] == 1.0 and st[S_STEP_FROM] == 0.004
 
 
+def test_a_trajectory_that_stops_keeps_the_step_its_motion_began():
+    """A set-point that moved from 10 m away and stopped here: the step is the motion's
+    (10 m, band 1 cm), not the last few millimetres of tracking error, so 4 mm off rests."""
+    st = np.zeros(N_REST_STATE)
+    w = np.array([0.1, 0.0, 0.0, 0.01])
+    rest_kernel(REST, st, pack_vehicle(PAPER), np.array([-10.0, -10.0, 10.0, 1.0]), np.zeros(4),
+                np.array([-9.9, -9.9, 9.9, 0.99]), np.full(4, 0.1), w)
+    assert st[S_STEP_KEY] == 2.0 and st[S_STEP_FROM] == -10.0
+    # the set-point moves on (a new value every period); its step stays the motion's
+    rest_kernel(REST, st, pack_vehicle(PAPER), np.array([-5.0, -5.0, 5.0, 0.5]), np.zeros(4),
+                np.array([-4.9, -4.9, 4.9, 0.49]), np.full(4, 0.1), w.copy())
+    assert st[S_STEP_FROM] == -10.0
+    resting, w, st = _rest([0.004, -0.003, 0.002, 0.002], [0.0] * 4, st=st)
+    assert resting and st[S_STEP_KEY] == 1.0 and st[S_STEP_FROM] == -10.0
+
+
 @pytest.mark.parametrize('eta, nu, dot, wrench', [
     ([0.004, 0.0, 0.0, 0.0], [0.0] * 4, [0.01, 0.0, 0.0, 0.0], (0.1, 0, 0, 0)),   # moving
     ([0.004, 0.0, 0.0, 0.0], [0.01, 0.0, 0.0, 0.0], [0.0] * 4, (0.1, 0, 0, 0)),   # coasting

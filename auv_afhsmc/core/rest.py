@@ -133,7 +133,7 @@ REST_STATE = Layout('rest state', (
     ('setpoint', 4),       # the set-point the rest began at
     ('applied', 3),        # the X, Z, N the actuators still apply (through their nominal lags)
     ('nu_band', 4),        # the velocities' uncertainty band, rest.sigma std (0: the truth)
-    ('step_key', 5),       # 1 once set, and the set-point of the step below
+    ('step_key', 5),       # 0 none yet, 1 fixed, 2 moving; and the set-point of the step
     ('step_from', 4),      # where the vehicle was when that set-point came [m, rad]
 ))
 S_RESTING, S_CMD, S_SETPOINT, S_APPLIED, S_NU_BAND, S_STEP_KEY, S_STEP_FROM = (
@@ -176,19 +176,33 @@ def coast_kernel(v: float, m: float, d: float, dq: float, horizon: float) -> flo
 
 #: step of the coast's prediction [s]
 COAST_STEP = 0.05
+#: the step key's kinds (``step_key``'s first entry): none yet, a fixed set-point, a moving one
+_STEP_FIXED, _STEP_MOVING = 1.0, 2.0
 
 
 @njit
-def bands_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray) -> np.ndarray:
+def bands_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray,
+                 moving: bool = False) -> np.ndarray:
     """The rest band of x, y, z [m] and psi [rad]: ``rest.position`` and ``rest.heading``,
-    each at most its settling band over ``rest.exit`` (module docstring). A set-point not seen
-    before starts a step from ``eta``."""
+    each at most its settling band over ``rest.exit`` (module docstring). A fixed set-point
+    not seen before starts a step from ``eta``, and so does a set-point that starts to move
+    (``moving``); one that stops keeps the step its motion began, as a run's step is from
+    its start to the set-point where the trajectory ends."""
     key = st[S_STEP_KEY:S_STEP_KEY + 5]
-    if key[0] == 0.0 or eta_d[0] != key[1] or eta_d[1] != key[2] or eta_d[2] != key[3] or \
-            eta_d[3] != key[4]:
-        key[0] = 1.0
+    changed = eta_d[0] != key[1] or eta_d[1] != key[2] or eta_d[2] != key[3] or \
+        eta_d[3] != key[4]
+    if moving:
+        if key[0] != _STEP_MOVING:
+            st[S_STEP_FROM:S_STEP_FROM + 4] = eta[:4]
+        key[0] = _STEP_MOVING
+        key[1:5] = eta_d[:4]
+    elif key[0] == 0.0 or (key[0] == _STEP_FIXED and changed):
+        key[0] = _STEP_FIXED
         key[1:5] = eta_d[:4]
         st[S_STEP_FROM:S_STEP_FROM + 4] = eta[:4]
+    elif key[0] == _STEP_MOVING:
+        key[0] = _STEP_FIXED                # stopped: the step its motion began
+        key[1:5] = eta_d[:4]
     start = st[S_STEP_FROM:S_STEP_FROM + 4]
     out = np.empty(4)
     for i in range(4):
@@ -278,8 +292,9 @@ def rest_kernel(rp: Any, st: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np
     st[S_CMD] += (abs(wrench[0]) - st[S_CMD]) * k
     st[S_CMD + 1] += (abs(wrench[2]) - st[S_CMD + 1]) * k
     st[S_CMD + 2] += (abs(wrench[3]) - st[S_CMD + 2]) * k
-    b = bands_kernel(rp, st, eta, eta_d)      # every period: a new set-point starts its step
-    if rp.band <= 0.0 or not allowed or moving_kernel(eta_d_dot):
+    moving = moving_kernel(eta_d_dot)
+    b = bands_kernel(rp, st, eta, eta_d, moving)   # every period: a new set-point starts a step
+    if rp.band <= 0.0 or not allowed or moving:
         _applied_kernel(rp, st, wrench[0], wrench[2], wrench[3])
         return False
     ex, ey, ez = eta[0] - eta_d[0], eta[1] - eta_d[1], eta[2] - eta_d[2]

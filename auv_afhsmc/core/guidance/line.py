@@ -100,7 +100,8 @@ from .params import set_output_kernel
 #: estimate has run [s], the last surge [m/s] and its low-passed rate [m/s^2], the direction
 #: of the final leg's line L [rad] (the bearing to the target, or its heading), whether the
 #: final leg brakes (0/1), the std of the surge speed given (0 for the truth) [m/s], where
-#: the body origin was when the key set-point came (the step's start) [m]
+#: the body origin was when the step began (the fixed set-point came, or the motion that
+#: ended at it began) [m]
 FIELDS = ('key_set', 'key_x', 'key_y', 'key_psi', 'phase', 'wp_x', 'wp_y', 'u_ref',
           'u_ref_set', 'n_re', 'goal_s', 'arrived', 'x_lp', 'cur_x', 'cur_y', 'cur_on',
           'cur_t', 'u_prev', 'udot_lp', 'line_psi', 'braking', 'sd_u', 'from_x', 'from_y')
@@ -291,13 +292,18 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
     u, v = nu[0] - nu[3] * lc.py, nu[1] + nu[3] * lc.px
     static = abs(eta_d_dot[0]) + abs(eta_d_dot[1]) < 1e-12
     if not static:
+        if gs[PHASE] != PURSUIT:
+            gs[FROM_X], gs[FROM_Y] = eta[0], eta[1]     # the step begins with the motion
         gs[PHASE] = PURSUIT
         gs[KEY_SET] = 0.0
     elif gs[KEY_SET] == 0.0 or eta_d[0] != gs[KEY_X] or eta_d[1] != gs[KEY_Y] or \
             eta_d[3] != gs[KEY_PSI]:
         gs[KEY_SET], gs[KEY_X], gs[KEY_Y], gs[KEY_PSI] = 1.0, eta_d[0], eta_d[1], eta_d[3]
         gs[N_RE] = 0.0
-        gs[FROM_X], gs[FROM_Y] = eta[0], eta[1]
+        if gs[PHASE] != PURSUIT:
+            # a new fixed set-point's step begins here; one where a motion stopped keeps the
+            # step that motion began
+            gs[FROM_X], gs[FROM_Y] = eta[0], eta[1]
         _plan(lc, gs, x, y, eta_d, True)
     psid = eta_d[3]
     near = math.hypot(x - eta_d[0], y - eta_d[1]) < 2.0 * lc.look
