@@ -7,11 +7,11 @@ never in a loop (``test/test_layers.py`` reads every import and holds this):
 0. the parameter schema, the JIT, the packed arrays' layouts, the integrators, bag I/O;
 1. the vehicle and its dynamics, the environment;
 2. the guidance (the package ``guidance``), the fuzzy systems, the rest band, the allocation,
-   the navigation sensors;
+   the navigation sensors, the metrics (whose settling band the rest and the guidance keep);
 3. the laws' interface (``control``), the laws and their registry (the package ``laws``), the
    state estimator;
 4. the plant and the trajectories;
-5. the simulation, the run configuration, the metrics, the vehicle family, the kernels' warm-up.
+5. the simulation, the run configuration, the vehicle family, the kernels' warm-up.
 
 Above the core: the ROS nodes (``auv_afhsmc.ros``) and the command line.
 """
@@ -20,8 +20,8 @@ Above the core: the ROS nodes (``auv_afhsmc.ros``) and the command line.
 LAYERS = (
     ('schema', 'jit', 'layout', 'integrators', 'bag'),
     ('vehicle', 'dynamics', 'reference', 'disturbance'),
-    ('guidance', 'fuzzy', 'rest', 'allocation', 'sensors'),
+    ('guidance', 'fuzzy', 'rest', 'allocation', 'sensors', 'metrics'),
     ('control', 'laws', 'estimator'),
     ('plant', 'trajectory'),
-    ('simulation', 'config', 'metrics', 'family', 'warmup'),
+    ('simulation', 'config', 'family', 'warmup'),
 )
