@@ -301,7 +301,8 @@ class Graph:
 
 def follow_clock(graph: Graph, duration: float, progress: Optional[Callable[[float], None]]
                  = None, stall_timeout: float = 30.0,
-                 stop_when: Optional[Callable[[], bool]] = None) -> float:
+                 stop_when: Optional[Callable[[], bool]] = None,
+                 start_timeout: float = 180.0) -> float:
     """Spin a small node on the clock(s) until every vehicle's sim time reaches ``duration``,
     or until ``stop_when()`` is true (a mission's own end, checked every 0.1 s at most);
     returns the slowest vehicle's time.
@@ -310,7 +311,10 @@ def follow_clock(graph: Graph, duration: float, progress: Optional[Callable[[flo
     /clock message wakes this process, and following all of them at once cost a fifth of a
     core with eight vehicles in real time.
 
-    :raises NodeFailed: when a node dies or a clock stops for ``stall_timeout`` wall seconds.
+    :raises NodeFailed: when a node dies or a clock stops for ``stall_timeout`` wall seconds
+        (``start_timeout`` before its first step: a kernel cache that the sources no longer
+        match, after an edit of the core, compiles in the nodes as they start, which took
+        the demo's first step past 30 s).
     """
     import rclpy
     from rosgraph_msgs.msg import Clock
@@ -341,7 +345,7 @@ def follow_clock(graph: Graph, duration: float, progress: Optional[Callable[[flo
                 if progress is not None and t >= shown + 1.0:
                     shown = t
                     progress(shown)
-                if time.monotonic() - wall > stall_timeout:
+                if time.monotonic() - wall > (stall_timeout if t > 0.0 else start_timeout):
                     raise NodeFailed(f'the simulated clock {topic} stopped at {t:.2f} s')
             node.destroy_subscription(sub)
         _pause_and_drain(node, graph)
