@@ -14,6 +14,7 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .dynamics import wrap_angle
+from .jit import njit
 
 DOFS = ('x', 'y', 'z', 'psi')
 #: the end of a run over which the final error is taken [s]
@@ -31,8 +32,10 @@ def hold(t_ref: np.ndarray, ref: np.ndarray, t: np.ndarray) -> np.ndarray:
 BAND_FLOOR = 1e-3
 
 
+@njit
 def band(step: float) -> float:
-    """The 5 % settling band of a step [m or rad], at least :data:`BAND_FLOOR`."""
+    """The 5 % settling band of a step [m or rad], at least :data:`BAND_FLOOR` (compiled: the
+    rest and the line guidance keep it too)."""
     return max(0.05 * abs(step), BAND_FLOOR)
 
 

@@ -48,7 +48,7 @@ from . import schema
 from .dynamics import _N, command_kernel, rk4_step_kernel, rk4_work, wrap_kernel
 from .jit import njit
 from .layout import Layout
-from .metrics import BAND_FLOOR
+from .metrics import band as settling_band
 from .vehicle import VehicleParams
 
 #: Controller parameters ``rest.*``
@@ -135,8 +135,9 @@ REST_STATE = Layout('rest state', (
     ('nu_band', 4),        # the velocities' uncertainty band, rest.sigma std (0: the truth)
     ('step_key', 5),       # 0 none yet, 1 fixed, 2 moving; and the set-point of the step
     ('step_from', 4),      # where the vehicle was when that set-point came [m, rad]
+    ('bands', 4),          # this period's rest band of x, y, z [m] and psi [rad]
 ))
-S_RESTING, S_CMD, S_SETPOINT, S_APPLIED, S_NU_BAND, S_STEP_KEY, S_STEP_FROM = (
+S_RESTING, S_CMD, S_SETPOINT, S_APPLIED, S_NU_BAND, S_STEP_KEY, S_STEP_FROM, S_BANDS = (
     REST_STATE.at(f) for f in REST_STATE.names)
 N_REST_STATE = REST_STATE.size
 
@@ -187,7 +188,8 @@ def bands_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray,
     each at most its settling band over ``rest.exit`` (module docstring). A fixed set-point
     not seen before starts a step from ``eta``, and so does a set-point that starts to move
     (``moving``); one that stops keeps the step its motion began, as a run's step is from
-    its start to the set-point where the trajectory ends."""
+    its start to the set-point where the trajectory ends. Written into the rest state's
+    ``bands`` (no array made each period) and returned as a view of it."""
     key = st[S_STEP_KEY:S_STEP_KEY + 5]
     changed = eta_d[0] != key[1] or eta_d[1] != key[2] or eta_d[2] != key[3] or \
         eta_d[3] != key[4]
@@ -204,11 +206,10 @@ def bands_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray,
         key[0] = _STEP_FIXED                # stopped: the step its motion began
         key[1:5] = eta_d[:4]
     start = st[S_STEP_FROM:S_STEP_FROM + 4]
-    out = np.empty(4)
+    out = st[S_BANDS:S_BANDS + 4]
     for i in range(4):
         step = wrap_kernel(eta_d[i] - start[i]) if i == 3 else eta_d[i] - start[i]
-        settle = max(0.05 * abs(step), BAND_FLOOR) / rp.exit
-        out[i] = min(rp.band_psi if i == 3 else rp.band, settle)
+        out[i] = min(rp.band_psi if i == 3 else rp.band, settling_band(step) / rp.exit)
     return out
 
 
@@ -256,7 +257,7 @@ def resting_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray,
     if st[S_RESTING] == 0.0:
         return False
     moving = moving_kernel(eta_d_dot)
-    b = bands_kernel(rp, st, eta, eta_d)
+    b = bands_kernel(rp, st, eta, eta_d, moving)
     far = abs(eta[0] - eta_d[0]) > rp.exit * b[0] or abs(eta[1] - eta_d[1]) > rp.exit * b[1] or \
         abs(eta[2] - eta_d[2]) > rp.exit * b[2] or \
         abs(wrap_kernel(eta[3] - eta_d[3])) > rp.exit * b[3]

@@ -87,7 +87,7 @@ import numpy as np
 from ..dynamics import wrap_kernel
 from ..jit import njit
 from ..layout import Layout
-from ..metrics import BAND_FLOOR
+from ..metrics import band as settling_band
 from ..rest import dead_band
 from .model import _pivot_at
 from .params import set_output_kernel
@@ -274,7 +274,7 @@ def _lateral_tol(lc: LineConstants, gs: np.ndarray, eta_d: np.ndarray, chi: floa
     tol = lc.c_tol
     sx, sy = abs(math.sin(chi)), abs(math.cos(chi))
     for step, share in ((eta_d[0] - gs[FROM_X], sx), (eta_d[1] - gs[FROM_Y], sy)):
-        half = 0.5 * max(0.05 * abs(step), BAND_FLOOR)
+        half = 0.5 * settling_band(step)
         if share * tol > half:
             tol = half / share
     return tol
