@@ -168,7 +168,8 @@ def test_the_world_integral_only_grows_along_the_bow():
     """At rest beside the target the lateral error is out of the thrust's reach: integrating
     it would wind up and, through the heading lead, swing the bow (seen as a limit cycle).
     (Station keeping's integral: the tracking, track_keep, holds a fixed set-point by default.)"""
-    g = ThrustDirectionGuidance(GuidanceParams(track_keep=0.0), mass=18.5, dt=0.01)
+    g = ThrustDirectionGuidance(GuidanceParams(track_keep=0.0), mass=18.5, dt=0.01,
+                                surge_limit=40.0)
     target = np.array([0.0, 0.0, 0.0, 0.0])
     eta = np.array([0.05, 0.08, 0.0, 0.0])           # 5 cm short, 8 cm to port, at rest
     for _ in range(3000):
@@ -179,7 +180,8 @@ def test_the_world_integral_only_grows_along_the_bow():
 def test_a_turn_on_the_spot_that_cannot_finish_gives_up_after_turn_timeout():
     """A bow that never settles (here: a yaw rate the gate never sees below turn_rate) must not
     hold the propeller off for ever."""
-    g = ThrustDirectionGuidance(GuidanceParams(turn_timeout=2.0), mass=18.5, dt=0.01)
+    g = ThrustDirectionGuidance(GuidanceParams(turn_timeout=2.0), mass=18.5, dt=0.01,
+                                surge_limit=40.0)
     target = np.array([10.0, 0.0, 0.0, 0.0])
     spinning = np.array([0.0, 0.0, 0.0, 0.2])          # turning at 0.2 rad/s all the time
     coasts = [g.step(np.zeros(4), spinning, target, np.zeros(4)).coast for _ in range(400)]

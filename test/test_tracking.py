@@ -62,7 +62,7 @@ def test_in_calm_water_case2_is_tracked_within_3_cm():
 def test_the_dither_is_what_steers_the_pivot_sideways():
     """With the bow near psi_d, only the surge-yaw dither pushes the pivot sideways: without
     its acceleration the calm case 2 is not tracked."""
-    _, e = _errors({'guidance.track_a_max': 1e-6}, CALM)
+    _, e = _errors({'guidance.track_a_share': 1e-6}, CALM)
     assert _rms(e)[1] > 0.5, _rms(e)
 
 

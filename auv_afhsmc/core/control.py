@@ -251,7 +251,7 @@ class ControlLaw:
         self.guidance = ThrustDirectionGuidance(
             gp, mass=model.M[0, 0], dt=dt, pivot=pivot, drift=drift,
             damping=(model.d_lin[0], model.d_quad[0], model.d_lin[1], model.d_quad[1]),
-            sway_mass=sway_mass(model.M_inv), line=line)
+            sway_mass=sway_mass(model.M_inv), line=line, surge_limit=self.limits[0])
         self.model_packed = pack_vehicle(model)
         #: the estimate's uncertainty band, in its standard deviations (``rest.sigma``)
         self.sigma_band = p('rest.sigma')

@@ -46,26 +46,31 @@ class ThrustDirectionGuidance:
 
     :param line: the constants of the line-of-sight guidance (:mod:`guidance.line`), which
         then steers instead (a vehicle with damped sway).
+    :param surge_limit: the surge force limit X_max [N], the unit of the guidance's
+        ``*_share`` parameters; required (positive).
 
-    :attr:`geo` is (mass, dt, x_P, y_P, drift, d_u, d_uq, d_v, d_vq, sway_mass, line mode
-    (0/1), line constants), as the kernel takes it.
+    :attr:`geo` is (mass, dt, x_P, y_P, drift, d_u, d_uq, d_v, d_vq, sway_mass,
+    X_max / mass, line mode (0/1), line constants), as the kernel takes it.
     """
 
     def __init__(self, params: GuidanceParams, mass: float, dt: float,
                  pivot: tuple = (0.0, 0.0), drift: float = 0.0,
                  damping: tuple = (1.0, 0.0, 1.0, 0.0), sway_mass: float = 1.0,
-                 line: 'LineConstants | None' = None) -> None:
+                 line: 'LineConstants | None' = None, *, surge_limit: float) -> None:
         self.p = GuidanceParams(*(float(v) for v in params))
         self.pivot = (float(pivot[0]), float(pivot[1]))
         self.mass = float(mass)
         self.dt = float(dt)
         self.drift = float(drift)
+        if not surge_limit > 0.0:
+            raise ValueError(f'surge_limit must be a positive force [N], got {surge_limit!r}')
         d = tuple(float(x) for x in damping)
         #: the line-of-sight guidance's constants, None: the thrust direction steers
         self.line = line
         lc = line if line is not None else LineConstants()
         self.geo = Geometry(self.mass, self.dt, self.pivot[0], self.pivot[1], self.drift,
                             d[0], d[1], d[2], d[3], float(sway_mass),
+                            float(surge_limit) / self.mass,
                             0.0 if line is None else 1.0, LineConstants(*(float(v) for v in lc)))
         self.reset()
 

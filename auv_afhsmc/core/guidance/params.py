@@ -34,15 +34,17 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
     ('wp_speed', 0.05, 'the waypoint counts as reached this slow [m/s]', schema.positive),
     ('k_v', 1.0, 'velocity-error gain [1/s]', schema.positive),
     ('k_i', 0.01, 'world-frame integral gain [1/s^2 per m s]', schema.non_negative),
-    ('i_max', 0.15, 'limit of the integral acceleration [m/s^2]', schema.non_negative),
+    ('i_share', 0.069375, 'limit of the integral acceleration, as a share of the surge '
+     'authority X_max / M_uu (the paper\'s 0.15 m/s^2) [-]', schema.non_negative),
     ('i_radius', 1.0, 'the integral runs only this close to the set-point [m]', schema.positive),
     ('i_speed', 0.1, 'the integral runs only this slow relative to the set-point [m/s]',
      schema.positive),
-    ('a_max', 0.6, 'limit of the demanded acceleration [m/s^2]', schema.positive),
-    ('a0', 0.027, 'along acceleration below which the small-demand heading lead fades out '
-     '(the paper\'s 0.5 N over its 18.5 kg) [m/s^2]', schema.positive),
-    ('a_big', 0.108, 'demanded acceleration above which the bow turns along it (2 N over '
-     '18.5 kg) [m/s^2]', schema.positive),
+    ('a_share', 0.2775, 'limit of the demanded acceleration, as a share of the surge authority '
+     '(the paper\'s 0.6 m/s^2, 11.1 N of its 40 N) [-]', schema.positive),
+    ('lead_share', 0.0125, 'along force below which the small-demand heading lead fades out, '
+     'as a share of the surge authority (the paper\'s 0.5 N of 40 N) [-]', schema.positive),
+    ('big_share', 0.05, 'demanded force above which the bow turns along it, as a share of the '
+     'surge authority (2 N of 40 N) [-]', schema.positive),
     ('lead_max', 1.5708, 'limit of the small-demand heading lead [rad]', schema.positive),
     ('k_psi', 3.0, 'heading gain [1/s]', schema.positive),
     ('r_max', 0.5, 'yaw-rate reference limit [rad/s]', schema.positive),
@@ -68,8 +70,8 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
     ('keep_k_m', 0.2, '... decay rate of the lateral drift it demands [1/s]', schema.positive),
     ('keep_v0', 0.002, '... drift at which its dither has 3/4 of its amplitude [m/s]',
      schema.positive),
-    ('keep_a0', 0.0054, '... along acceleration below which its lead fades (0.1 N over '
-     '18.5 kg) [m/s^2]', schema.positive),
+    ('keep_share', 0.0025, '... along force below which its lead fades, as a share of the '
+     'surge authority (0.1 N of 40 N) [-]', schema.positive),
     ('dither_amp', 0.1, '... amplitude of its along-track dither [m]', schema.non_negative),
     ('dither_period', 20.0, '... period of its dither [s]', schema.positive),
     ('cur_v0', 0.03, 'a current estimated this fast turns station keeping downstream '
@@ -106,16 +108,17 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
      schema.positive),
     ('track_tilt', 0.04, '... tilt amplitude of the dither [rad]', schema.positive),
     ('track_w_d', 4.0, '... dither frequency, above the waves\' [rad/s]', schema.positive),
-    ('track_a_max', 0.5, '... limit of the dither\'s acceleration amplitude [m/s^2]',
-     schema.positive),
+    ('track_a_share', 0.23125, '... limit of the dither\'s acceleration amplitude, as a share '
+     'of the surge authority (the paper\'s 0.5 m/s^2) [-]', schema.positive),
     ('track_lever', 1.0, '... share of the pivot\'s wave motion the turn takes out of the body '
      'origin\'s (0: none) [-]', schema.non_negative),
     ('track_lever_max', 0.3, '... limit of that turn [rad]', schema.positive),
     ('track_lever_ramp', 60.0, '... which fades in over this once tracking begins [s]',
      schema.non_negative),
     ('track_off_max', 0.4, '... limit of the heading offset in all [rad]', schema.positive),
-    ('track_a_ref', 0.001, '... lateral demand below which the dither\'s tilt shrinks with it, '
-     'so at rest it stops (0: a fixed tilt) [m/s^2]', schema.non_negative),
+    ('track_ref_share', 0.0004625, '... lateral demand below which the dither\'s tilt shrinks '
+     'with it, so at rest it stops, as a share of the surge authority (the paper\'s 1 mm/s^2; '
+     '0: a fixed tilt) [-]', schema.non_negative),
     ('track_keep', 0.0, 'tracking also holds a fixed set-point within this once the legs are '
      'done, the heading held in a current, instead of station keeping, which weathervanes but '
      'comes to rest (0: off) [m]',

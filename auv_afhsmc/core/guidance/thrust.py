@@ -26,7 +26,7 @@ guided by three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) 
    error dies first and the vehicle arrives along L.
 2. Desired world acceleration: the field's own rate along the motion (the deceleration of the
    approach), velocity feedback, and a bounded integral (a steady current or model error),
-   limited to a_max. The integral runs only within i_radius of the set-point and slower than
+   limited to a_share of the surge authority. The integral runs only within i_radius of the set-point and slower than
    i_speed relative to it, so it does not wind up on the approach, and it integrates only the
    error along the bow b, the direction the thrust acts in:
 
@@ -37,15 +37,16 @@ guided by three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) 
    quadrotor's thrust vector, in the plane). With F_a, F_l the components of F along and
    across psi_d:
 
-       lead    = atan(F_l F_a / (F_a^2 + (m a0)^2))        small demand: the tilt that turns
+       lead    = atan(F_l F_a / (F_a^2 + F0^2))            small demand: the tilt that turns
                                                            an along force into a lateral one
        psi_F   = arg(+-F), the end nearer psi_d             large demand (astern when nearer,
                                                            with hysteresis)
-       w       = q / (1 + q),   q = (|F| / (m a_big))^4
+       w       = q / (1 + q),   q = (|F| / F_big)^4
        psi_ref = psi_d + (1 - w) lead + w wrap(psi_F - psi_d)
        r_ref   = psi_d_dot + k_psi wrap(psi_ref - psi)    (limited to r_max)
 
-   Near the set-point a demand of a few newtons therefore never swings the bow across: a
+   with F0 = lead_share X_max and F_big = big_share X_max, shares of the surge authority.
+   Near the set-point a demand of a few per cent of it therefore never swings the bow across: a
    lateral correction there waits for an along force to tilt, instead of turning 90 degrees.
    The surge channel gets the bow component of a_d as its acceleration reference, cut while
    the bow is still turning: u_dot_ref = align a_d . b + r v_P, the body-frame rate of the
@@ -66,7 +67,7 @@ guided by three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) 
 
    - v_k itself changes only by an along force on a tilted bow. While there is drift to
      remove (|v_k| against keep_v0), an along-track dither of dither_amp moves the set-point
-     along L, and the lead of stage 3 (with a0 = keep_a0) tilts the bow in step with the
+     along L, and the lead of stage 3 (with F0 from keep_share) tilts the bow in step with the
      dither's along force towards the demand a_n = -keep_k_m v_k, so on average it pushes
      sideways against v_k. The lateral part of a_d is that demand alone.
 
@@ -133,6 +134,7 @@ def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray
     """
     mass, dt, px, py, drift = geo.mass, geo.dt, geo.px, geo.py, geo.drift
     d_u, d_uq, d_v, d_vq, m_v = geo.d_u, geo.d_uq, geo.d_v, geo.d_vq, geo.m_v
+    a_x = geo.a_x                                    # surge authority [m/s^2]
     psi = eta[3]
     u, v, r = nu[0], nu[1], nu[3]
     cp, sp = math.cos(psi), math.sin(psi)
@@ -224,7 +226,7 @@ def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray
         e_b = (ex - s_off * tx) * cp + (ey - s_off * ty) * sp
         gs[_INT_X] += e_b * cp * dt
         gs[_INT_Y] += e_b * sp * dt
-    i_lim = p.i_max / p.k_i if p.k_i > 0 else 0.0
+    i_lim = p.i_share * a_x / p.k_i if p.k_i > 0 else 0.0
     n_int = math.hypot(gs[_INT_X], gs[_INT_Y])
     if n_int > i_lim:
         gs[_INT_X] *= i_lim / n_int
@@ -232,9 +234,10 @@ def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray
     adx = fdx + p.k_v * (vfx - vx) - p.k_i * gs[_INT_X]
     ady = fdy + p.k_v * (vfy - vy) - p.k_i * gs[_INT_Y]
     n_a = math.hypot(adx, ady)
-    if n_a > p.a_max:
-        adx *= p.a_max / n_a
-        ady *= p.a_max / n_a
+    a_max = p.a_share * a_x
+    if n_a > a_max:
+        adx *= a_max / n_a
+        ady *= a_max / n_a
     # 3. heading. For a large demand: along a_d (the net force of a puck whose drag acts
     # along its bow too), on the bow or astern, whichever is nearer psi_d. For a small one:
     # psi_d plus the lead that turns the along-psi_d force F_a into the lateral one F_l,
@@ -249,15 +252,15 @@ def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray
     fx, fy = mass * adx, mass * ady
     f_a, f_l = fx * tx + fy * ty, fx * nx + fy * ny
     f = math.hypot(f_a, f_l)
-    # the thresholds are accelerations times the surge inertia: the same for any vehicle's
-    # size (as forces, tuned to the paper's 18.5 kg, a 130 kg vehicle swung its bow along a
+    # the thresholds are shares of the surge authority: the same for any vehicle's size and
+    # thrust (as forces, tuned to the paper's 18.5 kg, a 130 kg vehicle swung its bow along a
     # demand 7 times smaller)
-    f0 = (p.keep_a0 if keep else p.a0) * mass
+    f0 = (p.keep_share if keep else p.lead_share) * a_x * mass
     lead = math.atan(f_l * f_a / (f_a * f_a + f0 * f0))
     lead = max(-p.lead_max, min(p.lead_max, lead))
     off = lead
     # in station keeping, wave forces would swing the bow back and forth along the demand
-    q = 0.0 if keep else (f / (p.a_big * mass)) ** 4
+    q = 0.0 if keep else (f / (p.big_share * a_x * mass)) ** 4
     if q > 1e-9:
         psi_a = math.atan2(fy, fx)
         margin = p.hysteresis if gs[_REVERSE] != 0.0 else -p.hysteresis

@@ -72,10 +72,11 @@ def _track_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, psi: float, nu:
     if not hold and far < 0.5:
         gs[_T_IC] += c_l * dt
     a_n = arx * nx + ary * ny - 3.0 * w * w * c_l - 3.0 * w * v_l - w * w * w * gs[_T_IC]
-    if p.track_a_ref > 0.0:
+    if p.track_ref_share > 0.0:
         # a small demand tilts less (and accelerates as much): at rest the dither stops
-        th_d *= min(1.0, abs(a_n) / p.track_a_ref)
-    amp = max(-p.track_a_max, min(p.track_a_max, 2.0 * a_n / th_d)) if th_d > 0.0 else 0.0
+        th_d *= min(1.0, abs(a_n) / (p.track_ref_share * geo.a_x))
+    a_lim = p.track_a_share * geo.a_x
+    amp = max(-a_lim, min(a_lim, 2.0 * a_n / th_d)) if th_d > 0.0 else 0.0
     ph = gs[_T_PH]
     gs[_T_PH] = ph + w_d * dt
     a_dith = amp * math.sin(ph)
