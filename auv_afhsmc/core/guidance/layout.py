@@ -45,7 +45,6 @@ class Geometry(NamedTuple):
     d_v: float             # sway damping, linear and quadratic
     d_vq: float
     m_v: float             # sway's effective mass [kg] (model.sway_mass)
-    a_x: float             # surge authority X_max / M_11 [m/s^2]: the unit of the
-                           # guidance's accelerations (the *_share parameters)
+    a_x: float             # surge authority X_max / M_11 [m/s^2], the *_share parameters' unit
     line: float            # 1: the line-of-sight guidance steers (damped sway), 0: the thrust
     lc: LineConstants      # direction; the line guidance's constants

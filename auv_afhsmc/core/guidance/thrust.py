@@ -26,9 +26,9 @@ guided by three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) 
    error dies first and the vehicle arrives along L.
 2. Desired world acceleration: the field's own rate along the motion (the deceleration of the
    approach), velocity feedback, and a bounded integral (a steady current or model error),
-   limited to a_share of the surge authority. The integral runs only within i_radius of the set-point and slower than
-   i_speed relative to it, so it does not wind up on the approach, and it integrates only the
-   error along the bow b, the direction the thrust acts in:
+   limited to a_share of the surge authority. The integral runs only within i_radius of the
+   set-point and slower than i_speed relative to it, so it does not wind up on the approach,
+   and it integrates only the error along the bow b, the direction the thrust acts in:
 
        a_d = dV_f/dt + k_v (V_f - V) - k_i int((e . b) b)
 
