@@ -62,7 +62,7 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
      schema.non_negative),
     ('final_tilt', 0.2, 'the same limit on the final leg [rad]', schema.non_negative),
     ('final_radius', 1.0, '... until this close to the target [m]', schema.non_negative),
-    ('keep_radius', 0.5, 'station keeping within this of a fixed set-point (0: off) [m]',
+    ('keep_radius', 0.3, 'station keeping within this of a fixed set-point (0: off) [m]',
      schema.non_negative),
     ('keep_k_n', 0.1, '... rate of its lateral error through the turn drift [1/s]',
      schema.positive),
@@ -73,7 +73,7 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
     ('keep_share', 0.0025, '... along force below which its lead fades, as a share of the '
      'surge authority (0.1 N of 40 N) [-]', schema.positive),
     ('dither_amp', 0.1, '... amplitude of its along-track dither [m]', schema.non_negative),
-    ('dither_period', 20.0, '... period of its dither [s]', schema.positive),
+    ('dither_period', 12.0, '... period of its dither [s]', schema.positive),
     ('cur_v0', 0.03, 'a current estimated this fast turns station keeping downstream '
      '(0: never) [m/s]', schema.non_negative),
     ('cur_tau', 30.0, '... time constant of that estimate [s]', schema.positive),
