@@ -310,9 +310,9 @@ def test_the_line_guidance_is_chosen_by_the_sway_time_constant():
 def test_a_puck_without_turn_drift_is_steered_by_the_line():
     """The thrust direction holds a set-point through the turn drift. Table 3's, -0.051 m/s
     per rad, moves the pivot across 0.5 m at the tilt limit in 33 s (keep_radius, 0.3 m, in
-    20 s), within puck_tau (60 s). With the CG on the origin and no sway-yaw coupling (Y_r, N_v_dot) the
-    drift is zero, the hold could not move the vehicle sideways, and the line steers it,
-    though its sway is as slow."""
+    20 s), within puck_tau (60 s). With the CG on the origin and no sway-yaw coupling (Y_r,
+    N_v_dot) the drift is zero, the hold could not move the vehicle sideways, and the line
+    steers it, though its sway is as slow."""
     cfg = run_config('case1')['controller']
     m = VehicleParams.from_dict(schema.section(cfg, 'model'))
     args = (m.M, m.d_lin, m.d_quad, turn_drift(m.M_inv, m.d_lin, m.d_vr))
