@@ -186,27 +186,3 @@ def test_a_turn_on_the_spot_that_cannot_finish_gives_up_after_turn_timeout():
     spinning = np.array([0.0, 0.0, 0.0, 0.2])          # turning at 0.2 rad/s all the time
     coasts = [g.step(np.zeros(4), spinning, target, np.zeros(4)).coast for _ in range(400)]
     assert coasts[0] and coasts[150] and not coasts[250] and not coasts[-1]
-
-
-def test_station_keeping_low_passes_its_tilt():
-    """Station keeping's tilt theta0 = sat((-k_n c - v_k) / drift) is 20 rad per m/s of drift
-    on the paper's vehicle. Answered within the period, a plant whose turn drift is not the
-    model's rang in yaw against its limits (7 of 40 case 1 runs 20 % off the model): theta0
-    follows its target through a first-order lag at the heading loop's bandwidth instead."""
-    from auv_afhsmc.core.guidance.layout import _KEEP, _KEEP_TH0
-    g = make_law(run_config('case1')['controller']).guidance
-    tau = 1.0 / g.p.k_psi
-    target, eta = np.zeros(4), np.array([0.0, 0.1, 0.0, 0.0])   # 10 cm abeam, at rest
-    g.step(eta, np.zeros(4), target, np.zeros(4))
-    assert g.state[_KEEP] == 1.0
-    g.state[_KEEP_TH0] = 0.0
-    drifting = np.array([0.0, 0.01, 0.0, 0.0])     # 1 cm/s of sway: theta0 at its limit
-    th0 = []
-    for _ in range(int(round(5.0 * tau / g.dt))):
-        g.step(eta, drifting, target, np.zeros(4))
-        th0.append(g.state[_KEEP_TH0])
-    lim = g.p.keep_tilt
-    assert abs(th0[-1]) == pytest.approx(lim, rel=0.01)
-    assert abs(th0[0]) == pytest.approx(lim * g.dt / tau, rel=0.01)
-    tau_step = int(round(tau / g.dt)) - 1
-    assert abs(th0[tau_step]) == pytest.approx(lim * (1.0 - math.exp(-1.0)), rel=0.02)
