@@ -186,3 +186,55 @@ def test_a_turn_on_the_spot_that_cannot_finish_gives_up_after_turn_timeout():
     spinning = np.array([0.0, 0.0, 0.0, 0.2])          # turning at 0.2 rad/s all the time
     coasts = [g.step(np.zeros(4), spinning, target, np.zeros(4)).coast for _ in range(400)]
     assert coasts[0] and coasts[150] and not coasts[250] and not coasts[-1]
+
+
+def test_station_keeping_low_passes_its_tilt():
+    """Station keeping's tilt theta0 = sat((-k_n c - v_k) / drift) is 20 rad per m/s of drift
+    on the paper's vehicle. Answered within the period, a plant whose turn drift is not the
+    model's rang in yaw against its limits (7 of 40 case 1 runs 20 % off the model): theta0
+    follows its target through a first-order lag at the heading loop's bandwidth instead."""
+    from auv_afhsmc.core.guidance.layout import _KEEP, _KEEP_TH0
+    g = make_law(run_config('case1')['controller']).guidance
+    tau = 1.0 / g.p.k_psi
+    target, eta = np.zeros(4), np.array([0.0, 0.1, 0.0, 0.0])   # 10 cm abeam, at rest
+    g.step(eta, np.zeros(4), target, np.zeros(4))
+    assert g.state[_KEEP] == 1.0
+    g.state[_KEEP_TH0] = 0.0
+    drifting = np.array([0.0, 0.01, 0.0, 0.0])     # 1 cm/s of sway: theta0 at its limit
+    th0 = []
+    for _ in range(int(round(5.0 * tau / g.dt))):
+        g.step(eta, drifting, target, np.zeros(4))
+        th0.append(g.state[_KEEP_TH0])
+    lim = g.p.keep_tilt
+    assert abs(th0[-1]) == pytest.approx(lim, rel=0.01)
+    assert abs(th0[0]) == pytest.approx(lim * g.dt / tau, rel=0.01)
+    tau_step = int(round(tau / g.dt)) - 1
+    assert abs(th0[tau_step]) == pytest.approx(lim * (1.0 - math.exp(-1.0)), rel=0.02)
+
+
+@pytest.mark.parametrize('far', (False, True))
+def test_a_weak_current_turns_the_vane_only_for_a_hold_that_left_the_tolerance(far):
+    """An estimate above cur_v_weak for cur_weak_persist enters the weathervane only if the
+    hold left HOLD_TOL of its goal meanwhile (once, 3 cm beyond it). A hold that kept within
+    it meets the current already, and the vane's turn moves the goal by up to 1.4 m, which a
+    current so weak hardly brings back (2 of 8 holds lost at 0.01 m/s)."""
+    from auv_afhsmc.core.guidance.current import _current_kernel, HOLD_TOL
+    from auv_afhsmc.core.guidance.layout import _CUR, _X_CMD, _X_LP, N_STATE
+    p = GuidanceParams()
+    dt, d_u, d_v, m_v = 0.05, 6.53, 0.08, 19.35
+    u_c = 0.5 * (p.cur_v_weak + p.cur_v0)               # between the two thresholds [m/s]
+    gs = np.zeros(N_STATE)
+    gs[_X_CMD] = gs[_X_LP] = -d_u * u_c                 # the surge force that balances it
+    n = int(round((p.cur_settle + 2.0 * p.cur_weak_persist) / dt))
+    spike = int(round((p.cur_settle + 10.0) / dt))
+    entered = None
+    for k in range(n):
+        dist = HOLD_TOL + 0.03 if far and k == spike else 0.5 * HOLD_TOL
+        if _current_kernel(p, (dt, d_u, 0.0, d_v, 0.0, m_v), gs, 0.0, 0.0, 0.0, 0.0, dist):
+            entered = k * dt
+            break
+    if far:
+        assert entered == pytest.approx(p.cur_weak_persist, abs=1.0)
+        assert gs[_CUR] == 1.0
+    else:
+        assert entered is None

@@ -117,7 +117,7 @@ def test_case1_holds_position_and_heading_in_steady_currents_from_any_direction(
     assert not bad, bad
 
 
-@pytest.mark.parametrize('speed', (0.006, 0.01, 0.02, 0.1))
+@pytest.mark.parametrize('speed', (0.006, 0.01, 0.02, 0.03, 0.1))
 def test_station_keeping_holds_position_in_steady_currents_from_any_direction(speed):
     """The default hold: position within 5 cm over the last 5 s of 400 s from 8 directions
     (vehicles.md's current criterion), the bow weathervaned where the current needs it."""
@@ -131,11 +131,13 @@ def test_station_keeping_holds_position_in_steady_currents_from_any_direction(sp
     assert not bad, bad
 
 
-@pytest.mark.parametrize('speed', (0.03, 0.3))
+@pytest.mark.parametrize('speed', (0.05, 0.3))
 def test_station_keeping_weathervanes_in_a_current_with_the_tracking_off(speed):
     """guidance.track_keep 0: the station keeping of before finds the current and turns the
     bow downstream along the flow (within 0.6 rad: the vane steers by its angle off the
-    flow), with the body origin on the target."""
+    flow), with the body origin on the target. Above cur_v0 (0.03 m/s): below it the weak
+    threshold turns the vane only for a hold that left HOLD_TOL, and a hold within it keeps
+    its heading (the test above holds 0.03 m/s)."""
     bad = []
     for direction in DIRECTIONS:
         cfg = run_config('case1', overrides={

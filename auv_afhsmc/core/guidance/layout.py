@@ -16,12 +16,13 @@ STATE = Layout('thrust-direction guidance state', (
     'wp_set', 'wp_x', 'wp_y', 'turning', 'turn_time', 'wp_bearing', 'wp_astern', 'phase', 'keep',
     'x_cmd', 'x_lp', 'eps_lp', 'vx_prev', 'vy_prev', 'obs_set', 'cur', 'vane', 'obs_t', 'a_pred',
     'det_t', 'weak_t', 'thr', 'kept', 'track', 'tf_x', 'tf_vx', 'tf_y', 'tf_vy', 't_ic', 't_is',
-    't_ph', 't_vdx', 't_vdy', 't_time', 't_arx', 't_ary', ('line', line.N_STATE)))
+    't_ph', 't_vdx', 't_vdy', 't_time', 't_arx', 't_ary', 'keep_th0', 'weak_far',
+    ('line', line.N_STATE)))
 (_INT_X, _INT_Y, _UREF, _UREF_SET, _REVERSE, _KEY_KIND, _KEY_X, _KEY_Y, _KEY_PSI, _WP_SET, _WP_X,
  _WP_Y, _TURNING, _TURN_TIME, _WP_BEARING, _WP_ASTERN, _PHASE, _KEEP, _X_CMD, _X_LP, _EPS_LP,
  _VX_PREV, _VY_PREV, _OBS_SET, _CUR, _VANE, _OBS_T, _A_PRED, _DET_T, _WEAK_T, _THR, _KEPT, _TRACK,
  _TF_X, _TF_VX, _TF_Y, _TF_VY, _T_IC, _T_IS, _T_PH, _T_VDX, _T_VDY, _T_TIME, _T_ARX, _T_ARY,
- _LINE) = (STATE.at(f) for f in STATE.names)
+ _KEEP_TH0, _WEAK_FAR, _LINE) = (STATE.at(f) for f in STATE.names)
 N_STATE = STATE.size
 #: time constant of the tracked set-point's acceleration estimate [s]: a generator's rate held
 #: between its messages (20 Hz) makes the difference of two periods a spike every fourth

@@ -83,7 +83,8 @@ PARAMETERS: Tuple[Tuple[str, float, str, Callable[[Any], Any]], ...] = (
      schema.non_negative),
     ('cur_v_weak', 0.008, '... or past this weaker threshold (0: none) [m/s]',
      schema.non_negative),
-    ('cur_weak_persist', 120.0, '... this long in a row [s]', schema.non_negative),
+    ('cur_weak_persist', 120.0, '... this long in a row, the hold 5 cm off its goal at some '
+     'time in it [s]', schema.non_negative),
     ('keep_k_b', 0.5, '... bow turn off the flow per metre of lateral error [rad/m]',
      schema.non_negative),
     ('keep_tau_b', 10.0, '... lateral speed counted with that error, times this [s]',

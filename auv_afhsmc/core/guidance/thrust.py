@@ -114,7 +114,7 @@ from ..jit import njit
 from .current import _current_kernel
 from .layout import (_A_PRED, _CUR, _INT_X, _INT_Y, _KEEP, _KEPT, _KEY_KIND, _KEY_MOVING,
                      _KEY_STATIC, _OBS_SET, _PHASE, _REVERSE, _TRACK, _TURN_TIME, _TURNING,
-                     _UREF, _UREF_SET, _VANE, _WP_SET, _X_CMD, _X_LP)
+                     _UREF, _UREF_SET, _VANE, _WP_SET, _X_CMD, _X_LP, _KEEP_TH0)
 from .legs import _leg_kernel
 from .model import _pivot_at
 from .params import GuidanceParams, set_output_kernel
@@ -181,7 +181,8 @@ def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray
     cur = False
     b_c = 0.0
     if keep and p.cur_v0 > 0.0:
-        cur = _current_kernel(p, (dt, d_u, d_uq, d_v, d_vq, m_v), gs, psi, vx, vy, psid)
+        cur = _current_kernel(p, (dt, d_u, d_uq, d_v, d_vq, m_v), gs, psi, vx, vy, psid,
+                              dist)
         if cur:
             sgn = 1.0 if gs[_X_LP] <= 0.0 else -1.0       # thrust astern: the bow downstream
             v_n = vx * nx + vy * ny
@@ -290,7 +291,14 @@ def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray
         th0 = 0.0
         if drift != 0.0:
             th0 = max(-lim, min(lim, (-p.keep_k_n * c - v_k) / drift))
-        off = (b_c if cur else th0) + max(-lim, min(lim, lead))
+        # low-passed at the heading loop's bandwidth k_psi: theta0 is 1 / drift (20 rad per
+        # m/s on the paper's vehicle) times v_k, and answered within the period, a plant
+        # whose turn drift is not the model's rang in yaw against its limits at 1 Hz (7 of 40
+        # case 1 runs of the paper's vehicle 20 % off the model)
+        gs[_KEEP_TH0] += min(1.0, dt * p.k_psi) * (th0 - gs[_KEEP_TH0])
+        off = (b_c if cur else gs[_KEEP_TH0]) + max(-lim, min(lim, lead))
+    else:
+        gs[_KEEP_TH0] = 0.0
     coast = gs[_TURNING] != 0.0
     if coast:
         off = 0.0
