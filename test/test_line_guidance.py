@@ -250,3 +250,31 @@ def test_a_final_heading_opposite_the_bearing_turns_at_the_target():
     gs = np.zeros(lg.N_STATE)
     _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO, target=np.array([10.0, 0.0, -2.0, 1.2]))
     assert gs[lg.LINE_PSI] == 1.2 and gs[lg.PHASE] == lg.APPROACH
+
+
+@pytest.mark.parametrize('case', ('carried', 'still', 'left', 'unsettled'))
+def test_spent_and_carried_off_by_a_weak_current_the_hold_turns_upstream(case):
+    """Stopped at the target with its re-approaches spent, a vehicle carried past CARRIED
+    re-approach tolerances across L by a current under cur_v0 drifted off with it (a REMUS 100
+    3.6 m in 200 s of 0.02 m/s): a settled estimate past WEAK cur_v0 now turns the hold
+    upstream, and it ends under half the speed it entered at. Not without drift (still), not
+    while re-approaches are left, not on an estimate that has not run three time constants."""
+    gs = np.zeros(lg.N_STATE)
+    _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO)
+    gs[lg.PHASE], gs[lg.UREF], gs[lg.UREF_SET] = lg.FINAL, 0.0, 1.0
+    gs[lg.N_RE] = LC.n_re - 1.0 if case == 'left' else LC.n_re
+    weak = 0.3 * LC.cur_v0                                     # flowing towards +y [m/s]
+    gs[lg.CUR_X], gs[lg.CUR_Y] = 0.0, 0.0 if case == 'still' else weak
+    gs[lg.CUR_T] = 0.0 if case == 'unsettled' else 100.0
+    c = (lg.CARRIED + 0.5) * LC.c_tol
+    _step(gs, [10.0, c, -2.0, 0.0], ZERO)                      # at rest on the target, abeam
+    if case == 'carried':
+        assert gs[lg.CUR_ON] == 1.0 and gs[lg.CUR_THR] == pytest.approx(weak, rel=0.01)
+        go = _step(gs, [10.0, c, -2.0, 0.0], ZERO)
+        assert abs(go[3] + math.pi / 2) < 0.3                  # the bow upstream, LOS on c
+        gs[lg.PHASE] = lg.FINAL
+        for _ in range(6000):                                  # under half: no more
+            lg._current(LC, gs, 0.0, 0.0, 0.4 * weak, 0.0, True)
+        assert gs[lg.CUR_ON] == 0.0
+    else:
+        assert gs[lg.CUR_ON] == 0.0

@@ -101,14 +101,15 @@ from .params import set_output_kernel
 #: of the final leg's line L [rad] (the bearing to the target, or its heading), whether the
 #: final leg brakes (0/1), the std of the surge speed given (0 for the truth) [m/s], where
 #: the body origin was when the step began (the fixed set-point came, or the motion that
-#: ended at it began) [m]
+#: ended at it began) [m], the current the hold weathervaned at (it ends under half it) [m/s]
 FIELDS = ('key_set', 'key_x', 'key_y', 'key_psi', 'phase', 'wp_x', 'wp_y', 'u_ref',
           'u_ref_set', 'n_re', 'goal_s', 'arrived', 'x_lp', 'cur_x', 'cur_y', 'cur_on',
-          'cur_t', 'u_prev', 'udot_lp', 'line_psi', 'braking', 'sd_u', 'from_x', 'from_y')
+          'cur_t', 'u_prev', 'udot_lp', 'line_psi', 'braking', 'sd_u', 'from_x', 'from_y',
+          'cur_thr')
 STATE = Layout('line guidance state', FIELDS)
 (KEY_SET, KEY_X, KEY_Y, KEY_PSI, PHASE, WP_X, WP_Y, UREF, UREF_SET, N_RE,
  GOAL_S, ARRIVED, X_LP, CUR_X, CUR_Y, CUR_ON, CUR_T, U_PREV, UDOT_LP,
- LINE_PSI, BRAKING, SD_U, FROM_X, FROM_Y) = (STATE.at(f) for f in STATE.names)
+ LINE_PSI, BRAKING, SD_U, FROM_X, FROM_Y, CUR_THR) = (STATE.at(f) for f in STATE.names)
 N_STATE = STATE.size
 #: phases
 APPROACH, FINAL, PURSUIT = 0.0, 1.0, 2.0
@@ -124,6 +125,12 @@ CREEP = 0.05
 #: the braking ends once the vehicle's speed falls this share of the cruise speed below the
 #: final leg's speed profile (the hysteresis of the braking decision) [-]
 BRAKE_OFF = 0.05
+#: a vehicle stopped at the target with its re-approaches spent, carried past this many
+#: re-approach tolerances across L by a current its estimate puts past ``WEAK`` cur_v0, holds
+#: upstream of it (the weathervane) however weak: left alone it drifted off with the flow
+#: (a REMUS 100 3.6 m in 200 s of a 0.02 m/s current) [-]
+CARRIED = 4.0
+WEAK = 0.1
 
 
 class LineConstants(NamedTuple):
@@ -260,8 +267,8 @@ def _current(lc: LineConstants, gs: np.ndarray, psi: float, u: float, v: float,
     if gs[CUR_T] * lc.k_cur < 3.0 * lc.dt:
         return                          # not yet three time constants: it may still be settling
     if gs[CUR_ON] == 0.0 and speed > lc.cur_v0:
-        gs[CUR_ON] = 1.0
-    elif gs[CUR_ON] != 0.0 and speed < 0.5 * lc.cur_v0:
+        gs[CUR_ON], gs[CUR_THR] = 1.0, lc.cur_v0
+    elif gs[CUR_ON] != 0.0 and speed < 0.5 * gs[CUR_THR]:
         gs[CUR_ON] = 0.0
 
 
@@ -391,6 +398,11 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
                 gs[N_RE] += 1.0
                 gs[GOAL_S] = -lc.D_re
                 gs[ARRIVED] = 0.0
+            elif abs(c) > CARRIED * tol:
+                # spent, and carried on: a current past WEAK cur_v0 is held upstream
+                speed = math.hypot(gs[CUR_X], gs[CUR_Y])
+                if speed > WEAK * lc.cur_v0 and gs[CUR_T] * lc.k_cur >= 3.0 * lc.dt:
+                    gs[CUR_ON], gs[CUR_THR] = 1.0, speed
     if gs[UREF_SET] == 0.0:
         gs[UREF], gs[UREF_SET] = u, 1.0
     # braking: the vehicle's own speed past the final leg's profile (below cruise), off again
