@@ -278,3 +278,23 @@ def test_spent_and_carried_off_by_a_weak_current_the_hold_turns_upstream(case):
         assert gs[lg.CUR_ON] == 0.0
     else:
         assert gs[lg.CUR_ON] == 0.0
+
+
+def test_the_upstream_hold_follows_the_estimate_through_a_slower_lag():
+    """The hold's line starts on the estimate's upstream direction and follows a change of it
+    through a first-order lag of SLOW estimate time constants: in a weak flow the vehicle's own
+    motion moves the estimate, and a line that followed it at once swung the bow."""
+    gs = np.zeros(lg.N_STATE)
+    _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO)
+    gs[lg.PHASE], gs[lg.CUR_ON], gs[lg.CUR_X], gs[lg.CUR_Y] = lg.FINAL, 1.0, 0.0, 0.1
+    pose = [10.0, 0.0, -2.0, -math.pi / 2]
+    assert _step(gs, pose, ZERO)[3] == pytest.approx(-math.pi / 2, abs=1e-6)
+    gs[lg.CUR_X], gs[lg.CUR_Y] = -0.1, 0.0          # the estimate turns: now towards -x
+    tau = lg.SLOW * LC.dt / LC.k_cur                 # the hold's time constant [s]
+    n = int(round(tau / LC.dt))
+    for _ in range(n):
+        gs[lg.CUR_X], gs[lg.CUR_Y] = -0.1, 0.0       # held there (the kernel does not run it)
+        _step(gs, pose, ZERO)
+    hx, hy = gs[lg.HOLD_X], gs[lg.HOLD_Y]
+    assert hx == pytest.approx(-0.1 * (1.0 - math.exp(-1.0)), rel=0.01)
+    assert hy == pytest.approx(0.1 * math.exp(-1.0), rel=0.01)

@@ -101,15 +101,17 @@ from .params import set_output_kernel
 #: of the final leg's line L [rad] (the bearing to the target, or its heading), whether the
 #: final leg brakes (0/1), the std of the surge speed given (0 for the truth) [m/s], where
 #: the body origin was when the step began (the fixed set-point came, or the motion that
-#: ended at it began) [m], the current the hold weathervaned at (it ends under half it) [m/s]
+#: ended at it began) [m], the current the hold weathervaned at (it ends under half it)
+#: [m/s], and the estimate the upstream hold's line follows (``SLOW``) [m/s]
 FIELDS = ('key_set', 'key_x', 'key_y', 'key_psi', 'phase', 'wp_x', 'wp_y', 'u_ref',
           'u_ref_set', 'n_re', 'goal_s', 'arrived', 'x_lp', 'cur_x', 'cur_y', 'cur_on',
           'cur_t', 'u_prev', 'udot_lp', 'line_psi', 'braking', 'sd_u', 'from_x', 'from_y',
-          'cur_thr')
+          'cur_thr', 'hold_x', 'hold_y')
 STATE = Layout('line guidance state', FIELDS)
 (KEY_SET, KEY_X, KEY_Y, KEY_PSI, PHASE, WP_X, WP_Y, UREF, UREF_SET, N_RE,
  GOAL_S, ARRIVED, X_LP, CUR_X, CUR_Y, CUR_ON, CUR_T, U_PREV, UDOT_LP,
- LINE_PSI, BRAKING, SD_U, FROM_X, FROM_Y, CUR_THR) = (STATE.at(f) for f in STATE.names)
+ LINE_PSI, BRAKING, SD_U, FROM_X, FROM_Y, CUR_THR, HOLD_X,
+ HOLD_Y) = (STATE.at(f) for f in STATE.names)
 N_STATE = STATE.size
 #: phases
 APPROACH, FINAL, PURSUIT = 0.0, 1.0, 2.0
@@ -131,6 +133,11 @@ BRAKE_OFF = 0.05
 #: (a REMUS 100 3.6 m in 200 s of a 0.02 m/s current) [-]
 CARRIED = 4.0
 WEAK = 0.1
+#: the upstream hold's line follows the current's estimate through a further lag of this many
+#: of its time constants: in a weak flow the vehicle's own motion moves the estimate's
+#: direction, and a line that followed it at once swung the bow by +-0.7 rad with a period of
+#: 80 s (0.023 m/s, weak_currents run 11); 2-5 measured alike, 10 and 20 worse [-]
+SLOW = 3.0
 
 
 class LineConstants(NamedTuple):
@@ -321,10 +328,17 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
             abs(nu[3]) < 0.1 * lc.r_max
         _current(lc, gs, psi, u, v, x_cmd, steady)
     weathervane = gs[CUR_ON] != 0.0 and gs[PHASE] == FINAL
+    if gs[CUR_ON] == 0.0:
+        gs[HOLD_X] = gs[HOLD_Y] = 0.0
     if weathervane:
         # in a current the only rest has the bow into the flow: the hold's line turns
         # upstream through the target, and the flow past the bow is the LOS's speed
-        psid = math.atan2(-gs[CUR_Y], -gs[CUR_X])
+        if gs[HOLD_X] == 0.0 and gs[HOLD_Y] == 0.0:
+            gs[HOLD_X], gs[HOLD_Y] = gs[CUR_X], gs[CUR_Y]
+        k_h = lc.k_cur / SLOW
+        gs[HOLD_X] += (gs[CUR_X] - gs[HOLD_X]) * k_h
+        gs[HOLD_Y] += (gs[CUR_Y] - gs[HOLD_Y]) * k_h
+        psid = math.atan2(-gs[HOLD_Y], -gs[HOLD_X])
         gs[GOAL_S] = 0.0
         if not near:
             # pushed away: approach again, into the current along the upstream line
