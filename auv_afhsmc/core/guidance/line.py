@@ -49,7 +49,9 @@ offset a yaw moment pushes the body origin sideways).
    only rest in a steady current has the bow into the flow) and the LOS acts at full
    strength, the flow past the bow being its speed: a tilt theta moves the vehicle across
    at U_c theta. Position comes first, the heading where physics allows (docs/model.md
-   item 4).
+   item 4). The hold's line follows the estimate through a lag of ``SLOW`` of its time
+   constants. A current under cur_v0 that carries a vehicle, stopped with its
+   re-approaches spent, ``CARRIED`` tolerances across L is held upstream too.
 
 A moving set-point is pursued directly: the bow on its bearing, the speed its own plus k_s
 times the distance.
