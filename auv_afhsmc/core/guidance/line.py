@@ -134,6 +134,7 @@ BRAKE_OFF = 0.05
 #: upstream of it (the weathervane) however weak: left alone it drifted off with the flow
 #: (a REMUS 100 3.6 m in 200 s of a 0.02 m/s current) [-]
 CARRIED = 4.0
+#: ... the share of cur_v0 its estimate must be past for that [-]
 WEAK = 0.1
 #: the upstream hold's line follows the current's estimate through a further lag of this many
 #: of its time constants: in a weak flow the vehicle's own motion moves the estimate's
@@ -242,6 +243,13 @@ def _plan(lc: LineConstants, gs: np.ndarray, x: float, y: float, eta_d: np.ndarr
 
 
 @njit
+def _settled(lc: LineConstants, gs: np.ndarray) -> bool:
+    """Whether the current's estimate has run three time constants (before, it may still
+    hold what the arrival left in it)."""
+    return gs[CUR_T] * lc.k_cur >= 3.0 * lc.dt
+
+
+@njit
 def _current(lc: LineConstants, gs: np.ndarray, psi: float, u: float, v: float,
              x_cmd: float, steady: bool) -> None:
     """The current's estimate while the vehicle moves steadily near the target (``steady``,
@@ -273,8 +281,8 @@ def _current(lc: LineConstants, gs: np.ndarray, psi: float, u: float, v: float,
     gs[CUR_Y] += (sp * bx + cp * by - gs[CUR_Y]) * lc.k_cur
     gs[CUR_T] += lc.dt
     speed = math.hypot(gs[CUR_X], gs[CUR_Y])
-    if gs[CUR_T] * lc.k_cur < 3.0 * lc.dt:
-        return                          # not yet three time constants: it may still be settling
+    if not _settled(lc, gs):
+        return
     if gs[CUR_ON] == 0.0 and speed > lc.cur_v0:
         gs[CUR_ON], gs[CUR_THR] = 1.0, lc.cur_v0
     elif gs[CUR_ON] != 0.0 and speed < 0.5 * gs[CUR_THR]:
@@ -417,7 +425,7 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
             elif abs(c) > CARRIED * tol:
                 # spent, and carried on: a current past WEAK cur_v0 is held upstream
                 speed = math.hypot(gs[CUR_X], gs[CUR_Y])
-                if speed > WEAK * lc.cur_v0 and gs[CUR_T] * lc.k_cur >= 3.0 * lc.dt:
+                if speed > WEAK * lc.cur_v0 and _settled(lc, gs):
                     gs[CUR_ON], gs[CUR_THR] = 1.0, speed
     if gs[UREF_SET] == 0.0:
         gs[UREF], gs[UREF_SET] = u, 1.0

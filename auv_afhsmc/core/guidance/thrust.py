@@ -112,9 +112,9 @@ import numpy as np
 from ..dynamics import nominal_accel_kernel, wrap_kernel
 from ..jit import njit
 from .current import _current_kernel
-from .layout import (_A_PRED, _CUR, _INT_X, _INT_Y, _KEEP, _KEPT, _KEY_KIND, _KEY_MOVING,
-                     _KEY_STATIC, _OBS_SET, _PHASE, _REVERSE, _TRACK, _TURN_TIME, _TURNING,
-                     _UREF, _UREF_SET, _VANE, _WP_SET, _X_CMD, _X_LP, _KEEP_TH0)
+from .layout import (_A_PRED, _CUR, _INT_X, _INT_Y, _KEEP, _KEEP_TH0, _KEPT, _KEY_KIND,
+                     _KEY_MOVING, _KEY_STATIC, _OBS_SET, _PHASE, _REVERSE, _TRACK, _TURN_TIME,
+                     _TURNING, _UREF, _UREF_SET, _VANE, _WP_SET, _X_CMD, _X_LP)
 from .legs import _leg_kernel
 from .model import _pivot_at
 from .params import GuidanceParams, set_output_kernel
