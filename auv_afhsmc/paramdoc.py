@@ -83,7 +83,21 @@ def render() -> str:
             out += [f'`model.<name>` ({len(model)} parameters): the nominal model the law is '
                     'built on, one parameter for each `vehicle.<name>` of the plant above, '
                     'with the same default, description and unit.', '']
+        if node == 'controller':
+            out += _design_constants()
     return '\n'.join(out).rstrip('\n') + '\n'
+
+
+def _design_constants() -> List[str]:
+    """The guidance's design constants (``guidance.params.CONSTANTS``): fixed, no node
+    declares them, listed so that every number the guidance runs on is on this page."""
+    from .core.guidance.params import CONSTANTS
+    rows = [f'| `{name}` | `{_value(value)}` | {_cell(desc)} |' for name, value, desc in CONSTANTS]
+    return ['### The guidance\'s design constants', '',
+            f'Not parameters ({len(CONSTANTS)} of them): they fix the inner shape of each '
+            'guidance mode, in units that carry over between vehicles, and no node declares '
+            'them. docs/controller.md ("The guidance\'s parameters") says why.', '',
+            '| constant | value | description |', '| --- | --- | --- |', *rows, '']
 
 
 def main(argv: Optional[List[str]] = None) -> int:

@@ -238,3 +238,11 @@ def test_a_weak_current_turns_the_vane_only_for_a_hold_that_left_the_tolerance(f
         assert gs[_CUR] == 1.0
     else:
         assert entered is None
+
+
+def test_guidance_params_fill_in_the_design_constants_and_refuse_them_as_parameters():
+    from auv_afhsmc.core.guidance.params import DESIGN, guidance_params
+    gp = guidance_params({'k_s': 0.3})
+    assert gp.k_s == 0.3 and gp.turn_tol == DESIGN['turn_tol']
+    with pytest.raises(ValueError, match='turn_tol'):
+        guidance_params({'turn_tol': 0.05})

@@ -58,7 +58,7 @@ KEYS = {'plant': ['vehicle.m', 'vehicle.X_u', 'vehicle.Y_vv', 'initial_pose', 's
                   'current.speed', 'physics_dt', 'control_period', 'actuator_limits',
                   'trail_length', 'frame_prefix', 'publish_tf', 'vehicle.actuator_lag'],
         'controller': ['law', 'rate', 'sliding.rate', 'sliding.phi', 'sliding.lag_ratio',
-                       'guidance.line_align', 'rest.position', 'model.m', 'state_topic',
+                       'guidance.line_look', 'rest.position', 'model.m', 'state_topic',
                        'pid.i_u', 'model.N_rr'],
         'trajectory': ['case', 'setpoint', 'waypoints', 'route_radius', 'rate']}
 VALUES = st.one_of(

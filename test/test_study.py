@@ -209,3 +209,11 @@ def test_sweep_refuses_a_bad_study_file_and_scheduler(tmp_path, capsys):
         main(['sweep', '--scheduler', 'ray://x'])
     assert exc.value.code == 2
     assert 'expected none, local or an address' in capsys.readouterr().err
+
+
+def test_a_design_constant_of_the_guidance_is_refused_as_a_parameter_saying_so():
+    from auv_afhsmc.core.config import run_config
+    with pytest.raises(ValueError, match='turn_tol is a design constant of the guidance'):
+        run_config('case1', overrides={'controller': {'guidance.turn_tol': 0.05}})
+    with pytest.raises(ValueError, match="unknown parameter 'guidance.nope'$"):
+        run_config('case1', overrides={'controller': {'guidance.nope': 0.05}})

@@ -7,6 +7,7 @@ from auv_afhsmc.core.config import run_config
 from auv_afhsmc.core.disturbance import Environment, EnvironmentParams
 from auv_afhsmc.core.dynamics import wrap_angle
 from auv_afhsmc.core.guidance import lever_floor, sway_mass
+from auv_afhsmc.core.guidance.params import DESIGN
 from auv_afhsmc.core.metrics import wave_band_rms
 from auv_afhsmc.core.simulation import simulate
 from auv_afhsmc.core.vehicle import default_vehicle
@@ -59,20 +60,23 @@ def test_in_calm_water_case2_is_tracked_within_3_cm():
     assert rms[0] <= 0.03 and rms[1] <= 0.03, rms
 
 
-def test_the_dither_is_what_steers_the_pivot_sideways():
+def test_the_dither_is_what_steers_the_pivot_sideways(monkeypatch):
     """With the bow near psi_d, only the surge-yaw dither pushes the pivot sideways: without
-    its acceleration the calm case 2 is not tracked."""
-    _, e = _errors({'guidance.track_a_share': 1e-6}, CALM)
+    its acceleration (a design constant, set for this process) the calm case 2 is not
+    tracked."""
+    monkeypatch.setitem(DESIGN, 'track_a_share', 1e-6)
+    _, e = _errors(plant=CALM)
     assert _rms(e)[1] > 0.5, _rms(e)
 
 
-def test_the_turn_takes_the_sway_wave_out_of_the_body_origin():
+def test_the_turn_takes_the_sway_wave_out_of_the_body_origin(monkeypatch):
     """With the sway wave alone, the lever's turn cuts the origin's wave motion in y by a
     third or more, and in the plane (x and y together) by 15 % or more (0.74 at best, the part
     across the lever stays)."""
     sway = dict(CALM, **{'waves.amplitude': [0.0, 2.0, 0.0, 0.0]})
     t, e_on = _errors(plant=sway)
-    _, e_off = _errors({'guidance.track_lever': 0.0}, sway)
+    monkeypatch.setitem(DESIGN, 'track_lever', 0.0)
+    _, e_off = _errors(plant=sway)
     on, off = wave_band_rms(t, e_on), wave_band_rms(t, e_off)
     assert on[1] <= 0.67 * off[1], (on, off)
     assert np.hypot(on[0], on[1]) <= 0.85 * np.hypot(off[0], off[1]), (on, off)

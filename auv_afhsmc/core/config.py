@@ -168,8 +168,17 @@ def run_config(case: Optional[str] = 'case1', params_files: Iterable[str] = (),
                 raise ValueError(f'{node}: {exc}') from None
             unknown = sorted(set(values) - set(schemas[node]) - {'use_sim_time'})
             if unknown:
-                raise ValueError(f'{node}: unknown parameter {unknown[0]!r}')
+                raise ValueError(f'{node}: unknown parameter {unknown[0]!r}'
+                                 + _constant_hint(unknown[0]))
     return merged
+
+
+def _constant_hint(key: str) -> str:
+    """Why a ``guidance.<name>`` that is one of the guidance's design constants is refused."""
+    from .guidance.params import DESIGN
+    name = key[len('guidance.'):] if key.startswith('guidance.') else ''
+    return (f': {name} is a design constant of the guidance, not a parameter '
+            '(docs/parameters.md)') if name in DESIGN else ''
 
 
 def _follow(merged: Dict[str, Dict[str, Any]]) -> None:

@@ -16,9 +16,9 @@ import numpy as np
 
 from . import schema
 from .dynamics import pack_vehicle
-from .guidance import floats, GuidanceParams, line_constants, LineConstants, may_rest_kernel, \
-    note_wrench_kernel, PARAMETERS as GUIDANCE_PARAMETERS, pivot_point, sway_mass, \
-    steers_by_line, ThrustDirectionGuidance, turn_drift
+from .guidance import floats, guidance_params, GuidanceParams, line_constants, LineConstants, \
+    may_rest_kernel, note_wrench_kernel, PARAMETERS as GUIDANCE_PARAMETERS, pivot_point, \
+    sway_mass, steers_by_line, ThrustDirectionGuidance, turn_drift
 from .guidance.layout import _LINE, Geometry
 from .guidance.line import SD_U
 from .guidance.params import O_CROSS_TRACK, O_DIST, O_PSI_REF, O_R_REF, O_REVERSE, O_U_REF
@@ -240,7 +240,7 @@ class ControlLaw:
         lags = channel_lags(model)
         rates = reaching_rates((p('sliding.rate'),) * 3, lags,
                                p('sliding.lag_ratio'), p('sliding.rate_max') / self.dt)
-        gp = GuidanceParams(**{k: float(v) for k, v in schema.section(gains, 'guidance').items()})
+        gp = guidance_params(schema.section(gains, 'guidance'))
         pivot = pivot_point(model.M_inv)
         drift = turn_drift(model.M_inv, model.d_lin, model.d_vr)
         line = None
@@ -334,7 +334,7 @@ CONTROLLER: Dict[str, schema.Param] = {
                                 schema.text),
 }
 for _key, _default, _desc, _check in GUIDANCE_PARAMETERS:
-    CONTROLLER[f'guidance.{_key}'] = schema.Param(_default, 'guidance: ' + _desc, _check)
+    CONTROLLER[f'guidance.{_key}'] = schema.Param(_default, _desc, _check)
 CONTROLLER.update({
     **REST_PARAMETERS,
     'sliding.rate': schema.Param(15.0, 'reaching rate of every surface (S_X, S_Z, S_N), each '

@@ -10,17 +10,18 @@ docs/controller.md, "Any vehicle"):
   that calls for its weathervane);
 - ``line``: line-of-sight guidance for a vehicle whose sway is damped.
 
-``params`` describes every parameter once, ``layout`` names the state's slots, ``model`` takes
-the pivot point, the turn drift and the lever from the nominal model.
+``params`` describes every parameter and design constant once, ``layout`` names the state's
+slots, ``model`` takes the pivot point, the turn drift and the lever from the nominal model.
 """
 from .dispatch import guidance_kernel, ThrustDirectionGuidance
 from .layout import N_OUT, N_STATE
 from .line import line_constants, LineConstants
 from .model import lever_floor, pivot_point, steers_by_line, sway_mass, turn_drift
-from .params import floats, GuidanceOutput, GuidanceParams, output_of, PARAMETERS
+from .params import CONSTANTS, floats, guidance_params, GuidanceOutput, GuidanceParams, \
+    output_of, PARAMETERS
 from .thrust import may_rest_kernel, note_wrench_kernel
 
-__all__ = ['floats', 'guidance_kernel', 'GuidanceOutput', 'GuidanceParams', 'lever_floor',
-           'line_constants', 'LineConstants', 'may_rest_kernel', 'N_OUT', 'N_STATE',
-           'note_wrench_kernel', 'output_of', 'PARAMETERS', 'pivot_point', 'steers_by_line',
-           'sway_mass', 'ThrustDirectionGuidance', 'turn_drift']
+__all__ = ['CONSTANTS', 'floats', 'guidance_kernel', 'guidance_params', 'GuidanceOutput',
+           'GuidanceParams', 'lever_floor', 'line_constants', 'LineConstants', 'may_rest_kernel',
+           'N_OUT', 'N_STATE', 'note_wrench_kernel', 'output_of', 'PARAMETERS', 'pivot_point',
+           'steers_by_line', 'sway_mass', 'ThrustDirectionGuidance', 'turn_drift']
