@@ -75,3 +75,20 @@ def test_the_law_state_guidance_output_and_geometry_are_their_layouts():
     assert (g.geo.mass, g.geo.dt, g.geo.px, g.geo.py, g.geo.drift) == \
         (g.mass, g.dt, g.pivot[0], g.pivot[1], g.drift)
     assert control.DIAGNOSTICS.names == control.STATE_FIELDS
+
+
+def test_each_guidance_mode_names_its_own_fields_and_they_tile_the_state():
+    """The thrust direction's modes each have a layout of named fields (issue 14), placed in
+    the one vector the kernels take: every field at its own index, none outside its mode."""
+    from auv_afhsmc.core.guidance import layout as gl
+    modes = {'shared': gl.SHARED, 'legs': gl.LEGS, 'keep': gl.KEEP, 'current': gl.CURRENT,
+             'track': gl.TRACK}
+    seen = set()
+    for mode, fields in modes.items():
+        at = gl.STATE.slice(mode)
+        for f in fields.names:
+            i = getattr(gl, '_' + f.upper())
+            assert at.start <= i < at.stop and i not in seen, (mode, f)
+            seen.add(i)
+    assert seen == set(range(gl.STATE.at('line'))) and gl._LINE == len(seen)
+    assert gl._INT_Y == gl._INT_X + 1            # the integral is read as one slice
