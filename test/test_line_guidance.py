@@ -298,3 +298,28 @@ def test_the_upstream_hold_follows_the_estimate_through_a_slower_lag():
     hx, hy = gs[lg.HOLD_X], gs[lg.HOLD_Y]
     assert hx == pytest.approx(-0.1 * (1.0 - math.exp(-1.0)), rel=0.01)
     assert hy == pytest.approx(0.1 * math.exp(-1.0), rel=0.01)
+
+
+@pytest.mark.parametrize('tau_v', (0.0, 2.0, 40.0))
+def test_the_upstream_hold_damps_its_lateral_motion_by_the_sways_lag(tau_v):
+    """On the upstream line with no lateral error, a lateral speed across it turns the bow
+    against it by atan(T_d c_dot / look): the flow's crossing rate follows the bow through the
+    sway's lag tau_v, and T_d = 2 sqrt(T tau_v) - T, at most T = look / U_c, damps that. A
+    quick sway (T_d 0) does not turn the bow."""
+    lc = LC._replace(tau_v=tau_v)
+    gs = np.zeros(lg.N_STATE)
+    go = np.zeros(9)
+    pose = np.array([10.0, 0.0, -2.0, -math.pi / 2])
+    line_kernel(lc, gs, np.array([0.0, 0.0, -2.0, 0.0]), ZERO, TARGET, ZERO, 0.0, go)
+    gs[lg.PHASE], gs[lg.CUR_ON], gs[lg.CUR_X], gs[lg.CUR_Y] = lg.FINAL, 1.0, 0.0, 0.1
+    v = 0.01                                        # body sway, bow along -y: towards -x
+    line_kernel(lc, gs, pose, np.array([0.0, v, 0.0, 0.0]), TARGET, ZERO, 0.0, go)
+    u_c = math.hypot(gs[lg.CUR_X], gs[lg.CUR_Y])            # 0.1 m/s, as the step left it
+    look = max(0.2 * lc.look, min(lc.look, 15.0 * u_c))     # the hold's lookahead [m]
+    t_c = look / u_c
+    t_d = min(lg.TD_MAX * t_c, max(0.0, 2.0 * math.sqrt(t_c * tau_v) - t_c))
+    chi = math.atan2(-gs[lg.HOLD_Y], -gs[lg.HOLD_X])   # upstream (-pi/2; the step's estimate
+    c_dot = v * math.cos(chi + math.pi / 2)             # moved it by 1e-4 rad)
+    assert chi == pytest.approx(-math.pi / 2, abs=1e-3)
+    assert go[3] == pytest.approx(chi - math.atan(t_d * c_dot / look), abs=1e-9)
+    assert (go[3] == pytest.approx(chi, abs=1e-12)) == (t_d == 0.0)

@@ -347,6 +347,28 @@ def test_every_shipped_vehicle_holds_position_in_a_0_1_m_s_current_from_8_direct
     assert not bad, bad
 
 
+def test_an_envelope_vehicle_with_a_slow_sway_holds_upstream_in_a_current_from_8_directions():
+    """Vehicle 8 of family(12, 91): 12 kg, its sway's time constant 34 s at 1 cm/s. Its
+    upstream hold swung 0.2-0.6 m across the flow with a period of 110 s, and held none of 8
+    directions of a 0.1 m/s current within 5 cm: the flow moves it across at U_c sin(course
+    - chi), and the course follows the bow only through the sway's lag. The lateral speed
+    counted with the error (T_d, guidance/line.py) damps that; all 8 hold now
+    (config/studies/envelope_currents.yaml: 249 of 288, 233 before)."""
+    over = as_overrides(family(12, 91)[8])
+    bad = []
+    for direction in DIRECTIONS:
+        cfg = run_config('case1', overrides={
+            'plant': dict(over['plant'], **{'current.speed': 0.1,
+                                            'current.direction': direction}),
+            'controller': over['controller']})
+        res = simulate(cfg, 400.0)
+        last = res.t >= res.t[-1] - 5.0
+        err = np.abs(res.eta[last, :3] - np.array([11.0, 8.0, -5.0])).max()
+        if err > 0.05:
+            bad.append((direction, err))
+    assert not bad, bad
+
+
 def test_a_seeded_family_of_50_envelope_vehicles_keeps_its_share():
     """50 vehicles of the envelope, each with a set-point within 30 m (sweep --family, seed 21,
     calm water, 180 s): 44 meet every criterion of vehicles.md by the checker's settling band

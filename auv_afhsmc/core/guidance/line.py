@@ -117,6 +117,13 @@ STATE = Layout('line guidance state', FIELDS)
 N_STATE = STATE.size
 #: phases
 APPROACH, FINAL, PURSUIT = 0.0, 1.0, 2.0
+#: the sway speed whose damping gives the sway's time constant ``tau_v`` of the upstream
+#: hold's lateral damping: its lateral speeds are millimetres to a centimetre per second
+#: (2 and 5 cm/s measured alike at 0.1 m/s, worse at 0.03 and 0.2; docs/controller.md) [m/s]
+SWAY_V = 0.01
+#: the upstream hold's lateral damping time T_d at most, in its time constants T: uncapped,
+#: a vehicle whose sway decays in 160 s and whose hold was still lost it [-]
+TD_MAX = 1.0
 #: a plan whose final heading is more than this off the bearing to the target turns at the
 #: target instead of running past it to the far end of L and back [rad]
 TURN_AT = 0.5 * math.pi
@@ -169,6 +176,7 @@ class LineConstants(NamedTuple):
     m_u: float = 1.0            # nominal surge inertia [kg]
     cur_v0: float = 0.025       # a current past this turns the hold upstream [m/s]
     k_cur: float = 0.001        # the current estimate's low-pass step, dt / tau [-]
+    tau_v: float = 0.0          # the sway's time constant, M_vv / (Y_v + SWAY_V Y_vv) [s]
 
 
 @njit
@@ -215,7 +223,8 @@ def line_constants(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
         D=p.line_leg * L, D_re=0.5 * p.line_leg * L, s_0=p.line_fade * L, c_tol=p.line_c_tol,
         n_re=p.line_n_re, align=p.line_align, u_band=p.u_band, px=pivot[0], py=pivot[1],
         mass_ratio=m_v / m_u, tilt_max=p.line_tilt, d_u=d_lin[0], q_u=d_quad[0], m_u=m_u,
-        cur_v0=p.line_cur_share * U, k_cur=min(1.0, dt / p.line_cur_tau))
+        cur_v0=p.line_cur_share * U, k_cur=min(1.0, dt / p.line_cur_tau),
+        tau_v=m_v / max(d_lin[1] + SWAY_V * d_quad[1], 1e-9))
 
 
 @njit
@@ -397,10 +406,19 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         # in the upstream hold the flow's speed U_c moves the vehicle across, so there it is
         # U_c times 15 s (the lateral error's time constant), within 0.2 .. 1 lookaheads
         look = max(lc.look, 0.5 * abs(e_s))
+        c_los = c
         if weathervane:
             u_c = math.hypot(gs[CUR_X], gs[CUR_Y])
             look = max(0.2 * lc.look, min(lc.look, 15.0 * u_c))
-        psi_ref = wrap_kernel(chi - sigma * math.atan(c / look) - slip)
+            # the flow carries the vehicle across at U_c sin(course - chi), and the course
+            # follows the bow through the sway's lag tau_v: c'' tau_v + c' + c / T = 0 with
+            # T = look / U_c. The lateral speed counted with c, times T_d, damps it:
+            # T_d = 2 sqrt(T tau_v) - T critically, at most T (docs/controller.md)
+            t_c = look / max(u_c, 1e-6)
+            t_d = min(TD_MAX * t_c, max(0.0, 2.0 * math.sqrt(t_c * lc.tau_v) - t_c))
+            cq, sq = math.cos(psi), math.sin(psi)
+            c_los += t_d * (-(u * cq - v * sq) * ty + (u * sq + v * cq) * tx)
+        psi_ref = wrap_kernel(chi - sigma * math.atan(c_los / look) - slip)
         u_t = max(-lc.U, min(lc.U, -lc.k_s * e_s))
         brake = math.sqrt(2.0 * lc.a * abs(e_s))
         u_t = max(-brake, min(brake, u_t))
