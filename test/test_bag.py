@@ -152,7 +152,11 @@ def test_report_gives_one_line_for_bad_files_and_reports_a_truncated_prefix(shor
     cut = tmp_path / 'cut.mcap'
     cut.write_bytes(data[:len(data) // 2])
     flipped = bytearray(data)
-    flipped[40] ^= 0xFF                      # a record length near the start: unreadable
+    # the top byte of the length of the record after the header: the reader meets a record
+    # longer than the file. (Byte 40, a low byte of it, gave a length that by chance of the
+    # metadata's size re-aligned the reader on a later record, and the file read whole.)
+    after_header = 8 + 1 + 8 + int.from_bytes(data[9:17], 'little')   # magic, op, length
+    flipped[after_header + 8] ^= 0xFF        # its opcode, then its length's 8 bytes
     bad = tmp_path / 'bad.mcap'
     bad.write_bytes(bytes(flipped))
     # a byte of the first metadata record's text: the reader reads past it, and every
