@@ -523,8 +523,11 @@ def _read_file(path: str, topics: Optional[Sequence[str]]) -> BagContents:
                            'chunks (header, schema, channel, metadata) is damaged')
             else:
                 truncated = f'{type(exc).__name__}: {exc}'
-        except (McapError, EOFError, ValueError, KeyError, struct_error(),
-                *decompression_errors()) as exc:
+        except decompression_errors() as exc:
+            # what the decompressor says of a damaged chunk varies with the damage ("buffer
+            # too small", "unknown frame"): told as what it is
+            truncated = f'corrupt chunk, it does not decompress ({type(exc).__name__}: {exc})'
+        except (McapError, EOFError, ValueError, KeyError, struct_error()) as exc:
             truncated = f'{type(exc).__name__}: {exc}'
         except MemoryError:
             # a corrupt record length: the reader asked for that many bytes at once
