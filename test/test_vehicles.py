@@ -329,21 +329,31 @@ def test_a_puck_without_turn_drift_is_steered_by_the_line():
 DIRECTIONS = [float(d) for d in np.linspace(-np.pi, np.pi, 8, endpoint=False)]
 
 
+def _current_misses(over, vehicle=None):
+    """Case 1 for 400 s in a 0.1 m/s current from each of DIRECTIONS, with the run
+    overrides ``over`` (and a shipped vehicle): the (direction, error [m]) of each run whose
+    position is not within 5 cm over the last 5 s."""
+    bad = []
+    for direction in DIRECTIONS:
+        plant = dict(over.get('plant', {}), **{'current.speed': 0.1,
+                                               'current.direction': direction})
+        cfg = run_config('case1', vehicle=vehicle,
+                         overrides={'plant': plant, 'controller': over.get('controller', {})})
+        res = simulate(cfg, 400.0)
+        last = res.t >= res.t[-1] - 5.0
+        err = np.abs(res.eta[last, :3] - np.array([11.0, 8.0, -5.0])).max()
+        if err > 0.05:
+            bad.append((direction, err))
+    return bad
+
+
 @pytest.mark.parametrize('vehicle', SHIPPED)
 def test_every_shipped_vehicle_holds_position_in_a_0_1_m_s_current_from_8_directions(vehicle):
     """vehicles.md: a 0.1 m/s current, position within 5 cm over the last 5 s of 400 s.
     The paper's vehicle weathervanes in station keeping; the others estimate the current from
     their drag model and hold with the bow upstream (guidance/line.py). Before the upstream
     hold neither held a single direction (2-16 m off)."""
-    bad = []
-    for direction in DIRECTIONS:
-        cfg = run_config('case1', vehicle=vehicle, overrides={
-            'plant': {'current.speed': 0.1, 'current.direction': direction}})
-        res = simulate(cfg, 400.0)
-        last = res.t >= res.t[-1] - 5.0
-        err = np.abs(res.eta[last, :3] - np.array([11.0, 8.0, -5.0])).max()
-        if err > 0.05:
-            bad.append((direction, err))
+    bad = _current_misses({}, vehicle)
     assert not bad, bad
 
 
@@ -354,18 +364,7 @@ def test_an_envelope_vehicle_with_a_slow_sway_holds_upstream_in_a_current_from_8
     - chi), and the course follows the bow only through the sway's lag. The lateral speed
     counted with the error (T_d, guidance/line.py) damps that; all 8 hold now
     (config/studies/envelope_currents.yaml: 249 of 288, 233 before)."""
-    over = as_overrides(family(12, 91)[8])
-    bad = []
-    for direction in DIRECTIONS:
-        cfg = run_config('case1', overrides={
-            'plant': dict(over['plant'], **{'current.speed': 0.1,
-                                            'current.direction': direction}),
-            'controller': over['controller']})
-        res = simulate(cfg, 400.0)
-        last = res.t >= res.t[-1] - 5.0
-        err = np.abs(res.eta[last, :3] - np.array([11.0, 8.0, -5.0])).max()
-        if err > 0.05:
-            bad.append((direction, err))
+    bad = _current_misses(as_overrides(family(12, 91)[8]))
     assert not bad, bad
 
 
