@@ -258,7 +258,8 @@ def test_spent_and_carried_off_by_a_weak_current_the_hold_turns_upstream(case):
     re-approach tolerances across L by a current under cur_v0 drifted off with it (a REMUS 100
     3.6 m in 200 s of 0.02 m/s): a settled estimate past WEAK cur_v0 now turns the hold
     upstream, and it ends under half the speed it entered at. Not without drift (still), not
-    while re-approaches are left, not on an estimate that has not run three time constants."""
+    while re-approaches are left (and the last one made progress), not on an estimate that has
+    not run three time constants."""
     gs = np.zeros(lg.N_STATE)
     _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO)
     gs[lg.PHASE], gs[lg.UREF], gs[lg.UREF_SET] = lg.FINAL, 0.0, 1.0
@@ -267,6 +268,7 @@ def test_spent_and_carried_off_by_a_weak_current_the_hold_turns_upstream(case):
     gs[lg.CUR_X], gs[lg.CUR_Y] = 0.0, 0.0 if case == 'still' else weak
     gs[lg.CUR_T] = 0.0 if case == 'unsettled' else 100.0
     c = (lg.CARRIED + 0.5) * LC.c_tol
+    gs[lg.C_LAST] = 10.0 * c                    # the last re-approach made progress
     _step(gs, [10.0, c, -2.0, 0.0], ZERO)                      # at rest on the target, abeam
     if case == 'carried':
         assert gs[lg.CUR_ON] == 1.0 and gs[lg.CUR_THR] == pytest.approx(weak, rel=0.01)
@@ -323,3 +325,60 @@ def test_the_upstream_hold_damps_its_lateral_motion_by_the_sways_lag(tau_v):
     assert chi == pytest.approx(-math.pi / 2, abs=1e-3)
     assert go[3] == pytest.approx(chi - math.atan(t_d * c_dot / look), abs=1e-9)
     assert (go[3] == pytest.approx(chi, abs=1e-12)) == (t_d == 0.0)
+
+
+@pytest.mark.parametrize('tau_v', (0.0, 40.0))
+def test_a_re_approach_looks_half_the_distance_ahead_and_damps_the_lateral_speed(tau_v):
+    """Running in again on a re-approach, the LOS looks half the distance to go ahead (at least
+    RE_LOOK s_0), not the final leg's lookahead, and counts the lateral speed with the lateral
+    error by T_d (the upstream hold's rule, T = look / |u|). The first run-in keeps the final
+    leg's lookahead and no lateral speed."""
+    lc = LC._replace(tau_v=tau_v)
+    u, v, c, s = 0.2, 0.01, 0.03, -1.5                 # running in, 3 cm left of L [m/s, m]
+    refs = {}
+    for n_re in (0.0, 1.0):
+        gs = np.zeros(lg.N_STATE)
+        go = np.zeros(9)
+        line_kernel(lc, gs, np.array([0.0, 0.0, -2.0, 0.0]), ZERO, TARGET, ZERO, 0.0, go)
+        gs[lg.N_RE], gs[lg.UREF], gs[lg.UREF_SET] = n_re, u, 1.0
+        pose = np.array([TARGET[0] + s, c, -2.0, 0.0])
+        line_kernel(lc, gs, pose, np.array([u, v, 0.0, 0.0]), TARGET, ZERO, 0.0, go)
+        refs[n_re] = go[3]
+    sigma = math.tanh(-s / lc.s_0)
+    q = min(1.0, (u / lc.U) ** 2)
+    slip = max(-0.05, min(0.05, q * math.atan(v * u / (u * u + (0.1 * lc.U) ** 2))))
+    look0 = max(lc.look, 0.5 * abs(s))
+    assert refs[0.0] == pytest.approx(-sigma * math.atan(c / look0) - slip, abs=1e-9)
+    look = max(lg.RE_LOOK * lc.s_0, 0.5 * abs(s))
+    t_c = look / u
+    t_d = min(lg.TD_MAX * t_c, max(0.0, 2.0 * math.sqrt(t_c * tau_v) - t_c))
+    c_los = c + t_d * v                                 # bow along L: the sway is c_dot
+    assert look < look0
+    assert refs[1.0] == pytest.approx(-sigma * math.atan(c_los / look) - slip, abs=1e-9)
+
+
+@pytest.mark.parametrize('case', ('no_progress', 'progress', 'weak', 'first', 'arrived'))
+def test_a_re_approach_that_made_no_progress_turns_the_hold_upstream(case):
+    """Stopped at the target after a re-approach whose lateral error is still past PROGRESS of
+    the one it set out to take out, a vehicle whose current estimate is past half cur_v0
+    holds upstream (the estimate need not have run three time constants). Having halved it,
+    it re-approaches again; so it does on an estimate under half cur_v0, on the first
+    arrival, and once arrived and carried off (a coasting sway reads as a cross-flow)."""
+    gs = np.zeros(lg.N_STATE)
+    _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO)
+    gs[lg.PHASE], gs[lg.UREF], gs[lg.UREF_SET] = lg.FINAL, 0.0, 1.0
+    gs[lg.N_RE] = 0.0 if case == 'first' else 1.0
+    gs[lg.ARRIVED] = 1.0 if case == 'arrived' else 0.0
+    gs[lg.C_LAST] = 0.05                                       # it set out to take out 5 cm
+    flow = (0.3 if case == 'weak' else 0.8) * LC.cur_v0        # towards +y [m/s]
+    gs[lg.CUR_X], gs[lg.CUR_Y] = 0.0, flow
+    gs[lg.CUR_T] = 0.0                                         # not settled
+    c = 0.02 if case == 'progress' else 0.04
+    _step(gs, [10.0, c, -2.0, 0.0], ZERO)                      # at rest on the target
+    if case == 'no_progress':
+        assert gs[lg.CUR_ON] == 1.0 and gs[lg.CUR_THR] == pytest.approx(flow, rel=0.01)
+        assert gs[lg.N_RE] == 1.0 and gs[lg.GOAL_S] == 0.0
+    else:
+        assert gs[lg.CUR_ON] == 0.0
+        assert gs[lg.N_RE] == (1.0 if case == 'first' else 2.0)
+        assert gs[lg.GOAL_S] == -LC.D_re and gs[lg.C_LAST] == pytest.approx(c)

@@ -370,16 +370,17 @@ def test_an_envelope_vehicle_with_a_slow_sway_holds_upstream_in_a_current_from_8
 
 def test_a_seeded_family_of_50_envelope_vehicles_keeps_its_share():
     """50 vehicles of the envelope, each with a set-point within 30 m (sweep --family, seed 21,
-    calm water, 180 s): 44 meet every criterion of vehicles.md by the checker's settling band
+    calm water, 180 s): 48 meet every criterion of vehicles.md by the checker's settling band
     (none did at the start of issue 14, 29 before the line guidance turned at the target and
     the rest predicted its drift, 31 before a plan along the bearing turned at the target
     without re-approaching first, 33 before the current detector's threshold became a share
     of the cruise speed, 34 before one reaching rate, 41 before a steep approach stopped at
     its waypoint, 42 before the rest and the lateral tolerance kept a short step within its
-    settling band). A floor two under that measurement catches a regression across the
+    settling band, 44 before a re-approach looked half its distance ahead and damped the
+    course's lag). A floor two under that measurement catches a regression across the
     family, not one vehicle's luck; raise it as the guidance improves."""
     from auv_afhsmc.sweep import run_sweep
     rows = run_sweep(50, ['afhsmc'], seed=21, duration=180.0, workers=2, current_max=0.0,
                      progress=False, family=True)
     ok = sum(r['criteria_ok'] for r in rows)
-    assert ok >= 42, ok
+    assert ok >= 46, ok

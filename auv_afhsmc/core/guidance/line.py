@@ -42,7 +42,12 @@ offset a yaw moment pushes the body origin sideways).
    both ways. A plan that came along the bearing turns at the target first, whatever c is:
    the turn moves the pivot by more than ``c_tol`` anyway, and a re-approach along the
    bearing before it cost 20 s a time (3 of 50 envelope vehicles lost their settling time
-   to it).
+   to it). The re-approach's LOS looks half the distance to go ahead (at least s_0), and it
+   counts the lateral speed with the lateral error (``_lag_damping``): a leg of 2.5 vehicle
+   lengths against the final leg's lookahead of 3 took out only half the error, and a short
+   lookahead alone rings on the lag of the course behind the bow. A re-approach that does
+   not halve the error it set out to take out (``PROGRESS``) is carried by a current past
+   half cur_v0.
 
 4. *Current*: holding still near the target, the current is estimated from the drag model
    (:func:`_current`); past ``cur_v0`` the hold's line turns upstream through the target (the
@@ -104,16 +109,17 @@ from .params import set_output_kernel
 #: final leg brakes (0/1), the std of the surge speed given (0 for the truth) [m/s], where
 #: the body origin was when the step began (the fixed set-point came, or the motion that
 #: ended at it began) [m], the current the hold weathervaned at (it ends under half it)
-#: [m/s], and the estimate the upstream hold's line follows (``SLOW``) [m/s]
+#: [m/s], the estimate the upstream hold's line follows (``SLOW``) [m/s], and the lateral
+#: error the last re-approach set out to take out [m]
 FIELDS = ('key_set', 'key_x', 'key_y', 'key_psi', 'phase', 'wp_x', 'wp_y', 'u_ref',
           'u_ref_set', 'n_re', 'goal_s', 'arrived', 'x_lp', 'cur_x', 'cur_y', 'cur_on',
           'cur_t', 'u_prev', 'udot_lp', 'line_psi', 'braking', 'sd_u', 'from_x', 'from_y',
-          'cur_thr', 'hold_x', 'hold_y')
+          'cur_thr', 'hold_x', 'hold_y', 'c_last')
 STATE = Layout('line guidance state', FIELDS)
 (KEY_SET, KEY_X, KEY_Y, KEY_PSI, PHASE, WP_X, WP_Y, UREF, UREF_SET, N_RE,
  GOAL_S, ARRIVED, X_LP, CUR_X, CUR_Y, CUR_ON, CUR_T, U_PREV, UDOT_LP,
  LINE_PSI, BRAKING, SD_U, FROM_X, FROM_Y, CUR_THR, HOLD_X,
- HOLD_Y) = (STATE.at(f) for f in STATE.names)
+ HOLD_Y, C_LAST) = (STATE.at(f) for f in STATE.names)
 N_STATE = STATE.size
 #: phases
 APPROACH, FINAL, PURSUIT = 0.0, 1.0, 2.0
@@ -124,6 +130,15 @@ SWAY_V = 0.01
 #: the upstream hold's lateral damping time T_d at most, in its time constants T: uncapped,
 #: a vehicle whose sway decays in 160 s and whose hold was still lost it [-]
 TD_MAX = 1.0
+#: a re-approach's LOS lookahead at least, in fade distances s_0: the default lookahead
+#: (``line_look``, 3 vehicle lengths, six s_0) took out only half a lateral error per leg of
+#: 2.5 lengths, and a re-approach came back with the error it left with; 0.6 and 1.2 measured
+#: alike (docs/controller.md) [-]
+RE_LOOK = 1.0
+#: a re-approach whose lateral error at the target is still past this share of the one it
+#: set out to take out made no progress: a current its estimate puts past half cur_v0 is
+#: held upstream (docs/controller.md) [-]
+PROGRESS = 0.5
 #: a plan whose final heading is more than this off the bearing to the target turns at the
 #: target instead of running past it to the far end of L and back [rad]
 TURN_AT = 0.5 * math.pi
@@ -299,6 +314,24 @@ def _current(lc: LineConstants, gs: np.ndarray, psi: float, u: float, v: float,
 
 
 @njit
+def _lag_damping(t_c: float, tau_v: float) -> float:
+    """The time T_d [s] that the lateral speed is counted with the lateral error in an LOS
+    whose error decays with the time constant ``t_c`` [s] (lookahead over speed), when the
+    course follows the bow through the sway's lag ``tau_v`` [s]: tau_v c'' + c' + c / T = 0
+    rings once tau_v > T / 4, and c + T_d c' damps it critically with T_d = 2 sqrt(T tau_v) - T,
+    at most ``TD_MAX`` T (docs/controller.md)."""
+    return min(TD_MAX * t_c, max(0.0, 2.0 * math.sqrt(t_c * tau_v) - t_c))
+
+
+@njit
+def _cross_speed(psi: float, u: float, v: float, tx: float, ty: float) -> float:
+    """The speed [m/s] across the line along (tx, ty) of a body moving at (u, v) [m/s] with
+    the heading ``psi`` [rad], positive to the line's left (the sign of c)."""
+    cq, sq = math.cos(psi), math.sin(psi)
+    return -(u * cq - v * sq) * ty + (u * sq + v * cq) * tx
+
+
+@njit
 def _lateral_tol(lc: LineConstants, gs: np.ndarray, eta_d: np.ndarray, chi: float) -> float:
     """The lateral error [m] that calls for a re-approach: ``c_tol``, and at most what keeps
     x and y within half their settling band, 5 % of the step at least 1 mm (``metrics.band``;
@@ -404,7 +437,8 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         slip = max(-0.05, min(0.05, q * math.atan(v * u / (u * u + (0.1 * lc.U) ** 2))))
         # the lookahead grows with the distance to go: no steep correction far from the goal;
         # in the upstream hold the flow's speed U_c moves the vehicle across, so there it is
-        # U_c times 15 s (the lateral error's time constant), within 0.2 .. 1 lookaheads
+        # U_c times 15 s (the lateral error's time constant), within 0.2 .. 1 lookaheads; in
+        # a re-approach, half the distance to go, at least s_0 (``RE_LOOK``)
         look = max(lc.look, 0.5 * abs(e_s))
         c_los = c
         if weathervane:
@@ -412,12 +446,17 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
             look = max(0.2 * lc.look, min(lc.look, 15.0 * u_c))
             # the flow carries the vehicle across at U_c sin(course - chi), and the course
             # follows the bow through the sway's lag tau_v: c'' tau_v + c' + c / T = 0 with
-            # T = look / U_c. The lateral speed counted with c, times T_d, damps it:
-            # T_d = 2 sqrt(T tau_v) - T critically, at most T (docs/controller.md)
-            t_c = look / max(u_c, 1e-6)
-            t_d = min(TD_MAX * t_c, max(0.0, 2.0 * math.sqrt(t_c * lc.tau_v) - t_c))
-            cq, sq = math.cos(psi), math.sin(psi)
-            c_los += t_d * (-(u * cq - v * sq) * ty + (u * sq + v * cq) * tx)
+            # T = look / U_c. The lateral speed counted with c, times T_d, damps it
+            # (:func:`_lag_damping`)
+            c_los += _lag_damping(look / max(u_c, 1e-6), lc.tau_v) * \
+                _cross_speed(psi, u, v, tx, ty)
+        elif gs[N_RE] > 0.0:
+            # a re-approach: the lateral error left is centimetres, and the legs are short,
+            # so the lookahead is short too, and the lag of the course behind the bow, which
+            # then rings, is damped as in the upstream hold (T = look / |u|)
+            look = max(RE_LOOK * lc.s_0, 0.5 * abs(e_s))
+            c_los += _lag_damping(look / max(abs(u), 0.1 * lc.U), lc.tau_v) * \
+                _cross_speed(psi, u, v, tx, ty)
         psi_ref = wrap_kernel(chi - sigma * math.atan(c_los / look) - slip)
         u_t = max(-lc.U, min(lc.U, -lc.k_s * e_s))
         brake = math.sqrt(2.0 * lc.a * abs(e_s))
@@ -436,7 +475,19 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
                 gs[LINE_PSI] = psid
             elif abs(c) <= tol:
                 gs[ARRIVED] = 1.0
+            elif gs[N_RE] > 0.0 and gs[ARRIVED] == 0.0 and abs(c) > PROGRESS * gs[C_LAST] \
+                    and math.hypot(gs[CUR_X], gs[CUR_Y]) > 0.5 * lc.cur_v0:
+                # a re-approach that did not halve the lateral error it set out to take
+                # out: something carries the vehicle across L, and a current its estimate
+                # puts past half cur_v0 (where a weathervane ends) is held upstream. The
+                # estimate need not have run three time constants: a re-approach gives it
+                # seconds of steady motion, and in a 0.1 m/s current six of them came back
+                # 0.16 m off. Not once arrived, nor on WEAK cur_v0: a sway that coasts on
+                # after the stop reads as a cross-flow, and in still water that turned 12
+                # more runs of the three families of 200 away from psi_d
+                gs[CUR_ON], gs[CUR_THR] = 1.0, math.hypot(gs[CUR_X], gs[CUR_Y])
             elif gs[N_RE] < lc.n_re:
+                gs[C_LAST] = abs(c)
                 gs[N_RE] += 1.0
                 gs[GOAL_S] = -lc.D_re
                 gs[ARRIVED] = 0.0
