@@ -468,6 +468,7 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         if gs[GOAL_S] == 0.0 and abs(s) < lc.c_tol and abs(u) < 0.01 and not weathervane:
             tol = _lateral_tol(lc, gs, eta_d, chi)
             tol = 2.0 * tol if gs[ARRIVED] != 0.0 else tol
+            speed = math.hypot(gs[CUR_X], gs[CUR_Y])      # the current's estimate [m/s]
             if chi != psid:
                 # at the target along the bearing: turn there. The turn moves the pivot by
                 # more than c_tol anyway; the hold along psi_d that follows takes out what
@@ -476,7 +477,7 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
             elif abs(c) <= tol:
                 gs[ARRIVED] = 1.0
             elif gs[N_RE] > 0.0 and gs[ARRIVED] == 0.0 and abs(c) > PROGRESS * gs[C_LAST] \
-                    and math.hypot(gs[CUR_X], gs[CUR_Y]) > 0.5 * lc.cur_v0:
+                    and speed > 0.5 * lc.cur_v0:
                 # a re-approach that did not halve the lateral error it set out to take
                 # out: something carries the vehicle across L, and a current its estimate
                 # puts past half cur_v0 (where a weathervane ends) is held upstream. The
@@ -484,8 +485,8 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
                 # seconds of steady motion, and in a 0.1 m/s current six of them came back
                 # 0.16 m off. Not once arrived, nor on WEAK cur_v0: a sway that coasts on
                 # after the stop reads as a cross-flow, and in still water that turned 12
-                # more runs of the three families of 200 away from psi_d
-                gs[CUR_ON], gs[CUR_THR] = 1.0, math.hypot(gs[CUR_X], gs[CUR_Y])
+                # more runs of the three families of 200 and short_steps away from psi_d
+                gs[CUR_ON], gs[CUR_THR] = 1.0, speed
             elif gs[N_RE] < lc.n_re:
                 gs[C_LAST] = abs(c)
                 gs[N_RE] += 1.0
@@ -493,7 +494,6 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
                 gs[ARRIVED] = 0.0
             elif abs(c) > CARRIED * tol:
                 # spent, and carried on: a current past WEAK cur_v0 is held upstream
-                speed = math.hypot(gs[CUR_X], gs[CUR_Y])
                 if speed > WEAK * lc.cur_v0 and _settled(lc, gs):
                     gs[CUR_ON], gs[CUR_THR] = 1.0, speed
     if gs[UREF_SET] == 0.0:
