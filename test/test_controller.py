@@ -212,6 +212,37 @@ def test_station_keeping_low_passes_its_tilt():
     assert abs(th0[tau_step]) == pytest.approx(lim * (1.0 - math.exp(-1.0)), rel=0.02)
 
 
+@pytest.mark.parametrize('v_band, moved', ((0.0, True), (0.003, False)))
+def test_station_keeping_takes_a_drift_within_the_estimates_band_for_none(v_band, moved):
+    """On an estimate the velocity is known to its std: station keeping's tilt theta0 (20 rad
+    per m/s of drift on the paper's vehicle) and its dither chase a drift only beyond the band
+    the law hands it (rest.sigma std). With 2 mm/s of sway at the target: the truth (band 0)
+    tilts and dithers, an estimate with a 3 mm/s band holds the bow on psi_d."""
+    from auv_afhsmc.core.guidance.layout import _KEEP, _KEEP_TH0, _V_BAND
+    g = make_law(run_config('case1')['controller']).guidance
+    target = np.zeros(4)
+    drifting = np.array([0.0, 0.002, 0.0, 0.0])
+    refs = []
+    for _ in range(200):
+        g.state[_V_BAND] = v_band
+        refs.append(g.step(target, drifting, target, np.zeros(4)).psi_ref)
+    assert g.state[_KEEP] == 1.0
+    assert (abs(g.state[_KEEP_TH0]) > 1e-3) == moved
+    assert (np.ptp(refs) > 1e-3) == moved
+
+
+def test_the_law_hands_the_guidance_its_velocity_band_on_an_estimate():
+    """rest.sigma times the larger std of u and v; none on the truth."""
+    from auv_afhsmc.core.guidance.layout import _V_BAND
+    law = make_law(run_config('case1')['controller'])
+    eta_d = np.array([1.0, 0.0, 0.0, 0.0])
+    sigma = np.array([0.05, 0.05, 0.01, 0.01, 0.001, 0.0015, 0.001, 0.001])
+    law.step(0.0, np.zeros(4), np.zeros(4), eta_d, np.zeros(4), sigma)
+    assert law.guidance.state[_V_BAND] == pytest.approx(law.sigma_band * 0.0015)
+    law.step(0.01, np.zeros(4), np.zeros(4), eta_d, np.zeros(4))
+    assert law.guidance.state[_V_BAND] == 0.0
+
+
 @pytest.mark.parametrize('far', (False, True))
 def test_a_weak_current_turns_the_vane_only_for_a_hold_that_left_the_tolerance(far):
     """An estimate above cur_v_weak for cur_weak_persist enters the weathervane only if the

@@ -19,7 +19,7 @@ from .dynamics import pack_vehicle
 from .guidance import floats, guidance_params, GuidanceParams, line_constants, LineConstants, \
     may_rest_kernel, note_wrench_kernel, PARAMETERS as GUIDANCE_PARAMETERS, pivot_point, \
     sway_mass, steers_by_line, ThrustDirectionGuidance, turn_drift
-from .guidance.layout import _LINE, Geometry
+from .guidance.layout import _LINE, _V_BAND, Geometry
 from .guidance.line import SD_U
 from .guidance.params import O_CROSS_TRACK, O_DIST, O_PSI_REF, O_R_REF, O_REVERSE, O_U_REF
 from .jit import FLOATS, FLOATS_RO, function_type, njit, njit_typed, signature, typeof
@@ -298,13 +298,17 @@ class ControlLaw:
         ``sigma``: the std of eta [m, m, m, rad] when the state is an estimate, optionally
         followed by that of nu [m/s, m/s, m/s, rad/s]. The errors within ``rest.sigma`` of
         eta's count as none (:func:`rest.uncertainty_band`); the surge speed's tells the line
-        guidance's current estimate what force the speed's uncertainty hides (``line._current``).
+        guidance's current estimate what force the speed's uncertainty hides (``line._current``),
+        and the horizontal velocity's, within ``rest.sigma``, counts as no drift to the thrust
+        direction's station keeping (``thrust.thrust_kernel``).
         """
         g = self.guidance
         if sigma is not None and self.sigma_band > 0.0:
             eta = uncertainty_band(eta, floats(eta_d), self.sigma_band * np.asarray(sigma[:4]))
         has_nu = sigma is not None and len(sigma) > 4
         g.state[_LINE + SD_U] = float(sigma[4]) if has_nu else 0.0
+        g.state[_V_BAND] = self.sigma_band * max(float(sigma[4]), float(sigma[5])) \
+            if has_nu else 0.0
         band = self.state[L_REST + S_NU_BAND:L_REST + S_NU_BAND + 4]
         band[:] = self.sigma_band * np.asarray(sigma[4:8]) if has_nu else 0.0
         self.kernel(self.params, self.constants, self.state, g.p, g.geo, g.state,

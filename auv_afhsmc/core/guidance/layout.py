@@ -22,6 +22,8 @@ SHARED = Layout('thrust direction, shared', (
     'uref_set',             # flag: uref holds a value
     'reverse',              # flag: thrusting astern
     'x_cmd',                # the law's surge force of the last period [N] (note_wrench_kernel)
+    'v_band',               # on an estimate: its horizontal velocity's band, rest.sigma std
+                            # (0: the truth) [m/s]
 ))
 #: the plan of the approach in legs (legs.py)
 LEGS = Layout('legs', (
@@ -84,7 +86,7 @@ def _placed(mode: str, fields: Layout) -> Dict[str, int]:
 
 _AT = {**_placed('shared', SHARED), **_placed('legs', LEGS), **_placed('keep', KEEP),
        **_placed('current', CURRENT), **_placed('track', TRACK)}
-(_INT_X, _INT_Y, _UREF, _UREF_SET, _REVERSE, _X_CMD) = (_AT[f] for f in SHARED.names)
+(_INT_X, _INT_Y, _UREF, _UREF_SET, _REVERSE, _X_CMD, _V_BAND) = (_AT[f] for f in SHARED.names)
 (_KEY_KIND, _KEY_X, _KEY_Y, _KEY_PSI, _WP_SET, _WP_X, _WP_Y, _WP_BEARING, _WP_ASTERN, _TURNING,
  _TURN_TIME, _KEPT) = (_AT[f] for f in LEGS.names)
 (_KEEP, _PHASE, _KEEP_TH0) = (_AT[f] for f in KEEP.names)

@@ -72,7 +72,10 @@ guided by three stages, all in the world frame ``odom`` (p = [x, y], V = R(psi) 
      sideways against v_k. The lateral part of a_d is that demand alone.
 
    psi_ref = psi_d + theta0 + lead, each limited to keep_tilt; the bow never turns along the
-   demand here. As c and v_k vanish, so do theta0, the dither and the lead.
+   demand here. As c and v_k vanish, so do theta0, the dither and the lead. On an estimate
+   v_k is shrunk by the band of its velocity's uncertainty (``v_band``, rest.sigma std, from
+   the law), as c is by the position's: a drift the filter cannot tell from none moves
+   neither the bow nor the dither (docs/estimation.md).
 
 5. The weathervane, in station keeping in a current (:func:`_current_kernel`). The only rest
    in a steady current has the bow along the flow, so once the estimated current exceeds
@@ -114,7 +117,7 @@ from ..jit import njit
 from .current import _current_kernel
 from .layout import (_A_PRED, _CUR, _INT_X, _INT_Y, _KEEP, _KEEP_TH0, _KEPT, _KEY_KIND,
                      _KEY_MOVING, _KEY_STATIC, _OBS_SET, _PHASE, _REVERSE, _TRACK, _TURN_TIME,
-                     _TURNING, _UREF, _UREF_SET, _VANE, _WP_SET, _X_CMD, _X_LP)
+                     _TURNING, _UREF, _UREF_SET, _V_BAND, _VANE, _WP_SET, _X_CMD, _X_LP)
 from .legs import _leg_kernel
 from .model import _pivot_at
 from .params import GuidanceParams, set_output_kernel
@@ -195,6 +198,9 @@ def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray
     if keep:
         k_dk = drift * wrap_kernel(psi - psid)
         v_k = (vx + k_dk * sp) * nx + (vy - k_dk * cp) * ny
+        # on an estimate a drift within its velocity's band is none: the dither and the tilt
+        # would chase the filter's noise (theta0 is 1 / drift, 20 rad per m/s, times v_k)
+        v_k = math.copysign(max(0.0, abs(v_k) - gs[_V_BAND]), v_k)
         # an along-track dither while there is drift to remove: tilted in step with it
         # (the lead below), its along force pushes sideways on average
         amp = 0.0 if cur else p.dither_amp * math.tanh(abs(v_k) / p.keep_v0)
