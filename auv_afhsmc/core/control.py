@@ -307,10 +307,9 @@ class ControlLaw:
             eta = uncertainty_band(eta, floats(eta_d), self.sigma_band * np.asarray(sigma[:4]))
         has_nu = sigma is not None and len(sigma) > 4
         g.state[_LINE + SD_U] = float(sigma[4]) if has_nu else 0.0
-        g.state[_V_BAND] = self.sigma_band * max(float(sigma[4]), float(sigma[5])) \
-            if has_nu else 0.0
         band = self.state[L_REST + S_NU_BAND:L_REST + S_NU_BAND + 4]
         band[:] = self.sigma_band * np.asarray(sigma[4:8]) if has_nu else 0.0
+        g.state[_V_BAND] = max(band[0], band[1])     # the horizontal velocity's [m/s]
         self.kernel(self.params, self.constants, self.state, g.p, g.geo, g.state,
                     self.model_packed,
                     floats(eta), floats(nu), floats(eta_d), floats(eta_d_dot), g.out,

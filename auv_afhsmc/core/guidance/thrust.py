@@ -114,6 +114,7 @@ import numpy as np
 
 from ..dynamics import nominal_accel_kernel, wrap_kernel
 from ..jit import njit
+from ..rest import dead_band
 from .current import _current_kernel
 from .layout import (_A_PRED, _CUR, _INT_X, _INT_Y, _KEEP, _KEEP_TH0, _KEPT, _KEY_KIND,
                      _KEY_MOVING, _KEY_STATIC, _OBS_SET, _PHASE, _REVERSE, _TRACK, _TURN_TIME,
@@ -200,7 +201,7 @@ def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray
         v_k = (vx + k_dk * sp) * nx + (vy - k_dk * cp) * ny
         # on an estimate a drift within its velocity's band is none: the dither and the tilt
         # would chase the filter's noise (theta0 is 1 / drift, 20 rad per m/s, times v_k)
-        v_k = math.copysign(max(0.0, abs(v_k) - gs[_V_BAND]), v_k)
+        v_k = dead_band(v_k, gs[_V_BAND])
         # an along-track dither while there is drift to remove: tilted in step with it
         # (the lead below), its along force pushes sideways on average
         amp = 0.0 if cur else p.dither_amp * math.tanh(abs(v_k) / p.keep_v0)
