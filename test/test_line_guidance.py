@@ -7,6 +7,7 @@ import pytest
 
 from auv_afhsmc.core.guidance import line as lg
 from auv_afhsmc.core.guidance.line import drag_speed, line_kernel, LineConstants
+from auv_afhsmc.core.guidance.params import guidance_params
 
 LC = LineConstants(dt=0.01, U=0.5, a=0.2, r_max=0.3, k_psi=1.0, k_s=0.6, look=2.0, D=5.0,
                    D_re=2.5, s_0=0.5, c_tol=0.01, n_re=3.0, mass_ratio=1.5, tilt_max=0.05,
@@ -93,11 +94,51 @@ def test_within_the_tolerance_it_counts_as_arrived_and_holds():
     gs = np.zeros(lg.N_STATE)
     _step(gs, [0.0, -0.5, -2.0, 0.0], ZERO)             # a y step of 0.5 m: band 2.5 cm
     go = _step(gs, [10.0, 0.005, -2.0, 0.0], ZERO)
-    assert gs[lg.ARRIVED] == 1.0 and gs[lg.GOAL_S] == 0.0
+    assert gs[lg.ARRIVED] == lg.STILL and gs[lg.GOAL_S] == 0.0
     # the hysteresis: 1.5 cm (under 2 c_tol) keeps it arrived
     go = _step(gs, [10.0, 0.015, -2.0, 0.0], ZERO)
-    assert gs[lg.ARRIVED] == 1.0 and gs[lg.GOAL_S] == 0.0
+    assert gs[lg.ARRIVED] == lg.STILL and gs[lg.GOAL_S] == 0.0
     assert abs(go[3]) < 1e-3                            # the heading ends on psi_d
+
+
+@pytest.mark.parametrize('sway, sd_u', ((0.0, 0.0), (5e-4, 0.0), (5e-4, 1e-3)))
+def test_still_at_the_target_a_sway_that_would_coast_out_of_the_tolerance_re_approaches(
+        sway, sd_u):
+    """Arrived within c_tol while still moving, then still (surge and yaw rate under
+    u_still): a sway that quadratic damping would let coast across L past the tolerance
+    within STILL_T calls for the re-approach now, not a minute later once it has coasted
+    there. With none the hold is still, and a sway after that counts for nothing (the
+    hysteresis of 2 c_tol takes over). On an estimate whose surge speed has 1 mm/s of std,
+    0.5 mm/s of sway cannot be told from none."""
+    lc = LC._replace(m_v=30.0, d_v=0.0, q_v=300.0)
+    # 5e-4 m/s coasts (m_v / q_v) ln(1 + q_v v STILL_T / m_v) = 2.6 cm in 60 s
+    coast = 30.0 / 300.0 * math.log1p(300.0 * 5e-4 * lg.STILL_T / 30.0)
+    assert 2.0 * LC.c_tol < coast + 0.002
+
+    def step(eta, nu):
+        line_kernel(lc, gs, np.asarray(eta, float), np.asarray(nu, float), TARGET, ZERO, 0.0,
+                    np.zeros(9))
+    gs = np.zeros(lg.N_STATE)
+    gs[lg.SD_U] = sd_u
+    step([0.0, -0.5, -2.0, 0.0], ZERO)                   # a y step of 0.5 m: band 2.5 cm
+    step([10.0, 0.002, -2.0, 0.0], [0.005, 0.0, 0.0, 0.0])
+    assert gs[lg.ARRIVED] == lg.ARRIVING                 # stopped (under 1 cm/s), not still
+    step([10.0, 0.002, -2.0, 0.0], [0.0, sway, 0.0, 0.0])
+    if sway and not sd_u:
+        assert gs[lg.N_RE] == 1.0 and gs[lg.GOAL_S] == -lc.D_re
+        assert gs[lg.ARRIVED] == 0.0
+    else:
+        assert gs[lg.ARRIVED] == lg.STILL and gs[lg.N_RE] == 0.0
+        step([10.0, 0.002, -2.0, 0.0], [0.0, 5e-4, 0.0, 0.0])
+        assert gs[lg.ARRIVED] == lg.STILL and gs[lg.N_RE] == 0.0
+
+
+def test_the_surge_a_vehicle_counts_as_still_turned_into_sway_coasts_c_tol_in_still_t():
+    M = np.diag([30.0, 45.0, 40.0, 5.0])
+    lc = lg.line_constants(M, np.array([2.0, 0.0, 3.0, 1.0]), np.array([5.0, 90.0, 9.0, 2.0]),
+                           np.array([40.0, 0.0, 40.0, 10.0]), 0.01, 2.0, guidance_params({}))
+    assert lc.u_still == pytest.approx(45.0 / 30.0 * lc.c_tol / lg.STILL_T)
+    assert (lc.m_v, lc.d_v, lc.q_v) == (45.0, 0.0, 90.0)
 
 
 def test_the_lateral_tolerance_keeps_a_short_step_within_its_settling_band():
@@ -111,7 +152,7 @@ def test_the_lateral_tolerance_keeps_a_short_step_within_its_settling_band():
     gs = np.zeros(lg.N_STATE)
     _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO)
     _step(gs, [10.0, 0.0004, -2.0, 0.0], ZERO)
-    assert gs[lg.N_RE] == 0.0 and gs[lg.ARRIVED] == 1.0
+    assert gs[lg.N_RE] == 0.0 and gs[lg.ARRIVED] == lg.STILL
     along_y = np.array([0.0, 10.0, -2.0, 0.5 * math.pi])
     gs = np.zeros(lg.N_STATE)
     _step(gs, [0.0, 0.0, -2.0, 0.5 * math.pi], ZERO, target=along_y)
@@ -133,7 +174,7 @@ def test_a_set_point_that_stopped_keeps_the_step_its_motion_began():
     _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO)                # the set-point stops
     assert gs[lg.FROM_Y] == -5.0
     _step(gs, [10.0, 0.005, -2.0, 0.0], ZERO)
-    assert gs[lg.ARRIVED] == 1.0 and gs[lg.N_RE] == 0.0
+    assert gs[lg.ARRIVED] == lg.STILL and gs[lg.N_RE] == 0.0
 
 
 def test_braking_tilts_the_bow_by_the_lateral_momentum_over_the_speed():

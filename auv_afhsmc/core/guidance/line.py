@@ -47,7 +47,12 @@ offset a yaw moment pushes the body origin sideways).
    lengths against the final leg's lookahead of 3 took out only half the error, and a short
    lookahead alone rings on the lag of the course behind the bow. A re-approach that does
    not halve the error it set out to take out (``PROGRESS``) is carried by a current past
-   half cur_v0.
+   half cur_v0. The first time the vehicle is still at the target (surge and yaw rate
+   under ``u_still``), the lateral error it is judged by includes the distance its sway
+   still coasts across L in ``STILL_T``: a turn on the spot and the end of the braking leave
+   a few tenths of a millimetre per second of sway, which quadratic-only damping hardly
+   slows, and it carried the vehicle out of the tolerance a minute later; found at once, the
+   re-approach comes a minute earlier.
 
 4. *Current*: holding still near the target, the current is estimated from the drag model
    (:func:`_current`); past ``cur_v0`` the hold's line turns upstream through the target (the
@@ -95,14 +100,15 @@ from ..dynamics import wrap_kernel
 from ..jit import njit
 from ..layout import Layout
 from ..metrics import band as settling_band
-from ..rest import dead_band
+from ..rest import coast_kernel, dead_band
 from .model import _pivot_at
 from .params import set_output_kernel
 
 #: the guidance state's fields, in order (a float vector): the plan's key set-point (set flag,
 #: x, y, psi), the phase, the waypoint, the surge reference (and whether it is set), the
 #: re-approaches made, the final leg's goal on L (along-track; 0 the target, < 0 backing off),
-#: whether it stopped at the target within c_tol; the low-passed surge command [N], the
+#: whether it stopped at the target within c_tol (0, ``ARRIVING``, or ``STILL``: found still
+#: there, its coasting sway counted); the low-passed surge command [N], the
 #: current's world estimate [m/s], whether the hold weathervanes (0/1), how long the
 #: estimate has run [s], the last surge [m/s] and its low-passed rate [m/s^2], the direction
 #: of the final leg's line L [rad] (the bearing to the target, or its heading), whether the
@@ -123,6 +129,8 @@ STATE = Layout('line guidance state', FIELDS)
 N_STATE = STATE.size
 #: phases
 APPROACH, FINAL, PURSUIT = 0.0, 1.0, 2.0
+#: ``arrived``: stopped at the target within the tolerance, and found still there too
+ARRIVING, STILL = 1.0, 2.0
 #: the sway speed whose damping gives the sway's time constant ``tau_v`` of the upstream
 #: hold's lateral damping: its lateral speeds are millimetres to a centimetre per second
 #: (2 and 5 cm/s measured alike at 0.1 m/s, worse at 0.03 and 0.2; docs/controller.md) [m/s]
@@ -148,6 +156,12 @@ TURN_AT = 0.5 * math.pi
 STOP_ANGLE = 0.5
 #: the speed of that creep, as a share of the cruise speed [-]
 CREEP = 0.05
+#: the time over which a vehicle stopped at the target must not coast across L out of the
+#: re-approach's tolerance: a turn on the spot, or the end of the braking, leaves a sway of
+#: some tenths of a millimetre per second, which quadratic-only sway damping hardly slows,
+#: and envelope vehicles coasted 2 cm off the target in 60-80 s and re-approached once
+#: past 100 s [s]
+STILL_T = 60.0
 #: the braking ends once the vehicle's speed falls this share of the cruise speed below the
 #: final leg's speed profile (the hysteresis of the braking decision) [-]
 BRAKE_OFF = 0.05
@@ -192,6 +206,12 @@ class LineConstants(NamedTuple):
     cur_v0: float = 0.025       # a current past this turns the hold upstream [m/s]
     k_cur: float = 0.001        # the current estimate's low-pass step, dt / tau [-]
     tau_v: float = 0.0          # the sway's time constant, M_vv / (Y_v + SWAY_V Y_vv) [s]
+    m_v: float = 1.0            # the pivot's sway inertia [kg]
+    d_v: float = 1.0            # nominal sway damping [N s/m, N s^2/m^2]
+    q_v: float = 0.0
+    # a surge this slow is still: turned into sway, its momentum would coast c_tol in
+    # STILL_T [m/s]
+    u_still: float = 1e-4
 
 
 @njit
@@ -239,7 +259,8 @@ def line_constants(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
         n_re=p.line_n_re, align=p.line_align, u_band=p.u_band, px=pivot[0], py=pivot[1],
         mass_ratio=m_v / m_u, tilt_max=p.line_tilt, d_u=d_lin[0], q_u=d_quad[0], m_u=m_u,
         cur_v0=p.line_cur_share * U, k_cur=min(1.0, dt / p.line_cur_tau),
-        tau_v=m_v / max(d_lin[1] + SWAY_V * d_quad[1], 1e-9))
+        tau_v=m_v / max(d_lin[1] + SWAY_V * d_quad[1], 1e-9), m_v=m_v, d_v=d_lin[1],
+        q_v=d_quad[1], u_still=m_v / m_u * p.line_c_tol / STILL_T)
 
 
 @njit
@@ -468,14 +489,23 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         if gs[GOAL_S] == 0.0 and abs(s) < lc.c_tol and abs(u) < 0.01 and not weathervane:
             tol = _lateral_tol(lc, gs, eta_d, chi)
             tol = 2.0 * tol if gs[ARRIVED] != 0.0 else tol
+            # the first time the vehicle is still at the target, the sway it still coasts
+            # on across L counts (``STILL_T``); on an estimate, a cross speed within 3 sigma
+            # of its surge speed's std counts as none (as the current's force does)
+            still = abs(u) < lc.u_still and abs(nu[3]) < lc.u_still / lc.s_0
+            drift = 0.0
+            if gs[ARRIVED] != STILL and still:
+                drift = coast_kernel(dead_band(_cross_speed(psi, u, v, tx, ty),
+                                               3.0 * gs[SD_U]), lc.m_v, lc.d_v, lc.q_v, STILL_T)
             speed = math.hypot(gs[CUR_X], gs[CUR_Y])      # the current's estimate [m/s]
             if chi != psid:
                 # at the target along the bearing: turn there. The turn moves the pivot by
                 # more than c_tol anyway; the hold along psi_d that follows takes out what
                 # is left (a re-approach along the bearing first cost 20 s a time)
                 gs[LINE_PSI] = psid
-            elif abs(c) <= tol:
-                gs[ARRIVED] = 1.0
+            elif abs(c) + drift <= tol:
+                # within the tolerance; the first time still, staying there
+                gs[ARRIVED] = STILL if gs[ARRIVED] == STILL or still else ARRIVING
             elif gs[N_RE] > 0.0 and gs[ARRIVED] == 0.0 and abs(c) > PROGRESS * gs[C_LAST] \
                     and speed > 0.5 * lc.cur_v0:
                 # a re-approach that did not halve the lateral error it set out to take
