@@ -65,7 +65,7 @@ PARAMETERS: Dict[str, schema.Param] = {
     'rest.force': schema.Param(0.005, 'rest: the low-passed command must lie within this share '
                                'of each actuator limit [-]', schema.non_negative),
     'rest.tau': schema.Param(2.0, 'rest: time constant of that low-pass [s]', schema.positive),
-    'rest.horizon': schema.Param(60.0, 'rest: horizon of the coast distance [s]',
+    'rest.horizon': schema.Param(120.0, 'rest: horizon of the coast distance [s]',
                                  schema.positive),
     'rest.sigma': schema.Param(2.0, 'a state with a covariance (an estimator\'s odometry): '
                                'its horizontal, depth and heading errors within this many '
@@ -105,7 +105,7 @@ class RestParams(NamedTuple):
     exit: float = 2.0            # hysteresis factor [-]
     force: float = 0.005         # command share [-]
     k_lp: float = 0.005          # low-pass step, dt / tau [-]
-    horizon: float = 60.0        # coast horizon [s]
+    horizon: float = 120.0       # coast horizon [s]
     m_u: float = 1.0             # nominal inertias [kg, kg m^2]
     m_v: float = 1.0
     m_w: float = 1.0
