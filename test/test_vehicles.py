@@ -236,7 +236,8 @@ def test_the_drift_prediction_has_the_moment_still_in_flight_and_the_couplings()
     # 1 N m through the 0.1 s lag: 0.1 N m s, 0.012 rad/s on 8.3 kg m^2, past 0.005 rad
     assert not drift_kernel(REST, vp, eta_d.copy(), np.zeros(4), eta_d, np.array([0, 0, 1.0]),
                             BANDS)
-    nu = np.array([0.0, 0.0, 0.0, -4.6e-4])
+    # a yaw rate whose sway, over the 120 s horizon, leaves 6 mm inside the band and no more
+    nu = np.array([0.0, 0.0, 0.0, -2.3e-4])
     assert coast_kernel(nu[3], REST.m_r, REST.d_r, REST.q_r, REST.horizon) < 0.5 * REST.band_psi
     far = drift_kernel(REST, vp, eta_d.copy(), nu, eta_d, np.zeros(3), BANDS)
     e = eta_d.copy()
