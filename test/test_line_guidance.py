@@ -188,6 +188,28 @@ def test_braking_tilts_the_bow_by_the_lateral_momentum_over_the_speed():
     assert go[3] == pytest.approx(zeta_over_mu / 0.3)
 
 
+@pytest.mark.parametrize('k', (0.2, 0.0, -0.2))
+def test_braking_leaves_the_sway_of_a_positive_turn_drift_out_of_the_lateral_momentum(k):
+    """Braking at 0.3 m/s with the bow tilted by 0.02 rad and the sway k theta that the tilt's
+    own turn gave through the turn drift k: for k > 0 that sway is the turn's (the turn back
+    at rest takes it out), so the momentum is m_u u theta and the tilt stays where it is.
+    (Counted as lateral momentum, it fed the tilt that made it: an envelope vehicle of k 0.21
+    m/s per rad stopped on tilt_max six times.) For k <= 0 the sway counts, as before: with
+    sway damping the feedback of a negative k is unstable."""
+    lc = LC._replace(drift=k)
+    gs = np.zeros(lg.N_STATE)
+    theta, u = 0.02, 0.3
+    v = k * theta
+    go = np.zeros(9)
+    for eta in ([9.0, 0.0, -2.0, 0.0], [9.8, 0.0, -2.0, theta]):
+        line_kernel(lc, gs, np.asarray(eta, float), np.array([u, v, 0.0, 0.0]), TARGET, ZERO,
+                    0.0, go)
+        gs[lg.UREF] = u                                 # 0.2 m to go: k_s e_s 0.12, braking
+    assert gs[lg.BRAKING] == 1.0
+    counted = v if k < 0.0 else 0.0
+    assert go[3] == pytest.approx(theta + LC.mass_ratio * counted / u, rel=1e-9)
+
+
 def test_the_braking_decision_holds_while_the_bow_slows_the_reference():
     """The vehicle a hair faster than the final leg's profile asks, the reference just above
     it: braking, the bow tilted, every period. (Decided on the reference, the tilt's speed cut

@@ -308,6 +308,17 @@ def test_the_line_guidance_is_chosen_by_the_sway_time_constant():
     assert make_law(rov).guidance.line is None
 
 
+def test_the_line_guidance_takes_the_turn_drift_of_the_nominal_model():
+    """The braking counts the turn drift (core/guidance/line.py): the law hands the line
+    guidance the nominal model's, Y_r among it."""
+    rov = run_config('case1', vehicle='bluerov2_heavy')['controller']
+    rov.update({'model.Y_v': -20.0, 'model.N_r': -5.0, 'model.Y_r': 2.0})   # dissipative
+    law = make_law(rov)
+    m = law.model
+    assert law.guidance.line.drift == pytest.approx(turn_drift(m.M_inv, m.d_lin, m.d_vr))
+    assert law.guidance.line.drift > 0.01
+
+
 def test_a_puck_without_turn_drift_is_steered_by_the_line():
     """The thrust direction holds a set-point through the turn drift. Table 3's, -0.051 m/s
     per rad, moves the pivot across 0.5 m at the tilt limit in 33 s (keep_radius, 0.3 m, in

@@ -66,18 +66,29 @@ offset a yaw moment pushes the body origin sideways).
 A moving set-point is pursued directly: the bow on its bearing, the speed its own plus k_s
 times the distance.
 
-The sway at the stop. With theta = psi - psi_d, m_v v_dot = -m_u u r - D v and theta_dot = r,
-the lateral momentum zeta = m_v v + m_u u theta has zeta_dot = -D v + m_u u_dot theta: no
+The sway at the stop. With theta = psi - psi_d, theta_dot = r and the pivot's sway equation
+m_v v_dot = -m_u u r + m_v k r - D v, where k is the turn drift (``guidance.turn_drift``: the
+sway a turn's own damping force, Y_r r among it, gives the pivot per radian), the lateral
+momentum zeta = m_v (v - k theta) + m_u u theta has zeta_dot = -D v + m_u u_dot theta: no
 turn changes it, only the damping and a surge acceleration on a tilted bow. What is left of it
-at the stop is sway, which quadratic sway damping hardly removes (0.2 mm/s carries a BlueROV2
-2 cm in 100 s). So while the final leg brakes the bow is tilted by zeta / (m_u u), at most
-``tilt_max``: zeta then falls with u, and the vehicle stops without sway. The tilt is taken
-back at rest, where a turn changes no sway. Braking is the vehicle's speed past the final
-leg's profile (below cruise), and it ends once the speed falls ``BRAKE_OFF`` U under it. It is
-decided on the speed, not on the surge reference, and the tilt does not cut the speed: the
-cut moves the reference, and a decision on the reference switched the tilt on and off every
-period (N at 50 Hz and full authority), or fed the tilt that caused it (a BlueROV2's bow held
-0.05 rad off L for 100 s).
+at the stop is sway once the bow is back on L, which quadratic sway damping hardly removes
+(0.2 mm/s carries a BlueROV2 2 cm in 100 s). So while the final leg brakes the bow is tilted
+by zeta / (m_u u), at most ``tilt_max``: zeta then falls with u, and the vehicle stops
+without sway. The tilt is taken back at rest, where the turn takes out the k theta it holds.
+Without k (zeta = m_v v + m_u u theta), a vehicle of the envelope with k = 0.21 m/s per rad
+(Y_r = 14.5 N s) fed the tilt's own sway back into the tilt, stopped on ``tilt_max`` and took
+it back into 1 cm/s of sway: six re-approaches, none closer than 2 cm. Counted for k > 0
+only: with zeta = m_v (v - a theta) + m_u u theta, the tilt loop (r = k_psi (zeta / (m_u u) -
+theta), sway time constant tau) has the determinant k_psi (m_v / m_u) a / (u tau), so a < 0
+is unstable wherever the sway is damped (docs/controller.md, "The turn drift in the
+braking"), and a = k stays stable for k >= 0 where a = 0 does not, roughly once
+k m_v > m_u u.
+
+Braking is the vehicle's speed past the final leg's profile (below cruise), and it ends once
+the speed falls ``BRAKE_OFF`` U under it. It is decided on the speed, not on the surge
+reference, and the tilt does not cut the speed: the cut moves the reference, and a decision
+on the reference switched the tilt on and off every period (N at 50 Hz and full authority),
+or fed the tilt that caused it (a BlueROV2's bow held 0.05 rad off L for 100 s).
 
 In every phase the speed waits for the bow (``align``, ``guidance.line_align`` 0.1 rad: the
 line guidance has no turn on the spot, so this is what keeps a start from accelerating
@@ -212,6 +223,7 @@ class LineConstants(NamedTuple):
     # a surge this slow is still: turned into sway, its momentum would coast c_tol in
     # STILL_T [m/s]
     u_still: float = 1e-4
+    drift: float = 0.0          # the pivot's sway per radian of turn (turn_drift) [m/s/rad]
 
 
 @njit
@@ -224,11 +236,13 @@ def drag_speed(f: float, d: float, dq: float) -> float:
 
 def line_constants(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
                    limits: np.ndarray, dt: float, yaw_rate: float, p,
-                   pivot: Tuple[float, float] = (0.0, 0.0)) -> LineConstants:
+                   pivot: Tuple[float, float] = (0.0, 0.0),
+                   drift: float = 0.0) -> LineConstants:
     """The constants of a vehicle: nominal mass matrix ``M``, damping ``d_lin``/``d_quad``,
     per-DOF force limits ``limits`` [X, Y, Z, N] of the layout, control period ``dt`` [s], the
-    law's yaw reaching rate [1/s], the guidance parameters ``p`` (``line_*`` fields) and the
-    pivot point [m] (``guidance.pivot_point``), the point steered.
+    law's yaw reaching rate [1/s], the guidance parameters ``p`` (``line_*`` fields), the
+    pivot point [m] (``guidance.pivot_point``), the point steered, and its sway per radian of
+    turn [m/s per rad] (``guidance.turn_drift``), which the braking's lateral momentum counts.
 
     - scale L = (M_uu / 20 kg)^(1/3) m, the envelope's length scale (vehicles.md, there of
       the mass alone; the surge inertia includes its added mass); the lookahead,
@@ -260,7 +274,7 @@ def line_constants(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
         mass_ratio=m_v / m_u, tilt_max=p.line_tilt, d_u=d_lin[0], q_u=d_quad[0], m_u=m_u,
         cur_v0=p.line_cur_share * U, k_cur=min(1.0, dt / p.line_cur_tau),
         tau_v=m_v / max(d_lin[1] + SWAY_V * d_quad[1], 1e-9), m_v=m_v, d_v=d_lin[1],
-        q_v=d_quad[1], u_still=m_v / m_u * p.line_c_tol / STILL_T)
+        q_v=d_quad[1], u_still=m_v / m_u * p.line_c_tol / STILL_T, drift=drift)
 
 
 @njit
@@ -543,8 +557,10 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         # the lateral momentum zeta = m_v v + m_u u theta (theta = psi - psi_d) changes by no
         # turn, only by m_u u_dot theta, and what is left of it at the stop is sway. The tilt
         # zeta / (m_u u) brings it to zero with the speed (docs/controller.md)
+        # (the sway k theta the turn drift k gave the tilt is the turn's: zeta leaves it out,
+        # for k > 0 only; with k < 0 the sway damping makes that feedback unstable)
         theta = wrap_kernel(psi - chi)
-        zeta = lc.mass_ratio * v + u * theta            # zeta / m_u [m/s]
+        zeta = lc.mass_ratio * (v - max(lc.drift, 0.0) * theta) + u * theta  # / m_u [m/s]
         psi_ref = wrap_kernel(chi + max(-lc.tilt_max, min(lc.tilt_max, zeta / u)))
     e_psi = wrap_kernel(psi_ref - psi)
     # the speed waits for the bow (not for the braking tilt, which the profile's braking
