@@ -106,12 +106,12 @@ def test_still_at_the_target_a_sway_that_would_coast_out_of_the_tolerance_re_app
         sway, sd_u):
     """Arrived within c_tol while still moving, then still (surge and yaw rate under
     u_still): a sway that quadratic damping would let coast across L past the tolerance
-    within STILL_T calls for the re-approach now, not a minute later once it has coasted
+    within STILL_T calls for the re-approach now, not minutes later once it has coasted
     there. With none the hold is still, and a sway after that counts for nothing (the
     hysteresis of 2 c_tol takes over). On an estimate whose surge speed has 1 mm/s of std,
     0.5 mm/s of sway cannot be told from none."""
     lc = LC._replace(m_v=30.0, d_v=0.0, q_v=300.0)
-    # 5e-4 m/s coasts (m_v / q_v) ln(1 + q_v v STILL_T / m_v) = 2.6 cm in 60 s
+    # 5e-4 m/s coasts (m_v / q_v) ln(1 + q_v v STILL_T / m_v) = 4.7 cm in 120 s
     coast = 30.0 / 300.0 * math.log1p(300.0 * 5e-4 * lg.STILL_T / 30.0)
     assert 2.0 * LC.c_tol < coast + 0.002
 

@@ -51,8 +51,8 @@ offset a yaw moment pushes the body origin sideways).
    under ``u_still``), the lateral error it is judged by includes the distance its sway
    still coasts across L in ``STILL_T``: a turn on the spot and the end of the braking leave
    a few tenths of a millimetre per second of sway, which quadratic-only damping hardly
-   slows, and it carried the vehicle out of the tolerance a minute later; found at once, the
-   re-approach comes a minute earlier.
+   slows, and it carried the vehicle out of the tolerance a minute or two later; found at
+   once, the re-approach comes that much earlier.
 
 4. *Current*: holding still near the target, the current is estimated from the drag model
    (:func:`_current`); past ``cur_v0`` the hold's line turns upstream through the target (the
@@ -171,8 +171,9 @@ CREEP = 0.05
 #: re-approach's tolerance: a turn on the spot, or the end of the braking, leaves a sway of
 #: some tenths of a millimetre per second, which quadratic-only sway damping hardly slows,
 #: and envelope vehicles coasted 2 cm off the target in 60-80 s and re-approached once
-#: past 100 s [s]
-STILL_T = 60.0
+#: past 100 s. The rest's horizon (``rest.horizon``, 120 s): over 60 s, a sway that 97 s of
+#: linear damping ends passed the check and coasted out of the tolerance at 150 s [s]
+STILL_T = 120.0
 #: the braking ends once the vehicle's speed falls this share of the cruise speed below the
 #: final leg's speed profile (the hysteresis of the braking decision) [-]
 BRAKE_OFF = 0.05
