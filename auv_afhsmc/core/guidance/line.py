@@ -174,6 +174,9 @@ CREEP = 0.05
 #: past 100 s. The rest's horizon (``rest.horizon``, 120 s): over 60 s, a sway that 97 s of
 #: linear damping ends passed the check and coasted out of the tolerance at 150 s [s]
 STILL_T = 120.0
+#: on an estimate, what lies within this many of its surge speed's standard deviations of zero
+#: cannot be told from none: a current's force, a cross speed still coasting at the target [-]
+N_SIGMA = 3.0
 #: the braking ends once the vehicle's speed falls this share of the cruise speed below the
 #: final leg's speed profile (the hysteresis of the braking decision) [-]
 BRAKE_OFF = 0.05
@@ -333,7 +336,7 @@ def _current(lc: LineConstants, gs: np.ndarray, psi: float, u: float, v: float,
         return
     # the drag: the force less the inertia's share, and the speed through the water it meets
     f = gs[X_LP] - lc.m_u * gs[UDOT_LP]
-    hidden = 3.0 * gs[SD_U] * lc.m_u * lc.k_cur / lc.dt   # 3 sigma_u m_u / tau [N]
+    hidden = N_SIGMA * gs[SD_U] * lc.m_u * lc.k_cur / lc.dt   # 3 sigma_u m_u / tau [N]
     u_r = drag_speed(dead_band(f, hidden), lc.d_u, lc.q_u)
     bx, by = u - u_r, v
     cp, sp = math.cos(psi), math.sin(psi)
@@ -505,20 +508,21 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
             tol = _lateral_tol(lc, gs, eta_d, chi)
             tol = 2.0 * tol if gs[ARRIVED] != 0.0 else tol
             # the first time the vehicle is still at the target, the sway it still coasts
-            # on across L counts (``STILL_T``); on an estimate, a cross speed within 3 sigma
-            # of its surge speed's std counts as none (as the current's force does)
+            # on across L counts (``STILL_T``); on an estimate, a cross speed within
+            # ``N_SIGMA`` of its surge speed's std counts as none (as the current's force does)
             still = abs(u) < lc.u_still and abs(nu[3]) < lc.u_still / lc.s_0
-            drift = 0.0
+            coast = 0.0
             if gs[ARRIVED] != STILL and still:
-                drift = coast_kernel(dead_band(_cross_speed(psi, u, v, tx, ty),
-                                               3.0 * gs[SD_U]), lc.m_v, lc.d_v, lc.q_v, STILL_T)
+                coast = coast_kernel(dead_band(_cross_speed(psi, u, v, tx, ty),
+                                               N_SIGMA * gs[SD_U]), lc.m_v, lc.d_v, lc.q_v,
+                                     STILL_T)
             speed = math.hypot(gs[CUR_X], gs[CUR_Y])      # the current's estimate [m/s]
             if chi != psid:
                 # at the target along the bearing: turn there. The turn moves the pivot by
                 # more than c_tol anyway; the hold along psi_d that follows takes out what
                 # is left (a re-approach along the bearing first cost 20 s a time)
                 gs[LINE_PSI] = psid
-            elif abs(c) + drift <= tol:
+            elif abs(c) + coast <= tol:
                 # within the tolerance; the first time still, staying there
                 gs[ARRIVED] = STILL if gs[ARRIVED] == STILL or still else ARRIVING
             elif gs[N_RE] > 0.0 and gs[ARRIVED] == 0.0 and abs(c) > PROGRESS * gs[C_LAST] \
