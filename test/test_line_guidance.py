@@ -210,6 +210,26 @@ def test_braking_leaves_the_sway_of_a_positive_turn_drift_out_of_the_lateral_mom
     assert go[3] == pytest.approx(theta + LC.mass_ratio * counted / u, rel=1e-9)
 
 
+@pytest.mark.parametrize('k', (-0.1, 0.1))
+def test_a_negative_turn_drift_limits_the_braking_tilt_to_its_net_share(k):
+    """For k < 0 the turn back at rest gives |k| theta of the sway back, of the u theta / mu
+    that braking on the tilt takes out: the limit is tilt_max (1 - |k| mu / u), and none
+    under u = |k| mu (0.15 m/s here). For k > 0 the limit stays tilt_max."""
+    lc = LC._replace(drift=k)
+    for u, to_go in ((0.3, 0.2), (0.12, 0.1)):
+        gs = np.zeros(lg.N_STATE)
+        go = np.zeros(9)
+        for x in (9.0, 10.0 - to_go):
+            line_kernel(lc, gs, np.array([x, 0.0, -2.0, 0.0]), np.array([u, 0.02, 0.0, 0.0]),
+                        TARGET, ZERO, 0.0, go)
+            gs[lg.UREF] = u
+        assert gs[lg.BRAKING] == 1.0
+        wanted = LC.mass_ratio * 0.02 / u               # zeta / (m_u u): past tilt_max
+        assert wanted > LC.tilt_max
+        share = 1.0 if k > 0.0 else max(0.0, 1.0 - abs(k) * LC.mass_ratio / u)
+        assert go[3] == pytest.approx(LC.tilt_max * share, abs=1e-12)
+
+
 def test_the_braking_decision_holds_while_the_bow_slows_the_reference():
     """The vehicle a hair faster than the final leg's profile asks, the reference just above
     it: braking, the bow tilted, every period. (Decided on the reference, the tilt's speed cut

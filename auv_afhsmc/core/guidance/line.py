@@ -82,7 +82,10 @@ only: with zeta = m_v (v - a theta) + m_u u theta, the tilt loop (r = k_psi (zet
 theta), sway time constant tau) has the determinant k_psi (m_v / m_u) a / (u tau), so a < 0
 is unstable wherever the sway is damped (docs/controller.md, "The turn drift in the
 braking"), and a = k stays stable for k >= 0 where a = 0 does not, roughly once
-k m_v > m_u u.
+k m_v > m_u u. For k < 0 the turn back at rest gives the vehicle |k| theta of sway in the
+direction the tilt took out, where braking on the tilt from u took out u theta m_u / m_v; so
+the tilt is limited to its net share, ``tilt_max`` (1 - |k| m_v / (m_u u)), none below
+u = |k| m_v / m_u.
 
 Braking is the vehicle's speed past the final leg's profile (below cruise), and it ends once
 the speed falls ``BRAKE_OFF`` U under it. It is decided on the speed, not on the surge
@@ -566,7 +569,11 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         # for k > 0 only; with k < 0 the sway damping makes that feedback unstable)
         theta = wrap_kernel(psi - chi)
         zeta = lc.mass_ratio * (v - max(lc.drift, 0.0) * theta) + u * theta  # / m_u [m/s]
-        psi_ref = wrap_kernel(chi + max(-lc.tilt_max, min(lc.tilt_max, zeta / u)))
+        # for k < 0 the turn back at rest gives |k| theta of the sway back, of the u theta /
+        # mu (mu = m_v / m_u) the tilt takes out: the tilt's limit is its net share,
+        # 1 - |k| mu / u, none under u = |k| mu (docs/controller.md)
+        lim = lc.tilt_max * max(0.0, 1.0 - max(-lc.drift, 0.0) * lc.mass_ratio / abs(u))
+        psi_ref = wrap_kernel(chi + max(-lim, min(lim, zeta / u)))
     e_psi = wrap_kernel(psi_ref - psi)
     # the speed waits for the bow (not for the braking tilt, which the profile's braking
     # asks for), and stops in a spin (a Munk moment past the yaw authority)
