@@ -9,6 +9,10 @@ import numpy as np
 
 from ..jit import njit
 
+#: the largest share of its speed per radian that a turn may give a puck across its former
+#: course, 1 - M_uu / M_vv, for the thrust direction to steer it (:func:`steers_by_line`)
+PUCK_TURN = 0.1
+
 
 @njit
 def _pivot_at(px: float, py: float, x: float, y: float, psi: float) -> Tuple[float, float]:
@@ -92,21 +96,30 @@ def steers_by_line(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray, drift: 
     nominal mass matrix ``M``, damping ``d_lin``/``d_quad``, its :func:`turn_drift` ``drift``
     [m/s per rad] and the guidance's ``puck_tau`` [s], ``keep_radius`` [m], ``keep_tilt`` [rad].
 
-    The thrust direction is for a puck, and it holds a set-point through the turn drift: a
-    held tilt theta0 moves the pivot sideways at drift * theta0, at most |drift| keep_tilt.
-    So it steers only a vehicle of both kinds, within the same time ``puck_tau`` [s]:
+    The thrust direction is for a puck: it steers a world-frame thrust direction, and it holds
+    a set-point through the turn drift, a held tilt theta0 moving the pivot sideways at
+    drift * theta0, at most |drift| keep_tilt. So it steers only a vehicle of all three kinds
+    below, the first two within the same time ``puck_tau`` [s]:
 
     - its sway decays slower than puck_tau at 5 cm/s, M_vv / (Y_v + 0.05 Y_vv) > puck_tau
-      (its velocity does not follow the bow), and
+      (its velocity does not follow the bow),
     - its station keeping, at the tilt limit, moves it across keep_radius [m] within
-      puck_tau: keep_radius / (|drift| keep_tilt) <= puck_tau (Table 3: 33 s).
+      puck_tau: keep_radius / (|drift| keep_tilt) <= puck_tau (Table 3: 33 s), and
+    - a turn keeps its velocity in the world: with mu = M_vv / M_uu, a turn by theta at the
+      surge speed u moves it across its former course at u theta (1 - 1 / mu) beside the
+      lateral momentum it had (docs/controller.md, "The sway at the stop"), so
+      |1 - 1 / mu| <= :data:`PUCK_TURN` (Table 3: 0.05).
 
     Any other vehicle gets the line: on a puck without turn drift (its pivot near its origin)
-    the thrust direction's hold cannot move it sideways (docs/controller.md, "Which guidance
-    steers"). puck_tau 0 keeps the thrust direction for every vehicle.
+    the thrust direction's hold cannot move it sideways; and of the envelope's slow-sway
+    vehicles with a turn drift (1 - 1 / mu 0.11-0.45), the line brought 13 of 13 runs in, the
+    thrust direction 5 (docs/controller.md, "Which guidance steers"). puck_tau 0 keeps the
+    thrust direction for every vehicle.
     """
     if puck_tau <= 0.0:
         return False
     if M[1, 1] < puck_tau * (d_lin[1] + 0.05 * d_quad[1]):
+        return True
+    if abs(1.0 - M[0, 0] / M[1, 1]) > PUCK_TURN:
         return True
     return keep_radius > puck_tau * abs(drift) * keep_tilt
