@@ -169,3 +169,20 @@ def test_pause_holds_the_replay_and_its_clock(short_run, call_service):
             assert proc.wait(30) == 0
         finally:
             stop(proc)
+
+
+def test_a_volatile_replay_publisher_keeps_a_deep_history_and_a_latched_one_its_own():
+    """A replay at --rate 4 outruns a subscriber that lags for a moment: with the recorded
+    depth of 10 a recorder under load lost 63 /clock messages. The writer's history is not
+    matched against the reader's, so deepening it changes no connection; a transient-local
+    topic keeps its recorded depth, which is what a late subscriber gets."""
+    from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+    from auv_afhsmc.ros.player_node import PLAY_DEPTH, qos_of, replay_qos
+    clock = replay_qos(qos_of('- {history: keep_last, depth: 10, reliability: reliable, '
+                              'durability: volatile}'))
+    assert clock.depth == PLAY_DEPTH >= 400
+    assert clock.reliability == ReliabilityPolicy.RELIABLE
+    assert clock.durability == DurabilityPolicy.VOLATILE
+    latched = replay_qos(qos_of('- {history: keep_last, depth: 64, reliability: reliable, '
+                                'durability: transient_local}'))
+    assert latched.depth == 64 and latched.durability == DurabilityPolicy.TRANSIENT_LOCAL

@@ -51,6 +51,22 @@ PLAYER: Dict[str, schema.Param] = {
 }
 
 
+#: messages a volatile replay publisher keeps for a subscriber that lags [-]. At ``--rate 4`` a
+#: 100 Hz topic sends 400 a second, and the recorded depth of 10 lasted 25 ms of a recorder's
+#: lag: under a loaded test run one recording lost 63 /clock messages so. The history is the
+#: writer's own (QoS matching ignores it); a transient-local topic keeps its recorded depth,
+#: which is what a late subscriber is sent
+PLAY_DEPTH = 1000
+
+
+def replay_qos(profile: QoSProfile) -> QoSProfile:
+    """``profile`` for a replay publisher: a volatile one keeps at least :data:`PLAY_DEPTH`."""
+    if profile.durability == DurabilityPolicy.TRANSIENT_LOCAL:
+        return profile
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(profile.depth, PLAY_DEPTH),
+                      reliability=profile.reliability, durability=profile.durability)
+
+
 def qos_of(offered: str) -> QoSProfile:
     """The first recorded offered_qos_profile as a QoSProfile (reliable, volatile, 10 if none)."""
     try:
@@ -106,13 +122,14 @@ class PlayerNode(Node):
                 self.get_logger().warning(f'{topic}: type {type_name!r} is not installed; '
                                           'skipped')
                 continue
-            self.pubs[topic] = self.create_publisher(cls, topic, qos_of(qos[topic]))
+            self.pubs[topic] = self.create_publisher(cls, topic,
+                                                     replay_qos(qos_of(qos[topic])))
         self.messages: List[RawMessage] = sorted(
             (m for m in contents.messages if m.topic in self.pubs), key=lambda m: m.log_time)
         self.clock_pub = None
         if self.values['clock'] and '/clock' not in self.pubs:
             cls, profile = TOPICS['/clock']
-            self.clock_pub = self.create_publisher(cls, '/clock', profile)
+            self.clock_pub = self.create_publisher(cls, '/clock', replay_qos(profile))
         self.sent: Dict[str, int] = {t: 0 for t in self.pubs}
         self.paused = False
         self.position = 0.0                   # seconds into the recording played [s]
