@@ -1,5 +1,7 @@
 """Vehicle files, the envelope's random family, the gains derived from each vehicle, and the
 dead band at rest (issue 14)."""
+import math
+
 import numpy as np
 import pytest
 
@@ -9,7 +11,7 @@ from auv_afhsmc.core.control import channel_lags, CONTROLLER, depth_rate, FIELD_
     reaching_rates
 from auv_afhsmc.core.dynamics import pack_vehicle
 from auv_afhsmc.core.family import as_overrides, ENVELOPE, family
-from auv_afhsmc.core.guidance import steers_by_line, turn_drift
+from auv_afhsmc.core.guidance import model as guidance_model, steers_by_line, turn_drift
 from auv_afhsmc.core.integrators import rk4_step
 from auv_afhsmc.core.laws import make_law
 from auv_afhsmc.core.metrics import criteria
@@ -338,27 +340,32 @@ def test_a_puck_without_turn_drift_is_steered_by_the_line():
     assert make_law(cfg).guidance.line is None
 
 
-def test_a_slow_sway_puck_whose_turns_move_it_across_is_steered_by_the_line():
+def test_a_slow_sway_puck_whose_turns_move_it_across_is_steered_by_the_line(monkeypatch):
     """The thrust direction's puck keeps its velocity in the world through a turn. With
     mu = M_vv / M_uu a turn by theta at speed u moves it across at u theta (1 - 1 / mu):
     Table 3's 0.05 keeps the thrust direction, a sway added mass of mu 1.5 (0.33, where the
     envelope's slow-sway vehicles gained 8 runs of 13 by the line) gets the line, though its
-    sway is as slow and its turn drift as large as before."""
+    sway is as slow and its turn drift as large as before (without the bound, the thrust
+    direction)."""
     cfg = run_config('case1')['controller']
+    puck_turn = guidance_model.PUCK_TURN
+
+    def by_line(over, bound):
+        monkeypatch.setattr(guidance_model, 'PUCK_TURN', bound)
+        m = VehicleParams.from_dict(schema.section(dict(cfg, **over), 'model'))
+        return steers_by_line(m.M, m.d_lin, m.d_quad, turn_drift(m.M_inv, m.d_lin, m.d_vr),
+                              60.0, 0.3, 0.3)
 
     def steers(over):
-        m = VehicleParams.from_dict(schema.section(dict(cfg, **over), 'model'))
-        drift = turn_drift(m.M_inv, m.d_lin, m.d_vr)
-        old = (m.M[1, 1] > 60.0 * (m.d_lin[1] + 0.05 * m.d_quad[1])
-               and 0.3 <= 60.0 * abs(drift) * 0.3)
-        return old, steers_by_line(m.M, m.d_lin, m.d_quad, drift, 60.0, 0.3, 0.3)
+        """(by the line without the bound, by the line with it)"""
+        return by_line(over, math.inf), by_line(over, puck_turn)
 
-    assert steers({}) == (True, False)                       # the thrust direction
+    assert steers({}) == (False, False)                      # the thrust direction
     heavy = {'model.Y_v_dot': -(1.5 * 18.5 - 18.5)}           # mu = 1.5, all else Table 3's
-    assert steers(heavy) == (True, True)                      # slow and drifting: the line
+    assert steers(heavy) == (False, True)                     # slow and drifting: the line
     assert make_law(dict(cfg, **heavy)).guidance.line is not None
     centred = {'model.x_g': 0.05, 'model.y_g': 0.01}          # Table 3's mu, CG near the origin
-    assert steers(centred) == (True, False)
+    assert steers(centred) == (False, False)
 
 
 DIRECTIONS = [float(d) for d in np.linspace(-np.pi, np.pi, 8, endpoint=False)]
