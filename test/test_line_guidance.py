@@ -335,6 +335,71 @@ def test_a_final_heading_opposite_the_bearing_turns_at_the_target():
     assert gs[lg.LINE_PSI] == 1.2 and gs[lg.PHASE] == lg.APPROACH
 
 
+def test_the_transit_speed_lets_the_munk_moment_take_the_whole_yaw_authority():
+    """The cruise U is where the Munk moment (M_vv - M_uu) U^2 beta takes line_munk_share of
+    the yaw authority; the transit speed U_far where it takes all of it."""
+    M = np.diag([30.0, 60.0, 40.0, 5.0])
+    p = guidance_params({})
+    lc = lg.line_constants(M, np.array([2.0, 0.0, 3.0, 1.0]), np.array([5.0, 90.0, 9.0, 2.0]),
+                           np.array([40.0, 0.0, 40.0, 5.0]), 0.01, 2.0, p)
+    assert lc.U == pytest.approx(math.sqrt(p.line_munk_share * 5.0 / (30.0 * p.line_beta)))
+    assert lc.U_far == pytest.approx(math.sqrt(lg.TRANSIT_MUNK * 5.0 / (30.0 * p.line_beta)))
+    # no Munk moment (M_uu = M_vv): both are the share of the top speed
+    lc = lg.line_constants(np.diag([30.0, 30.0, 40.0, 5.0]), np.array([2.0, 0.0, 3.0, 1.0]),
+                           np.array([5.0, 90.0, 9.0, 2.0]), np.array([10.0, 0.0, 40.0, 10.0]),
+                           0.01, 2.0, p)
+    assert lc.U == lc.U_far == pytest.approx(p.line_u_share * drag_speed(10.0, 2.0, 5.0))
+
+
+def _transit_step(x, r=0.0, target=np.array([10.0, 0.0, -2.0, math.pi])):
+    """The guidance's second period at (x, 0) [m], the bow along +x and moving that way at
+    1 m/s with the surge reference there, turning at ``r`` [rad/s], towards ``target``
+    (its heading astern: the final leg along the bearing), with the transit speed 1 m/s over
+    a cruise of 0.5 m/s."""
+    lc = LC._replace(U_far=1.0)
+    gs = np.zeros(lg.N_STATE)
+    go = np.zeros(9)
+    eta = np.array([x, 0.0, -2.0, 0.0])
+    nu = np.array([1.0, 0.0, 0.0, r])
+    line_kernel(lc, gs, eta, nu, target, ZERO, 0.0, go)       # the plan
+    gs[lg.UREF], gs[lg.UREF_SET] = 1.0, 1.0
+    line_kernel(lc, gs, eta, nu, target, ZERO, 0.0, go)
+    return gs, go
+
+
+def test_far_from_the_goal_the_line_guidance_cruises_at_the_transit_speed():
+    """Along the bearing to a target 40 m ahead, a vehicle at the transit speed keeps it, and
+    it slows to the cruise U before the final leg's length and lookahead from the goal, at the
+    acceleration limit; it slows in a turn (a Munk moment beyond line_munk_share), and on a
+    final leg along psi_d (where the LOS turns to take out a lateral error) it cruises at U."""
+    gs, go = _transit_step(-30.0)
+    assert gs[lg.PHASE] == lg.FINAL and gs[lg.LINE_PSI] == pytest.approx(0.0)
+    assert go[0] == pytest.approx(1.0)                          # transit: held
+    reach = LC.D + LC.look + (1.0 - LC.U ** 2) / (2.0 * LC.a)   # where the profile meets 1 m/s
+    for x, slows in ((10.0 - reach - 0.5, False), (10.0 - reach + 0.5, True)):
+        go = _transit_step(x)[1]
+        assert go[0] == pytest.approx(1.0 - LC.a * LC.dt if slows else 1.0)
+    go = _transit_step(-30.0, r=0.2 * LC.r_max)[1]            # turning: back to U
+    assert go[0] == pytest.approx(1.0 - LC.a * LC.dt)
+    # the final leg along psi_d, 40 m behind the target on L
+    far = np.array([10.0, 0.0, -2.0, 0.0])
+    gs, go = _transit_step(-30.0, target=far)
+    assert gs[lg.PHASE] == lg.FINAL and gs[lg.LINE_PSI] == 0.0
+    assert go[0] == pytest.approx(1.0 - LC.a * LC.dt)
+    # the approach to W, 0.45 rad off L (shallow) with the bow on W: held far from it, and
+    # slowing to U by the lookahead from it, where the final leg begins
+    lc = LC._replace(U_far=1.0, look=1.0)
+    for d_w, slows in ((30.0, False), (lc.look + 1.6, True)):
+        gs, go = np.zeros(lg.N_STATE), np.zeros(9)
+        eta = np.array([10.0 - lc.D - d_w * math.cos(0.45), -d_w * math.sin(0.45), -2.0, 0.45])
+        line_kernel(lc, gs, eta, np.array([1.0, 0.0, 0.0, 0.0]), far, ZERO, 0.0, go)
+        assert gs[lg.PHASE] == lg.APPROACH
+        gs[lg.UREF], gs[lg.UREF_SET] = 1.0, 1.0
+        line_kernel(lc, gs, eta, np.array([1.0, 0.0, 0.0, 0.0]), far, ZERO, 0.0, go)
+        assert go[3] == pytest.approx(0.45)                    # the bow on the bearing to W
+        assert go[0] == pytest.approx(1.0 - lc.a * lc.dt if slows else 1.0)
+
+
 @pytest.mark.parametrize('case', ('carried', 'still', 'left', 'unsettled'))
 def test_spent_and_carried_off_by_a_weak_current_the_hold_turns_upstream(case):
     """Stopped at the target with its re-approaches spent, a vehicle carried past CARRIED

@@ -93,6 +93,12 @@ reference, and the tilt does not cut the speed: the cut moves the reference, and
 on the reference switched the tilt on and off every period (N at 50 Hz and full authority),
 or fed the tilt that caused it (a BlueROV2's bow held 0.05 rad off L for 100 s).
 
+The cruise U (``line_munk_share``) holds where the LOS turns; in transit, farther than
+D + Delta from the goal on the approach to W or on a final leg along the bearing, and not
+turning, the speed may rise to U_far, where the Munk moment of ``line_beta`` takes the whole
+yaw authority (``TRANSIT_MUNK``): a REMUS 100 then runs 26-27 m set-points at 0.85 m/s, not
+0.47, and settles in 107-111 s instead of 120-124.
+
 In every phase the speed waits for the bow (``align``, ``guidance.line_align`` 0.1 rad: the
 line guidance has no turn on the spot, so this is what keeps a start from accelerating
 through its first turn and drifting off L), and it is cut in a spin (|r| past 1.5 r_max: at
@@ -180,6 +186,16 @@ STILL_T = 120.0
 #: on an estimate, what lies within this many of its surge speed's standard deviations of zero
 #: cannot be told from none: a current's force, a cross speed still coasting at the target [-]
 N_SIGMA = 3.0
+#: in transit the speed may rise to where the Munk moment of a sideslip ``line_beta`` takes
+#: this share of the yaw authority (all of it), where the cruise U lets it take
+#: ``line_munk_share``. Transit: on the approach to W (the bow on the bearing to W) and on a
+#: final leg along the bearing (begun on L), not turning (|r| under 0.1 r_max), farther than
+#: the final leg and a lookahead (D + Delta) from the goal; the speed comes down to U there at
+#: the acceleration limit. Not on a final leg along psi_d: there the LOS holds the bow tilted
+#: by theta to take out the start's lateral error, and slowing by du on a tilted bow leaves
+#: m_u du theta of lateral momentum, sway at the stop (case 1 of small envelope vehicles
+#: then re-approached with the bow swinging, heading overshoot 0.15-0.43 rad) [-]
+TRANSIT_MUNK = 1.0
 #: the braking ends once the vehicle's speed falls this share of the cruise speed below the
 #: final leg's speed profile (the hysteresis of the braking decision) [-]
 BRAKE_OFF = 0.05
@@ -202,6 +218,7 @@ class LineConstants(NamedTuple):
 
     dt: float = 0.01            # control period [s]
     U: float = 0.5              # cruise speed [m/s]
+    U_far: float = 0.0          # transit speed far from the goal, at least U [m/s]
     a: float = 0.2              # surge acceleration and braking limit [m/s^2]
     r_max: float = 0.3          # yaw-rate reference limit [rad/s]
     k_psi: float = 1.0          # heading gain [1/s]
@@ -268,12 +285,14 @@ def line_constants(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
     m_u, m_v = M[0, 0], M[1, 1]
     L = (M[0, 0] / 20.0) ** (1.0 / 3.0)
     munk = abs(m_v - m_u)
-    U = min(p.u_max, p.line_u_share * drag_speed(limits[0], d_lin[0], d_quad[0]))
+    U = U_far = min(p.u_max, p.line_u_share * drag_speed(limits[0], d_lin[0], d_quad[0]))
     if munk > 0.0:
         U = min(U, math.sqrt(p.line_munk_share * limits[3] / (munk * p.line_beta)))
+        U_far = min(U_far, math.sqrt(TRANSIT_MUNK * limits[3] / (munk * p.line_beta)))
+    U_far = max(U, U_far)
     r_max = min(p.r_max, p.line_r_share * drag_speed(limits[3], d_lin[3], d_quad[3]))
     return LineConstants(
-        dt=dt, U=U, a=p.line_a_share * limits[0] / m_u, r_max=r_max,
+        dt=dt, U=U, U_far=U_far, a=p.line_a_share * limits[0] / m_u, r_max=r_max,
         k_psi=min(p.k_psi, 0.25 * yaw_rate), k_s=p.line_k_s,
         look=p.line_look * L,
         D=p.line_leg * L, D_re=0.5 * p.line_leg * L, s_0=p.line_fade * L, c_tol=p.line_c_tol,
@@ -353,6 +372,16 @@ def _current(lc: LineConstants, gs: np.ndarray, psi: float, u: float, v: float,
         gs[CUR_ON], gs[CUR_THR] = 1.0, lc.cur_v0
     elif gs[CUR_ON] != 0.0 and speed < 0.5 * gs[CUR_THR]:
         gs[CUR_ON] = 0.0
+
+
+@njit
+def _transit(lc: LineConstants, d: float, r: float) -> float:
+    """The speed limit [m/s] at ``d`` [m] past the point where the cruise U must be reached,
+    turning at ``r`` [rad/s]: U_far, coming down to U at the acceleration limit, and U in a
+    turn (``TRANSIT_MUNK``)."""
+    if abs(r) > 0.1 * lc.r_max:
+        return lc.U
+    return min(max(lc.U, lc.U_far), math.sqrt(lc.U * lc.U + 2.0 * lc.a * max(d, 0.0)))
 
 
 @njit
@@ -461,11 +490,13 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
             # vehicle's lateral momentum m_u u sin(theta) to carry it across L
             if d_w < lc.s_0:
                 gs[PHASE] = FINAL
-            u_t = min(lc.U, math.sqrt(2.0 * lc.a * max(d_w - lc.s_0, 0.0)) + CREEP * lc.U)
+            u_t = min(_transit(lc, d_w - lc.look, nu[3]),
+                      math.sqrt(2.0 * lc.a * max(d_w - lc.s_0, 0.0)) + CREEP * lc.U)
         else:
             if d_w < lc.look:
                 gs[PHASE] = FINAL
-            u_t = min(lc.U, math.sqrt(2.0 * lc.a * max(d_w, 0.0)) + 0.5 * lc.U)
+            u_t = min(_transit(lc, d_w - lc.look, nu[3]),
+                      math.sqrt(2.0 * lc.a * max(d_w, 0.0)) + 0.5 * lc.U)
     if gs[PHASE] == FINAL:
         # along L to the goal: the target, or a point behind it while backing off
         e_s = s - gs[GOAL_S]
@@ -500,7 +531,8 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
             c_los += _lag_damping(look / max(abs(u), 0.1 * lc.U), lc.tau_v) * \
                 _cross_speed(psi, u, v, tx, ty)
         psi_ref = wrap_kernel(chi - sigma * math.atan(c_los / look) - slip)
-        u_t = max(-lc.U, min(lc.U, -lc.k_s * e_s))
+        u_max = _transit(lc, abs(e_s) - lc.D - lc.look, nu[3]) if chi != psid else lc.U
+        u_t = max(-u_max, min(u_max, -lc.k_s * e_s))
         brake = math.sqrt(2.0 * lc.a * abs(e_s))
         u_t = max(-brake, min(brake, u_t))
         reverse = u_t < 0.0

@@ -164,7 +164,8 @@ CONSTANTS: Tuple[Tuple[str, float, str], ...] = (
      "1 mm/s^2; 0: a fixed tilt) [-]"),
     # the line-of-sight guidance (line.py)
     ('line_munk_share', 0.3, 'line guidance: the cruise speed at most where the Munk moment '
-     'of a sideslip line_beta takes this share of the yaw authority [-]'),
+     'of a sideslip line_beta takes this share of the yaw authority (in transit, far from '
+     'the goal and not turning, the whole authority: line.TRANSIT_MUNK) [-]'),
     ('line_beta', 0.2, 'line guidance: that sideslip [rad]'),
     ('line_k_s', 0.6, 'line guidance: along-track gain of the final leg [1/s]'),
     ('line_align', 0.1, 'line guidance: heading error that cuts the surge reference to 1/e: '
