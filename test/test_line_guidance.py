@@ -74,6 +74,23 @@ def test_a_steep_approach_stops_at_the_waypoint_before_it_turns_onto_the_line():
     assert gs[lg.PHASE] == lg.FINAL                      # within s_0: the final leg
 
 
+def test_the_approach_steers_the_course_on_the_waypoint_and_decides_steep_on_the_bearing():
+    """A sway carried on the approach (a vehicle with M_vv near M_uu keeps that of every turn
+    at speed) is taken out of the course as on the final leg, at most SLIP_MAX; whether the
+    approach is steep is still decided on the bearing to W."""
+    wx = 10.0 - LC.D
+    for v, bearing, d_w in ((0.01, 0.3, 4.0), (0.1, 0.3, 4.0), (0.1, 0.52, 1.0)):
+        gs = np.zeros(lg.N_STATE)
+        _step(gs, [-10.0, 0.0, -2.0, 0.0], ZERO)              # plan: W at (5, 0), L along +x
+        gs[lg.PHASE], gs[lg.UREF], gs[lg.UREF_SET] = lg.APPROACH, LC.U, 1.0
+        x, y = wx - d_w * math.cos(bearing), -d_w * math.sin(bearing)
+        go = _step(gs, [x, y, -2.0, bearing], [LC.U, v, 0.0, 0.0])
+        slip = min(lg.SLIP_MAX, math.atan(v * LC.U / (LC.U ** 2 + (0.1 * LC.U) ** 2)))
+        assert go[3] == pytest.approx(bearing - slip)
+        assert gs[lg.PHASE] == lg.APPROACH                   # steep, 1 m from W: on to W
+    assert slip == lg.SLIP_MAX
+
+
 def test_a_shallow_approach_runs_onto_the_final_leg_within_the_lookahead():
     gs, go = _approach_near_w(0.3)
     assert gs[lg.PHASE] == lg.FINAL

@@ -14,7 +14,9 @@ offset a yaw moment pushes the body origin sideways).
    before, cost a REMUS 100 two half-turns at 0.12 rad/s and 2 D of travel. Otherwise L runs
    through the target along its heading psi_d, and the phases below follow.
 1. *Approach* (phase ``APPROACH``): to the waypoint W = p_d - D t on L, D behind the target
-   (t = [cos psi_d, sin psi_d]), with the bow on the bearing to W. A bearing more than
+   (t = [cos psi_d, sin psi_d]), with the course on the bearing to W (the bow less the
+   sideslip, as on the final leg: a vehicle whose M_vv is near M_uu keeps the sway of every
+   turn at speed, and with the bow on W it slid 0.1-0.3 m/s sideways past it). A bearing more than
    ``STOP_ANGLE`` off L stops at W before the bow turns onto L. The lateral momentum
    zeta = m_v v + m_u u theta (below) changes by no turn: turned onto L at speed from a
    steep theta, the bow left m_u U sin(theta) of it, which a vehicle with little sway damping
@@ -196,6 +198,9 @@ N_SIGMA = 3.0
 #: m_u du theta of lateral momentum, sway at the stop (case 1 of small envelope vehicles
 #: then re-approached with the bow swinging, heading overshoot 0.15-0.43 rad) [-]
 TRANSIT_MUNK = 1.0
+#: the sideslip taken out of the course at most, on the approach and the final leg: 0.1 rad
+#: took a BlueROV2's case 1 heading 0.15 rad past psi_d [rad]
+SLIP_MAX = 0.05
 #: the braking ends once the vehicle's speed falls this share of the cruise speed below the
 #: final leg's speed profile (the hysteresis of the braking decision) [-]
 BRAKE_OFF = 0.05
@@ -385,6 +390,15 @@ def _transit(lc: LineConstants, d: float, r: float) -> float:
 
 
 @njit
+def _slip(lc: LineConstants, u: float, v: float) -> float:
+    """The sideslip [rad] of a body moving at (u, v) [m/s] that the course takes out:
+    atan(v u / (u^2 + u_0^2)), u_0 = U / 10, fading as (u / U)^2 under the cruise speed and
+    at most ``SLIP_MAX``."""
+    q = min(1.0, (u / lc.U) ** 2)
+    return max(-SLIP_MAX, min(SLIP_MAX, q * math.atan(v * u / (u * u + (0.1 * lc.U) ** 2))))
+
+
+@njit
 def _lag_damping(t_c: float, tau_v: float) -> float:
     """The time T_d [s] that the lateral speed is counted with the lateral error in an LOS
     whose error decays with the time constant ``t_c`` [s] (lookahead over speed), when the
@@ -484,8 +498,11 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
     elif gs[PHASE] == APPROACH:
         wx, wy = gs[WP_X] - x, gs[WP_Y] - y
         d_w = math.hypot(wx, wy)
-        psi_ref = math.atan2(wy, wx)
-        if abs(wrap_kernel(psi_ref - chi)) > STOP_ANGLE:
+        # the course, not the bow, on W: a sway the vehicle carries (a turn at speed leaves
+        # it, most where M_vv is near M_uu) is taken out as on the final leg
+        bearing = math.atan2(wy, wx)
+        psi_ref = bearing - _slip(lc, u, v)
+        if abs(wrap_kernel(bearing - chi)) > STOP_ANGLE:
             # a steep entry onto L stops at W: turned there at speed, the bow would leave the
             # vehicle's lateral momentum m_u u sin(theta) to carry it across L
             if d_w < lc.s_0:
@@ -506,8 +523,7 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         sigma = 1.0 if weathervane else math.tanh(-e_s / lc.s_0)
         # the course, not the heading: the sideslip v / u the vehicle holds (a yaw moment
         # through a CG offset, a turn) is taken out, fading at low speed
-        q = min(1.0, (u / lc.U) ** 2)
-        slip = max(-0.05, min(0.05, q * math.atan(v * u / (u * u + (0.1 * lc.U) ** 2))))
+        slip = _slip(lc, u, v)
         # the lookahead grows with the distance to go: no steep correction far from the goal;
         # in the upstream hold the flow's speed U_c moves the vehicle across, so there it is
         # U_c times 15 s (the lateral error's time constant), within 0.2 .. 1 lookaheads; in
