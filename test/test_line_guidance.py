@@ -321,6 +321,30 @@ def test_on_an_estimate_a_force_its_speed_uncertainty_hides_is_no_current():
     assert found[1] == (0.0, 0.0)
 
 
+def test_a_sway_that_coasts_on_its_own_damping_is_no_cross_flow():
+    """At rest in still water after a turn, the vehicle's sway coasts down as its damping
+    slows it (m_v v_dot = -(d_v + q_v |v|) v): no cross-flow, the estimate waits. The same
+    sway held steady (a vehicle carried by a cross-flow), or coasting once a current is held,
+    is taken in."""
+    lc = LC._replace(m_v=30.0, d_v=3.0, q_v=20.0)
+
+    def run(coasting, held=False):
+        gs = np.zeros(lg.N_STATE)
+        gs[lg.CUR_ON] = 1.0 if held else 0.0
+        v = 0.05
+        gs[lg.V_PREV] = v
+        for _ in range(2000):
+            if coasting:
+                v -= (lc.d_v + lc.q_v * abs(v)) * v / lc.m_v * lc.dt
+            lg._current(lc, gs, 0.0, 0.0, v, 0.0, True)
+        return gs
+
+    gs = run(True)
+    assert gs[lg.CUR_T] < 0.5 and abs(gs[lg.CUR_Y]) < 1e-3     # only the filter's start
+    for gs in (run(False), run(True, held=True)):
+        assert gs[lg.CUR_T] == pytest.approx(20.0, abs=0.5) and gs[lg.CUR_Y] > 0.0
+
+
 def test_a_speed_cut_by_the_bow_is_no_braking():
     """At cruise with the bow 0.1 rad off the line the speed waits for the bow (line_align);
     that slowing is no braking, and the bow is steered by the LOS, not tilted (the tilt fed

@@ -138,16 +138,17 @@ from .params import set_output_kernel
 #: the body origin was when the step began (the fixed set-point came, or the motion that
 #: ended at it began) [m], the current the hold weathervaned at (it ends under half it)
 #: [m/s], the estimate the upstream hold's line follows (``SLOW``) [m/s], and the lateral
-#: error the last re-approach set out to take out [m]
+#: error the last re-approach set out to take out [m], the last sway [m/s] and its low-passed
+#: rate [m/s^2]
 FIELDS = ('key_set', 'key_x', 'key_y', 'key_psi', 'phase', 'wp_x', 'wp_y', 'u_ref',
           'u_ref_set', 'n_re', 'goal_s', 'arrived', 'x_lp', 'cur_x', 'cur_y', 'cur_on',
           'cur_t', 'u_prev', 'udot_lp', 'line_psi', 'braking', 'sd_u', 'from_x', 'from_y',
-          'cur_thr', 'hold_x', 'hold_y', 'c_last')
+          'cur_thr', 'hold_x', 'hold_y', 'c_last', 'v_prev', 'vdot_lp')
 STATE = Layout('line guidance state', FIELDS)
 (KEY_SET, KEY_X, KEY_Y, KEY_PSI, PHASE, WP_X, WP_Y, UREF, UREF_SET, N_RE,
  GOAL_S, ARRIVED, X_LP, CUR_X, CUR_Y, CUR_ON, CUR_T, U_PREV, UDOT_LP,
  LINE_PSI, BRAKING, SD_U, FROM_X, FROM_Y, CUR_THR, HOLD_X,
- HOLD_Y, C_LAST) = (STATE.at(f) for f in STATE.names)
+ HOLD_Y, C_LAST, V_PREV, VDOT_LP) = (STATE.at(f) for f in STATE.names)
 N_STATE = STATE.size
 #: phases
 APPROACH, FINAL, PURSUIT = 0.0, 1.0, 2.0
@@ -354,12 +355,28 @@ def _current(lc: LineConstants, gs: np.ndarray, psi: float, u: float, v: float,
     the speed's uncertainty: forces within 3 sigma_u m_u / tau of zero tell no current from
     none and count as none. (On a REMUS 100, whose quadratic-only drag puts 5.6 cm/s of flow
     behind 5 mN, the commands' own 5 mN at rest turned the hold to a current that was not
-    there.)"""
+    there.)
+
+    "No relative sway" holds once the sway is steady. A sway that slows towards zero at the
+    rate its own damping gives it (m_v |v_dot| within a factor 2 of (d_v + q_v |v|) |v|) is
+    the vehicle's, coasting after a turn, and no cross-flow: until a current is held, such
+    samples are left out. (``family200`` run 187 read its coasting sway of 0.10-0.16 m/s as
+    3.7 cm/s of current in still water, turned upstream and settled at 130 s, not 103 s.)
+    In a current the relative sway decays towards the flow's, so the ground sway slows
+    more slowly than that, and is taken in."""
     k = min(1.0, 50.0 * lc.k_cur)
     gs[X_LP] += (x_cmd - gs[X_LP]) * k
     gs[UDOT_LP] += ((u - gs[U_PREV]) / lc.dt - gs[UDOT_LP]) * k
     gs[U_PREV] = u
+    gs[VDOT_LP] += ((v - gs[V_PREV]) / lc.dt - gs[VDOT_LP]) * k
+    gs[V_PREV] = v
     if not steady or abs(gs[UDOT_LP]) > 0.01:
+        return
+    # a sway that slows as its own damping slows it is the vehicle's, coasting (after a
+    # turn); a cross-flow holds it
+    decel = (lc.d_v + lc.q_v * abs(v)) * abs(v) / lc.m_v      # the damping's, at v [m/s^2]
+    if gs[CUR_ON] == 0.0 and v * gs[VDOT_LP] < 0.0 and \
+            0.5 * decel < abs(gs[VDOT_LP]) < 2.0 * decel:
         return
     # the drag: the force less the inertia's share, and the speed through the water it meets
     f = gs[X_LP] - lc.m_u * gs[UDOT_LP]
