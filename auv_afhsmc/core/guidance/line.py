@@ -191,7 +191,7 @@ STILL_T = 120.0
 N_SIGMA = 3.0
 #: in transit the speed may rise to where the Munk moment of a sideslip ``line_beta`` takes
 #: this share of the yaw authority (all of it), where the cruise U lets it take
-#: ``line_munk_share``. Transit: on the approach to W (the bow on the bearing to W) and on a
+#: ``line_munk_share``. Transit: on the approach to W (the course on the bearing to W) and on a
 #: final leg along the bearing (begun on L), not turning (|r| under 0.1 r_max), farther than
 #: the final leg and a lookahead (D + Delta) from the goal; the speed comes down to U there at
 #: the acceleration limit. Not on a final leg along psi_d: there the LOS holds the bow tilted
