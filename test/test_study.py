@@ -25,6 +25,26 @@ def write_study(path, **over):
     return str(path)
 
 
+STUDIES = os.path.join(os.path.dirname(__file__), '..', 'config', 'studies')
+
+
+@pytest.mark.parametrize('name', sorted(n for n in os.listdir(STUDIES) if n.endswith('.yaml')))
+def test_every_shipped_study_file_loads_and_draws_its_first_run(name):
+    s = spec.load(os.path.join(STUDIES, name))
+    assert s.n_runs > 0 and s.run(0)['run'] == 0
+
+
+def test_the_acceptance_study_is_fifty_vehicles_on_case_1_and_ten_set_points():
+    """Issue 14's acceptance: every vehicle of a family of 50, on case 1 and 10 random
+    set-points, each its own draw."""
+    s = spec.load(os.path.join(STUDIES, 'acceptance.yaml'))
+    runs = s.all_runs()
+    assert s.n_runs == 550 and len({r['inputs']['vehicle'] for r in runs}) == 50
+    first = [r for r in runs if r['inputs']['vehicle'] == runs[0]['inputs']['vehicle']]
+    assert [r['case1'] for r in first] == [True] + [False] * 10
+    assert len({r['inputs']['setpoint_x'] for r in first}) == 11
+
+
 def test_a_factorial_design_has_every_combination_and_seeded_draws():
     s = spec.Study(SMALL)
     assert s.n_runs == 3 * 2 * 3 * 1               # vehicles x set-points x currents x waves
