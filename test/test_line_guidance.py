@@ -571,3 +571,38 @@ def test_a_re_approach_that_made_no_progress_turns_the_hold_upstream(case):
         assert gs[lg.CUR_ON] == 0.0
         assert gs[lg.N_RE] == (1.0 if case == 'first' else 2.0)
         assert gs[lg.GOAL_S] == -LC.D_re and gs[lg.C_LAST] == pytest.approx(c)
+
+
+def test_the_yaw_rate_limit_is_what_the_full_yaw_moment_stops_after_its_delay():
+    """line_constants derives the yaw acceleration N_max (M^-1)_rr and the delay (the
+    actuator's lag and the law's reaching time); from r_lim the turn, decelerated at that
+    acceleration after that delay, stops within the heading error."""
+    M = np.diag([30.0, 60.0, 40.0, 5.0])
+    M[1, 3] = M[3, 1] = 2.0                                       # a sway-yaw coupling
+    p = guidance_params({})
+    lc = lg.line_constants(M, np.array([2.0, 0.0, 3.0, 1.0]), np.array([5.0, 90.0, 9.0, 2.0]),
+                           np.array([40.0, 0.0, 40.0, 0.5]), 0.01, 4.0, p, yaw_lag=0.1)
+    assert lc.alpha_r == pytest.approx(0.5 * np.linalg.inv(M)[3, 3])
+    assert lc.t_r == pytest.approx(0.1 + 1.0 / 4.0)
+    for e in (0.02, 0.3, 1.5):
+        r = lg._stop_rate(lc, e)
+        assert r * lc.t_r + r * r / (2.0 * lc.alpha_r) == pytest.approx(e)
+    assert lg._stop_rate(LC, 1.0) == math.inf                      # no limit without alpha_r
+
+
+def _turn_step(lc, psi):
+    """The yaw-rate reference at rest at the start of a final leg along +x, the bow at
+    ``psi`` [rad]."""
+    gs, go = np.zeros(lg.N_STATE), np.zeros(9)
+    line_kernel(lc, gs, np.array([0.0, 0.0, -2.0, psi]), ZERO, TARGET, ZERO, 0.0, go)
+    return go[2]
+
+
+def test_a_turn_is_asked_no_faster_than_the_yaw_moment_can_stop_it():
+    """Far off its heading the reference is r_max without a yaw braking limit; with a weak
+    yaw moment it is the stop rate of the error, and near the heading the gain's k_psi e."""
+    weak = LC._replace(alpha_r=0.05, t_r=0.3)
+    assert _turn_step(LC, 0.6) == pytest.approx(-LC.r_max)
+    r = _turn_step(weak, 0.6)
+    assert r == pytest.approx(-lg._stop_rate(weak, 0.6)) and -LC.r_max < r < 0.0
+    assert _turn_step(weak, 0.001) == pytest.approx(-LC.k_psi * 0.001, rel=1e-3)

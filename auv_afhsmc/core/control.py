@@ -247,7 +247,7 @@ class ControlLaw:
         if steers_by_line(model.M, model.d_lin, model.d_quad, drift, gp.puck_tau,
                           gp.keep_radius, gp.keep_tilt):
             line = line_constants(model.M, model.d_lin, model.d_quad, self.limits, dt,
-                                  rates[2], gp, pivot, drift)
+                                  rates[2], gp, pivot, drift, lags[2])
         self.guidance = ThrustDirectionGuidance(
             gp, mass=model.M[0, 0], dt=dt, pivot=pivot, drift=drift,
             damping=(model.d_lin[0], model.d_quad[0], model.d_lin[1], model.d_quad[1]),

@@ -254,6 +254,9 @@ class LineConstants(NamedTuple):
     # STILL_T [m/s]
     u_still: float = 1e-4
     drift: float = 0.0          # the pivot's sway per radian of turn (turn_drift) [m/s/rad]
+    alpha_r: float = 0.0        # the yaw acceleration of the full yaw moment, none if 0
+    #                             [rad/s^2]
+    t_r: float = 0.0            # the yaw moment's delay behind the yaw-rate reference [s]
 
 
 @njit
@@ -267,12 +270,13 @@ def drag_speed(f: float, d: float, dq: float) -> float:
 def line_constants(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
                    limits: np.ndarray, dt: float, yaw_rate: float, p,
                    pivot: Tuple[float, float] = (0.0, 0.0),
-                   drift: float = 0.0) -> LineConstants:
+                   drift: float = 0.0, yaw_lag: float = 0.0) -> LineConstants:
     """The constants of a vehicle: nominal mass matrix ``M``, damping ``d_lin``/``d_quad``,
     per-DOF force limits ``limits`` [X, Y, Z, N] of the layout, control period ``dt`` [s], the
     law's yaw reaching rate [1/s], the guidance parameters ``p`` (``line_*`` fields), the
-    pivot point [m] (``guidance.pivot_point``), the point steered, and its sway per radian of
-    turn [m/s per rad] (``guidance.turn_drift``), which the braking's lateral momentum counts.
+    pivot point [m] (``guidance.pivot_point``), the point steered, its sway per radian of
+    turn [m/s per rad] (``guidance.turn_drift``), which the braking's lateral momentum counts,
+    and the yaw actuator's lag [s].
 
     - scale L = (M_uu / 20 kg)^(1/3) m, the envelope's length scale (vehicles.md, there of
       the mass alone; the surge inertia includes its added mass); the lookahead,
@@ -282,6 +286,9 @@ def line_constants(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
       ``line_beta`` takes a share ``line_munk_share`` of the yaw authority;
     - acceleration a: a share ``line_a_share`` of the surge authority X_max / M_uu;
     - r_max: a share ``line_r_share`` of the top yaw rate at full yaw moment (and r_max);
+    - the yaw-rate reference at most what the full yaw moment N_max (M^-1)_rr stops within the
+      heading error, after the actuator's lag and the law's reaching time 1 / omega_N
+      (:func:`_stop_rate`);
     - k_psi: a quarter of the law's yaw reaching rate (the outer loop well inside the inner),
       at most k_psi;
     - cur_v0: a share ``line_cur_share`` of U. The estimate's error in still water grows with
@@ -306,7 +313,9 @@ def line_constants(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
         mass_ratio=m_v / m_u, tilt_max=p.line_tilt, d_u=d_lin[0], q_u=d_quad[0], m_u=m_u,
         cur_v0=p.line_cur_share * U, k_cur=min(1.0, dt / p.line_cur_tau),
         tau_v=m_v / max(d_lin[1] + SWAY_V * d_quad[1], 1e-9), m_v=m_v, d_v=d_lin[1],
-        q_v=d_quad[1], u_still=m_v / m_u * p.line_c_tol / STILL_T, drift=drift)
+        q_v=d_quad[1], u_still=m_v / m_u * p.line_c_tol / STILL_T, drift=drift,
+        alpha_r=limits[3] * float(np.linalg.inv(M)[3, 3]),
+        t_r=yaw_lag + (1.0 / yaw_rate if yaw_rate > 0.0 else 0.0))
 
 
 @njit
@@ -413,6 +422,17 @@ def _slip(lc: LineConstants, u: float, v: float) -> float:
     at most ``SLIP_MAX``."""
     q = min(1.0, (u / lc.U) ** 2)
     return max(-SLIP_MAX, min(SLIP_MAX, q * math.atan(v * u / (u * u + (0.1 * lc.U) ** 2))))
+
+
+@njit
+def _stop_rate(lc: LineConstants, e_psi: float) -> float:
+    """The yaw rate [rad/s] that the full yaw moment, acting ``t_r`` after it is asked, stops
+    within the heading error ``e_psi`` [rad]: r t_r + r^2 / (2 alpha_r) = |e_psi|, so
+    r = alpha_r (sqrt(t_r^2 + 2 |e_psi| / alpha_r) - t_r); no limit where ``alpha_r`` is 0."""
+    if lc.alpha_r <= 0.0:
+        return math.inf
+    t = lc.t_r
+    return lc.alpha_r * (math.sqrt(t * t + 2.0 * abs(e_psi) / lc.alpha_r) - t)
 
 
 @njit
@@ -650,6 +670,7 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
     u_ref = min(max(gs[UREF] + step, u - lc.u_band), u + lc.u_band)
     u_dot = (u_ref - gs[UREF]) / lc.dt
     gs[UREF] = u_ref
-    r_ref = max(-lc.r_max, min(lc.r_max, lc.k_psi * e_psi))
+    r_lim = min(lc.r_max, _stop_rate(lc, e_psi))
+    r_ref = max(-r_lim, min(r_lim, lc.k_psi * e_psi))
     set_output_kernel(go, u_ref, u_dot, r_ref, psi_ref, nu[1], dist, c,
                       1.0 if reverse else 0.0, 0.0)
