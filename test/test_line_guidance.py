@@ -16,9 +16,9 @@ TARGET = np.array([10.0, 0.0, -2.0, 0.0])
 ZERO = np.zeros(4)
 
 
-def _step(gs, eta, nu, target=TARGET, x_cmd=0.0):
+def _step(gs, eta, nu, target=TARGET, x_cmd=0.0, lc=LC):
     go = np.zeros(9)
-    line_kernel(LC, gs, np.asarray(eta, float), np.asarray(nu, float), target, ZERO, x_cmd, go)
+    line_kernel(lc, gs, np.asarray(eta, float), np.asarray(nu, float), target, ZERO, x_cmd, go)
     return go
 
 
@@ -399,13 +399,10 @@ def _transit_step(x, r=0.0, target=np.array([10.0, 0.0, -2.0, math.pi])):
     a cruise of 0.5 m/s."""
     lc = LC._replace(U_far=1.0)
     gs = np.zeros(lg.N_STATE)
-    go = np.zeros(9)
-    eta = np.array([x, 0.0, -2.0, 0.0])
-    nu = np.array([1.0, 0.0, 0.0, r])
-    line_kernel(lc, gs, eta, nu, target, ZERO, 0.0, go)       # the plan
+    eta, nu = [x, 0.0, -2.0, 0.0], [1.0, 0.0, 0.0, r]
+    _step(gs, eta, nu, target, lc=lc)                         # the plan
     gs[lg.UREF], gs[lg.UREF_SET] = 1.0, 1.0
-    line_kernel(lc, gs, eta, nu, target, ZERO, 0.0, go)
-    return gs, go
+    return gs, _step(gs, eta, nu, target, lc=lc)
 
 
 def test_far_from_the_goal_the_line_guidance_cruises_at_the_transit_speed():
@@ -431,12 +428,12 @@ def test_far_from_the_goal_the_line_guidance_cruises_at_the_transit_speed():
     # slowing to U by the lookahead from it, where the final leg begins
     lc = LC._replace(U_far=1.0, look=1.0)
     for d_w, slows in ((30.0, False), (lc.look + 1.6, True)):
-        gs, go = np.zeros(lg.N_STATE), np.zeros(9)
-        eta = np.array([10.0 - lc.D - d_w * math.cos(0.45), -d_w * math.sin(0.45), -2.0, 0.45])
-        line_kernel(lc, gs, eta, np.array([1.0, 0.0, 0.0, 0.0]), far, ZERO, 0.0, go)
+        gs = np.zeros(lg.N_STATE)
+        eta = [10.0 - lc.D - d_w * math.cos(0.45), -d_w * math.sin(0.45), -2.0, 0.45]
+        _step(gs, eta, [1.0, 0.0, 0.0, 0.0], far, lc=lc)
         assert gs[lg.PHASE] == lg.APPROACH
         gs[lg.UREF], gs[lg.UREF_SET] = 1.0, 1.0
-        line_kernel(lc, gs, eta, np.array([1.0, 0.0, 0.0, 0.0]), far, ZERO, 0.0, go)
+        go = _step(gs, eta, [1.0, 0.0, 0.0, 0.0], far, lc=lc)
         assert go[3] == pytest.approx(0.45)                    # the bow on the bearing to W
         assert go[0] == pytest.approx(1.0 - lc.a * lc.dt if slows else 1.0)
 
@@ -593,9 +590,7 @@ def test_the_yaw_rate_limit_is_what_the_full_yaw_moment_stops_after_its_delay():
 def _turn_step(lc, psi):
     """The yaw-rate reference at rest at the start of a final leg along +x, the bow at
     ``psi`` [rad]."""
-    gs, go = np.zeros(lg.N_STATE), np.zeros(9)
-    line_kernel(lc, gs, np.array([0.0, 0.0, -2.0, psi]), ZERO, TARGET, ZERO, 0.0, go)
-    return go[2]
+    return _step(np.zeros(lg.N_STATE), [0.0, 0.0, -2.0, psi], ZERO, lc=lc)[2]
 
 
 def test_a_turn_is_asked_no_faster_than_the_yaw_moment_can_stop_it():

@@ -539,18 +539,17 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         # it, most where M_vv is near M_uu) is taken out as on the final leg
         bearing = math.atan2(wy, wx)
         psi_ref = bearing - _slip(lc, u, v)
+        u_far = _transit(lc, d_w - lc.look, nu[3])
         if abs(wrap_kernel(bearing - chi)) > STOP_ANGLE:
             # a steep entry onto L stops at W: turned there at speed, the bow would leave the
             # vehicle's lateral momentum m_u u sin(theta) to carry it across L
             if d_w < lc.s_0:
                 gs[PHASE] = FINAL
-            u_t = min(_transit(lc, d_w - lc.look, nu[3]),
-                      math.sqrt(2.0 * lc.a * max(d_w - lc.s_0, 0.0)) + CREEP * lc.U)
+            u_t = min(u_far, math.sqrt(2.0 * lc.a * max(d_w - lc.s_0, 0.0)) + CREEP * lc.U)
         else:
             if d_w < lc.look:
                 gs[PHASE] = FINAL
-            u_t = min(_transit(lc, d_w - lc.look, nu[3]),
-                      math.sqrt(2.0 * lc.a * max(d_w, 0.0)) + 0.5 * lc.U)
+            u_t = min(u_far, math.sqrt(2.0 * lc.a * max(d_w, 0.0)) + 0.5 * lc.U)
     if gs[PHASE] == FINAL:
         # along L to the goal: the target, or a point behind it while backing off
         e_s = s - gs[GOAL_S]
