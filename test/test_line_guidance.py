@@ -518,7 +518,8 @@ def test_a_re_approach_looks_half_the_distance_ahead_and_damps_the_lateral_speed
     """Running in again on a re-approach, the LOS looks half the distance to go ahead (at least
     RE_LOOK s_0), not the final leg's lookahead, and counts the lateral speed with the lateral
     error by T_d (the upstream hold's rule, T = look / |u|). The first run-in keeps the final
-    leg's lookahead and no lateral speed."""
+    leg's lookahead, and its sway here (tau 1 s at the default damping) is quick enough to
+    count none."""
     lc = LC._replace(tau_v=tau_v)
     u, v, c, s = 0.2, 0.01, 0.03, -1.5                 # running in, 3 cm left of L [m/s, m]
     refs = {}
@@ -541,6 +542,35 @@ def test_a_re_approach_looks_half_the_distance_ahead_and_damps_the_lateral_speed
     c_los = c + t_d * v                                 # bow along L: the sway is c_dot
     assert look < look0
     assert refs[1.0] == pytest.approx(-sigma * math.atan(c_los / look) - slip, abs=1e-9)
+
+
+@pytest.mark.parametrize('d_v, q_v, v', ((0.5, 0.0, 0.01), (0.0, 300.0, 0.01),
+                                         (0.0, 300.0, 0.05), (30.0, 0.0, 0.01)))
+def test_the_first_leg_damps_the_lag_of_its_sway_at_the_sway_it_has(d_v, q_v, v):
+    """On the first final leg the lateral speed counts with c by T_d = 2 zeta sqrt(T tau) - T
+    (zeta ``FIRST_ZETA``, T = look / |u|), tau the sway's time constant at the sway it has:
+    M_vv / (Y_v + Y_vv |v|). A slow linear sway (60 s) and a quadratic one at 1 cm/s (10 s)
+    are damped; the quadratic one at 5 cm/s (2 s) and a quick linear one (1 s) are not."""
+    lc = LC._replace(m_v=30.0, d_v=d_v, q_v=q_v, tau_v=1000.0)   # tau_v: the hold's, not used
+    u, c, s = 0.4, 0.3, -4.0                           # cruising in, 0.3 m left of L
+    gs = np.zeros(lg.N_STATE)
+    go = np.zeros(9)
+    line_kernel(lc, gs, np.array([0.0, 0.0, -2.0, 0.0]), ZERO, TARGET, ZERO, 0.0, go)
+    gs[lg.UREF], gs[lg.UREF_SET] = u, 1.0
+    pose = np.array([TARGET[0] + s, c, -2.0, 0.0])
+    line_kernel(lc, gs, pose, np.array([u, -v, 0.0, 0.0]), TARGET, ZERO, 0.0, go)
+    assert gs[lg.PHASE] == lg.FINAL and gs[lg.N_RE] == 0.0 and gs[lg.BRAKING] == 0.0
+    tau = 30.0 / (d_v + q_v * v)
+    look = max(lc.look, 0.5 * abs(s))
+    t_c = look / u
+    t_d = min(t_c, max(0.0, 2.0 * lg.FIRST_ZETA * math.sqrt(t_c * tau) - t_c))
+    assert (t_d > 0.0) == (tau > t_c / (4.0 * lg.FIRST_ZETA ** 2))
+    assert (t_d > 0.0) == (tau >= 10.0)
+    sigma = math.tanh(-s / lc.s_0)
+    slip = max(-0.05, min(0.05, min(1.0, (u / lc.U) ** 2) *
+                          math.atan(-v * u / (u * u + (0.1 * lc.U) ** 2))))
+    c_los = c - t_d * v                                 # bow along L: the sway is c_dot
+    assert go[3] == pytest.approx(-sigma * math.atan(c_los / look) - slip, abs=1e-9)
 
 
 @pytest.mark.parametrize('case', ('no_progress', 'progress', 'weak', 'first', 'arrived'))

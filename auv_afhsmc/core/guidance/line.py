@@ -37,7 +37,10 @@ offset a yaw moment pushes the body origin sideways).
    back into it (0.1 rad took a BlueROV2's case 1 heading 0.15 rad past psi_d).
    c decays at |u| / Delta' per metre run, and the correction fades with sigma as the vehicle
    stops, so the heading ends on psi_d. The lookahead grows with the distance to go, so a
-   start off L does not turn steeply far out (the heading's overshoot).
+   start off L does not turn steeply far out (the heading's overshoot). Where the course
+   follows the bow through a long sway lag (``_sway_lag``), the lateral speed counts with c
+   (``_lag_damping`` to ``FIRST_ZETA``): undamped, an envelope vehicle whose sway decays
+   in 130 s swung from 0.28 m on one side of L to 0.55 m on the other over a 3.5 m leg.
 3. *Re-approach*: stopped at the target with |c| past ``c_tol`` (or, once it had arrived
    within that, past twice it: hysteresis), the vehicle backs off astern along L to ``D_re``
    behind the target and runs in again, at most ``n_re`` times; the LOS takes the error out
@@ -166,6 +169,11 @@ TD_MAX = 1.0
 #: 2.5 lengths, and a re-approach came back with the error it left with; 0.6 and 1.2 measured
 #: alike (docs/controller.md) [-]
 RE_LOOK = 1.0
+#: the first final leg's damping ratio of its lateral motion: the critical 1 of the hold and
+#: the re-approach slowed the legs that start at rest with the course on the bow (a BlueROV2's
+#: far set-points settled after 120 s); 1 / sqrt(2) is the usual fastest without ringing
+#: (docs/controller.md, "The first leg's lag") [-]
+FIRST_ZETA = 1.0 / math.sqrt(2.0)
 #: a re-approach whose lateral error at the target is still past this share of the one it
 #: set out to take out made no progress: a current its estimate puts past half cur_v0 is
 #: held upstream (docs/controller.md) [-]
@@ -436,13 +444,20 @@ def _stop_rate(lc: LineConstants, e_psi: float) -> float:
 
 
 @njit
-def _lag_damping(t_c: float, tau_v: float) -> float:
+def _lag_damping(t_c: float, tau_v: float, zeta: float) -> float:
     """The time T_d [s] that the lateral speed is counted with the lateral error in an LOS
     whose error decays with the time constant ``t_c`` [s] (lookahead over speed), when the
     course follows the bow through the sway's lag ``tau_v`` [s]: tau_v c'' + c' + c / T = 0
-    rings once tau_v > T / 4, and c + T_d c' damps it critically with T_d = 2 sqrt(T tau_v) - T,
-    at most ``TD_MAX`` T (docs/controller.md)."""
-    return min(TD_MAX * t_c, max(0.0, 2.0 * math.sqrt(t_c * tau_v) - t_c))
+    rings once tau_v > T / 4, and c + T_d c' gives it the damping ratio ``zeta`` with
+    T_d = 2 zeta sqrt(T tau_v) - T (1 critical), at most ``TD_MAX`` T (docs/controller.md)."""
+    return min(TD_MAX * t_c, max(0.0, 2.0 * zeta * math.sqrt(t_c * tau_v) - t_c))
+
+
+@njit
+def _sway_lag(lc: LineConstants, v: float) -> float:
+    """The sway's time constant [s] at the sway ``v`` [m/s] it has (at least ``SWAY_V``):
+    M_vv over its damping there, Y_v + Y_vv |v|; quadratic damping is quick at a large sway."""
+    return lc.m_v / max(lc.d_v + lc.q_v * max(abs(v), SWAY_V), 1e-9)
 
 
 @njit
@@ -573,15 +588,21 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
             # follows the bow through the sway's lag tau_v: c'' tau_v + c' + c / T = 0 with
             # T = look / U_c. The lateral speed counted with c, times T_d, damps it
             # (:func:`_lag_damping`)
-            c_los += _lag_damping(look / max(u_c, 1e-6), lc.tau_v) * \
+            c_los += _lag_damping(look / max(u_c, 1e-6), lc.tau_v, 1.0) * \
                 _cross_speed(psi, u, v, tx, ty)
         elif gs[N_RE] > 0.0:
             # a re-approach: the lateral error left is centimetres, and the legs are short,
             # so the lookahead is short too, and the lag of the course behind the bow, which
             # then rings, is damped as in the upstream hold (T = look / |u|)
             look = max(RE_LOOK * lc.s_0, 0.5 * abs(e_s))
-            c_los += _lag_damping(look / max(abs(u), 0.1 * lc.U), lc.tau_v) * \
+            c_los += _lag_damping(look / max(abs(u), 0.1 * lc.U), lc.tau_v, 1.0) * \
                 _cross_speed(psi, u, v, tx, ty)
+        else:
+            # the first final leg: its course lags the bow too once it turns at speed (the
+            # start's turn at W, the LOS's own); damped to FIRST_ZETA, the lag taken at the
+            # sway the vehicle has, since a quadratic sway damping is quicker at cruise
+            c_los += _lag_damping(look / max(abs(u), 0.1 * lc.U), _sway_lag(lc, v),
+                                  FIRST_ZETA) * _cross_speed(psi, u, v, tx, ty)
         psi_ref = wrap_kernel(chi - sigma * math.atan(c_los / look) - slip)
         u_max = _transit(lc, abs(e_s) - lc.D - lc.look, nu[3]) if chi != psid else lc.U
         u_t = max(-u_max, min(u_max, -lc.k_s * e_s))
