@@ -554,11 +554,9 @@ def test_the_first_leg_damps_the_lag_of_its_sway_at_the_sway_it_has(d_v, q_v, v)
     lc = LC._replace(m_v=30.0, d_v=d_v, q_v=q_v, tau_v=1000.0)   # tau_v: the hold's, not used
     u, c, s = 0.4, 0.3, -4.0                           # cruising in, 0.3 m left of L
     gs = np.zeros(lg.N_STATE)
-    go = np.zeros(9)
-    line_kernel(lc, gs, np.array([0.0, 0.0, -2.0, 0.0]), ZERO, TARGET, ZERO, 0.0, go)
+    _step(gs, [0.0, 0.0, -2.0, 0.0], ZERO, lc=lc)                # the plan
     gs[lg.UREF], gs[lg.UREF_SET] = u, 1.0
-    pose = np.array([TARGET[0] + s, c, -2.0, 0.0])
-    line_kernel(lc, gs, pose, np.array([u, -v, 0.0, 0.0]), TARGET, ZERO, 0.0, go)
+    go = _step(gs, [TARGET[0] + s, c, -2.0, 0.0], [u, -v, 0.0, 0.0], lc=lc)
     assert gs[lg.PHASE] == lg.FINAL and gs[lg.N_RE] == 0.0 and gs[lg.BRAKING] == 0.0
     tau = 30.0 / (d_v + q_v * v)
     look = max(lc.look, 0.5 * abs(s))

@@ -320,7 +320,7 @@ def line_constants(M: np.ndarray, d_lin: np.ndarray, d_quad: np.ndarray,
         n_re=p.line_n_re, align=p.line_align, u_band=p.u_band, px=pivot[0], py=pivot[1],
         mass_ratio=m_v / m_u, tilt_max=p.line_tilt, d_u=d_lin[0], q_u=d_quad[0], m_u=m_u,
         cur_v0=p.line_cur_share * U, k_cur=min(1.0, dt / p.line_cur_tau),
-        tau_v=m_v / max(d_lin[1] + SWAY_V * d_quad[1], 1e-9), m_v=m_v, d_v=d_lin[1],
+        tau_v=_sway_lag(m_v, d_lin[1], d_quad[1], SWAY_V), m_v=m_v, d_v=d_lin[1],
         q_v=d_quad[1], u_still=m_v / m_u * p.line_c_tol / STILL_T, drift=drift,
         alpha_r=limits[3] * float(np.linalg.inv(M)[3, 3]),
         t_r=yaw_lag + (1.0 / yaw_rate if yaw_rate > 0.0 else 0.0))
@@ -454,10 +454,11 @@ def _lag_damping(t_c: float, tau_v: float, zeta: float) -> float:
 
 
 @njit
-def _sway_lag(lc: LineConstants, v: float) -> float:
-    """The sway's time constant [s] at the sway ``v`` [m/s] it has (at least ``SWAY_V``):
-    M_vv over its damping there, Y_v + Y_vv |v|; quadratic damping is quick at a large sway."""
-    return lc.m_v / max(lc.d_v + lc.q_v * max(abs(v), SWAY_V), 1e-9)
+def _sway_lag(m_v: float, d_v: float, q_v: float, v: float) -> float:
+    """The sway's time constant [s] at the sway ``v`` [m/s] it has (at least ``SWAY_V``): the
+    sway inertia ``m_v`` [kg] over its damping there, ``d_v`` + ``q_v`` |v| [N s/m]; quadratic
+    damping is quick at a large sway. ``tau_v`` is this at ``SWAY_V``."""
+    return m_v / max(d_v + q_v * max(abs(v), SWAY_V), 1e-9)
 
 
 @njit
@@ -580,29 +581,29 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         # U_c times 15 s (the lateral error's time constant), within 0.2 .. 1 lookaheads; in
         # a re-approach, half the distance to go, at least s_0 (``RE_LOOK``)
         look = max(lc.look, 0.5 * abs(e_s))
-        c_los = c
+        # the course follows the bow through the sway's lag tau: tau c'' + c' + c / T = 0,
+        # T the lookahead over the speed that moves the vehicle across. The lateral speed
+        # counted with c, times T_d, damps it (:func:`_lag_damping`)
+        cross = _cross_speed(psi, u, v, tx, ty)
         if weathervane:
+            # the flow carries the vehicle across at U_c sin(course - chi): T = look / U_c,
+            # damped critically on tau_v
             u_c = math.hypot(gs[CUR_X], gs[CUR_Y])
             look = max(0.2 * lc.look, min(lc.look, 15.0 * u_c))
-            # the flow carries the vehicle across at U_c sin(course - chi), and the course
-            # follows the bow through the sway's lag tau_v: c'' tau_v + c' + c / T = 0 with
-            # T = look / U_c. The lateral speed counted with c, times T_d, damps it
-            # (:func:`_lag_damping`)
-            c_los += _lag_damping(look / max(u_c, 1e-6), lc.tau_v, 1.0) * \
-                _cross_speed(psi, u, v, tx, ty)
+            t_c, tau, zeta = look / max(u_c, 1e-6), lc.tau_v, 1.0
         elif gs[N_RE] > 0.0:
             # a re-approach: the lateral error left is centimetres, and the legs are short,
-            # so the lookahead is short too, and the lag of the course behind the bow, which
-            # then rings, is damped as in the upstream hold (T = look / |u|)
+            # so the lookahead is short too, and the lag, which then rings, is damped
+            # critically as in the upstream hold (T = look / |u|)
             look = max(RE_LOOK * lc.s_0, 0.5 * abs(e_s))
-            c_los += _lag_damping(look / max(abs(u), 0.1 * lc.U), lc.tau_v, 1.0) * \
-                _cross_speed(psi, u, v, tx, ty)
+            t_c, tau, zeta = look / max(abs(u), 0.1 * lc.U), lc.tau_v, 1.0
         else:
             # the first final leg: its course lags the bow too once it turns at speed (the
             # start's turn at W, the LOS's own); damped to FIRST_ZETA, the lag taken at the
             # sway the vehicle has, since a quadratic sway damping is quicker at cruise
-            c_los += _lag_damping(look / max(abs(u), 0.1 * lc.U), _sway_lag(lc, v),
-                                  FIRST_ZETA) * _cross_speed(psi, u, v, tx, ty)
+            t_c = look / max(abs(u), 0.1 * lc.U)
+            tau, zeta = _sway_lag(lc.m_v, lc.d_v, lc.q_v, v), FIRST_ZETA
+        c_los = c + _lag_damping(t_c, tau, zeta) * cross
         psi_ref = wrap_kernel(chi - sigma * math.atan(c_los / look) - slip)
         u_max = _transit(lc, abs(e_s) - lc.D - lc.look, nu[3]) if chi != psid else lc.U
         u_t = max(-u_max, min(u_max, -lc.k_s * e_s))
@@ -621,9 +622,8 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
             still = abs(u) < lc.u_still and abs(nu[3]) < lc.u_still / lc.s_0
             coast = 0.0
             if gs[ARRIVED] != STILL and still:
-                coast = coast_kernel(dead_band(_cross_speed(psi, u, v, tx, ty),
-                                               N_SIGMA * gs[SD_U]), lc.m_v, lc.d_v, lc.q_v,
-                                     STILL_T)
+                coast = coast_kernel(dead_band(cross, N_SIGMA * gs[SD_U]), lc.m_v, lc.d_v,
+                                     lc.q_v, STILL_T)
             speed = math.hypot(gs[CUR_X], gs[CUR_Y])      # the current's estimate [m/s]
             if chi != psid:
                 # at the target along the bearing: turn there. The turn moves the pivot by
