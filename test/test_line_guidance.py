@@ -47,6 +47,27 @@ def test_a_start_off_the_line_approaches_the_waypoint_behind_the_target():
     assert abs(go[0]) < 1e-6
 
 
+@pytest.mark.parametrize('start, heading', (
+    ((10.0, 0.0), 0.5),           # at the target, a heading step only
+    ((10.05, 0.0), 0.0),          # 5 cm ahead
+    ((10.0, 0.05), 0.0),          # 5 cm abeam
+    ((10.4, -0.9), 2.0)))         # 1 m ahead and across, the bow across L
+def test_a_start_near_the_target_runs_the_final_leg_at_once(start, heading):
+    """Within half the re-approach's back-off of the target, from any side, no way round by W
+    (D behind the target, the bow turned about): the final leg at once, whose re-approach
+    takes out what lateral error is left. A heading step at the target turns there: the
+    pivot, off the origin, then lies a few millimetres ahead of its place at psi_d, and before
+    the vehicle turned about to go round by W."""
+    lc = LC._replace(px=-0.03, py=0.02)
+    gs = np.zeros(lg.N_STATE)
+    go = _step(gs, [start[0], start[1], -2.0, heading], ZERO, lc=lc)
+    assert gs[lg.PHASE] == lg.FINAL
+    assert abs(go[3]) < 0.6                             # the bow towards psi_d, not about
+    far = np.zeros(lg.N_STATE)
+    _step(far, [10.0 + 0.6 * lc.D_re, 0.0, -2.0, 0.0], ZERO, lc=lc)
+    assert far[lg.PHASE] == lg.APPROACH                  # beyond it (ahead), the way by W
+
+
 def _approach_near_w(bearing_off_l):
     """A vehicle in the approach, 1 m from W (inside the lookahead, outside s_0), moving at
     the cruise speed with the bow on the bearing to W, which lies ``bearing_off_l`` off L."""

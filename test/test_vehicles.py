@@ -302,6 +302,21 @@ def test_the_line_guidance_brings_the_published_vehicles_to_rest_in_case_1(vehic
     assert c['ok'], c
 
 
+@pytest.mark.parametrize('vehicle, setpoint', (
+    ('remus100', [0.0, 0.0, 0.0, 0.5]),              # a heading step at the target
+    ('remus100', [-0.05, 0.0, 0.0, 0.0]),            # 5 cm astern
+    ('bluerov2_heavy', [0.0, 0.05, 0.0, 0.0])))      # 5 cm abeam
+def test_a_set_point_near_the_vehicle_is_taken_where_it_is(vehicle, setpoint):
+    """Before, the plan went round by W, D behind the target: the bow turned about (3.1-3.6
+    rad off psi_d), the vehicle ran 13-17 m and settled at 65-108 s. Now the final leg starts
+    at once, and the re-approach takes out what lateral error the turn leaves."""
+    c, res = _criteria(vehicle, setpoint, duration=120.0)
+    assert c['ok'], c
+    e_psi = np.abs((res.eta[:, 3] - setpoint[3] + np.pi) % (2.0 * np.pi) - np.pi)
+    assert e_psi.max() <= abs(setpoint[3]) + 0.1
+    assert c['settle_s'] < 70.0
+
+
 def test_the_line_guidance_is_chosen_by_the_sway_time_constant():
     assert make_law(run_config('case1')['controller']).guidance.line is None   # the puck
     rov = run_config('case1', vehicle='bluerov2_heavy')['controller']

@@ -23,7 +23,11 @@ offset a yaw moment pushes the body origin sideways).
    carried metres across L as sway (a final leg begun 1.6-5.5 m off L, then 3-6
    re-approaches). Stopped, the vehicle has none to carry.
 2. *Final leg* (phase ``FINAL``), once within the lookahead of W (a steep approach: within
-   s_0 of it), or from a start already on L behind the target. With the along-track error
+   s_0 of it), or from a start already on L behind the target, or from anywhere within
+   ``NEAR`` D_re of the target: a heading step at the target, or a set-point moved by
+   centimetres, is taken there and by the re-approach below, where the way by W turned the
+   bow about and ran 2 D (a REMUS 100, given 0.015 rad of heading, went 17 m round and
+   settled at 108 s). With the along-track error
    s = e . t to the leg's goal and the cross-track error c = e . n:
 
        u_ref   = sat(-k_s s, U), |u_ref| <= sqrt(2 a |s|)           (brakes to the goal)
@@ -187,6 +191,9 @@ TURN_AT = 0.5 * math.pi
 STOP_ANGLE = 0.5
 #: the speed of that creep, as a share of the cruise speed [-]
 CREEP = 0.05
+#: a set-point nearer than this share of the re-approach's back-off D_re (from any side)
+#: is run in by the final leg at once (:func:`_plan`) [-]
+NEAR = 0.5
 #: the time over which a vehicle stopped at the target must not coast across L out of the
 #: re-approach's tolerance: a turn on the spot, or the end of the braking, leaves a sway of
 #: some tenths of a millimetre per second, which quadratic-only sway damping hardly slows,
@@ -333,7 +340,8 @@ def _plan(lc: LineConstants, gs: np.ndarray, x: float, y: float, eta_d: np.ndarr
     lookahead (and ``bearing``), the final leg runs from here along the bearing to the target,
     and the heading turns at the target, where a turn moves the pivot no more. Else L runs
     through the target along its heading: the final leg at once from behind the target on L
-    within the lookahead, else an approach to W, D behind it."""
+    within the lookahead, or from anywhere within ``NEAR`` D_re of the target (a heading
+    step, a reposition of centimetres), else an approach to W, D behind it."""
     tx, ty = math.cos(eta_d[3]), math.sin(eta_d[3])
     gx, gy = _pivot_at(lc.px, lc.py, eta_d[0], eta_d[1], eta_d[3])
     ex, ey = x - gx, y - gy
@@ -347,7 +355,11 @@ def _plan(lc: LineConstants, gs: np.ndarray, x: float, y: float, eta_d: np.ndarr
     s, c = ex * tx + ey * ty, -ex * ty + ey * tx
     gs[WP_X], gs[WP_Y] = gx - lc.D * tx, gy - lc.D * ty
     on_line = s <= 0.0 and abs(c) < lc.look and -s >= 2.0 * abs(c)
-    gs[PHASE] = FINAL if on_line else APPROACH
+    # near the target (within half the re-approach's back-off, ``NEAR``) the final leg
+    # begins at once, astern or abeam: the re-approach, backing off D_re along L, reaches
+    # that cone from any side, where a way round by W turned the bow about and ran 2 D
+    near = math.hypot(ex, ey) < NEAR * lc.D_re
+    gs[PHASE] = FINAL if on_line or near else APPROACH
 
 
 @njit
