@@ -9,7 +9,7 @@ from auv_afhsmc.core import schema
 from auv_afhsmc.core.config import plant_vehicle, run_config, vehicles
 from auv_afhsmc.core.control import channel_lags, CONTROLLER, depth_rate, FIELD_INDEX, \
     reaching_rates
-from auv_afhsmc.core.dynamics import pack_vehicle
+from auv_afhsmc.core.dynamics import pack_vehicle, wrap_angle
 from auv_afhsmc.core.family import as_overrides, ENVELOPE, family
 from auv_afhsmc.core.guidance import model as guidance_model, steers_by_line, turn_drift
 from auv_afhsmc.core.integrators import rk4_step
@@ -312,7 +312,7 @@ def test_a_set_point_near_the_vehicle_is_taken_where_it_is(vehicle, setpoint):
     at once, and the re-approach takes out what lateral error the turn leaves."""
     c, res = _criteria(vehicle, setpoint, duration=120.0)
     assert c['ok'], c
-    e_psi = np.abs((res.eta[:, 3] - setpoint[3] + np.pi) % (2.0 * np.pi) - np.pi)
+    e_psi = np.abs(wrap_angle(res.eta[:, 3] - setpoint[3]))
     assert e_psi.max() <= abs(setpoint[3]) + 0.1
     assert c['settle_s'] < 70.0
 

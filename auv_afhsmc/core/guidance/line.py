@@ -348,7 +348,8 @@ def _plan(lc: LineConstants, gs: np.ndarray, x: float, y: float, eta_d: np.ndarr
     gs[GOAL_S] = gs[ARRIVED] = 0.0
     gs[LINE_PSI] = eta_d[3]
     chi = math.atan2(-ey, -ex)
-    if bearing and math.hypot(ex, ey) > lc.look and abs(wrap_kernel(chi - eta_d[3])) > TURN_AT:
+    dist = math.hypot(ex, ey)
+    if bearing and dist > lc.look and abs(wrap_kernel(chi - eta_d[3])) > TURN_AT:
         gs[LINE_PSI] = chi
         gs[PHASE] = FINAL
         return
@@ -358,8 +359,7 @@ def _plan(lc: LineConstants, gs: np.ndarray, x: float, y: float, eta_d: np.ndarr
     # near the target (within half the re-approach's back-off, ``NEAR``) the final leg
     # begins at once, astern or abeam: the re-approach, backing off D_re along L, reaches
     # that cone from any side, where a way round by W turned the bow about and ran 2 D
-    near = math.hypot(ex, ey) < NEAR * lc.D_re
-    gs[PHASE] = FINAL if on_line or near else APPROACH
+    gs[PHASE] = FINAL if on_line or dist < NEAR * lc.D_re else APPROACH
 
 
 @njit
