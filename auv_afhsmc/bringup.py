@@ -357,6 +357,8 @@ def follow_clock(graph: Graph, duration: float, progress: Optional[Callable[[flo
 
 #: how long the recorder gets to take what the paused plants published last [wall s]
 DRAIN_S = 0.5
+#: a plant's pause unanswered this long is sent again [wall s]
+PAUSE_RESEND_S = 0.5
 
 
 def _pause_and_drain(node: Any, graph: Graph, timeout: float = 2.0) -> None:
@@ -365,17 +367,28 @@ def _pause_and_drain(node: Any, graph: Graph, timeout: float = 2.0) -> None:
 
     Why: a lockstep graph can run ahead of the recorder, and the samples a plant has published
     but not yet delivered die with its process; a fleet's recording once ended at 5.11 s of a
-    6 s run on one vehicle. A plant that does not answer in ``timeout`` is stopped anyway.
+    6 s run on one vehicle. A pause unanswered after :data:`PAUSE_RESEND_S` is sent again (a
+    service just found may not be matched both ways yet, and DDS then drops the request or
+    the answer; a second pause does nothing more). A plant that does not answer in
+    ``timeout`` is stopped anyway.
     """
     import rclpy
     from std_srvs.srv import SetBool
-    calls = []
+    calls = {}
     for ns in graph.namespaces:
         client = node.create_client(SetBool, f'{ns}/plant/pause')
         if client.wait_for_service(timeout_sec=timeout):
-            calls.append(client.call_async(SetBool.Request(data=True)))
+            calls[client] = (client.call_async(SetBool.Request(data=True)), time.monotonic())
     deadline = time.monotonic() + timeout
-    while calls and not all(c.done() for c in calls) and time.monotonic() < deadline:
+    while time.monotonic() < deadline:
+        waiting = {c: (f, t) for c, (f, t) in calls.items() if not f.done()}
+        if not waiting:
+            break
+        for client, (fut, sent) in waiting.items():
+            if time.monotonic() - sent > PAUSE_RESEND_S:
+                client.remove_pending_request(fut)
+                calls[client] = (client.call_async(SetBool.Request(data=True)),
+                                 time.monotonic())
         rclpy.spin_once(node, timeout_sec=0.05)
     time.sleep(DRAIN_S)
 

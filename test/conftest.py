@@ -52,15 +52,14 @@ def mcap_validate(tmp_path_factory):
 
 @pytest.fixture
 def call_service():
-    """Call a ROS service from a tester node and return its response (over real DDS)."""
-    import rclpy
+    """Call a ROS service from a tester node and return its response (over real DDS), sent
+    again when unanswered (:func:`procs.call`)."""
+    import procs
 
     def call(node, srv, name, req):
         client = node.create_client(srv, name)
         assert client.wait_for_service(timeout_sec=20), name
-        fut = client.call_async(req)
-        rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
-        return fut.result()
+        return procs.call(node, client, req)
     return call
 
 

@@ -44,6 +44,31 @@ def wait_output(proc: subprocess.Popen, needle: str, timeout: float = 30.0) -> s
     return out.decode(errors='replace')
 
 
+def call(node, client, request, timeout: float = 30.0, resend: float = 3.0):
+    """Send ``request`` on ``client`` and spin ``node`` until the answer; returns the response.
+
+    The request is sent again when no answer came within ``resend`` [s]: a service found by
+    ``wait_for_service`` may not yet be matched both ways, and Fast DDS then drops the request
+    or the response (ros2/rmw_fastrtps#238; a server waits 100 ms for the client's response
+    reader before it gives up). Sent again, a refused parameter, a pause or a reset does the
+    same; a split whose answer was lost would split twice, which its test sees (three files).
+    Fails after ``timeout`` [s] naming the service.
+    """
+    import rclpy
+    deadline = time.monotonic() + timeout
+    sent = 0
+    while time.monotonic() < deadline:
+        fut = client.call_async(request)
+        sent += 1
+        rclpy.spin_until_future_complete(
+            node, fut, timeout_sec=min(resend, max(deadline - time.monotonic(), 0.0)))
+        if fut.done():
+            return fut.result()
+        client.remove_pending_request(fut)
+    raise AssertionError(f'{client.srv_name}: no answer within {timeout:.0f} s '
+                         f'({sent} requests sent)')
+
+
 def start_recorder(out, env, *params, preexec_fn=None) -> subprocess.Popen:
     """A recorder process writing ``out`` (``params``: more ``-p name:=value``), once it has
     said it is ready; its stdout (with stderr) stays a pipe for the test to read."""

@@ -17,7 +17,7 @@ from std_srvs.srv import SetBool
 from auv_afhsmc.core.control import FIELD_INDEX, STATUS_BAD_STATE, STATUS_DISABLED, \
     STATUS_OK, STATUS_STALE
 from auv_afhsmc.ros import convert
-from procs import stop
+from procs import call, stop
 from auv_afhsmc.ros.graph import TOPICS
 
 
@@ -122,9 +122,7 @@ def test_bad_parameters_are_refused_at_run_time_with_a_reason(graph):
                              ('law', 'magic', 'law'),
                              ('rate', 50.0, 'restart')):
         req = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
-        fut = client.call_async(req)
-        rclpy.spin_until_future_complete(node, fut, timeout_sec=20)
-        res = fut.result().results[0]
+        res = call(node, client, req).results[0]
         assert not res.successful and why in res.reason, (name, res.reason)
 
 

@@ -12,7 +12,7 @@ from rcl_interfaces.srv import SetParameters
 
 from auv_afhsmc.core.plant import Plant
 from auv_afhsmc.ros import convert
-from procs import spin_until, stop
+from procs import call, spin_until, stop
 from auv_afhsmc.ros.graph import TOPICS
 
 
@@ -113,9 +113,8 @@ def test_realtime_watchdog_zeroes_and_parameters_are_validated(domain):
         assert cli.wait_for_service(timeout_sec=10)
 
         def set_param(p):
-            fut = cli.call_async(SetParameters.Request(parameters=[p.to_parameter_msg()]))
-            rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
-            return fut.result().results[0]
+            return call(node, cli, SetParameters.Request(parameters=[p.to_parameter_msg()])
+                        ).results[0]
         bad = set_param(Parameter('watchdog_timeout', Parameter.Type.DOUBLE, -1.0))
         assert not bad.successful and 'watchdog_timeout' in bad.reason
         wrong_type = set_param(Parameter('watchdog_timeout', Parameter.Type.STRING, 'x'))
