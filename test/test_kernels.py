@@ -113,3 +113,19 @@ def test_prune_caches_keeps_the_current_and_the_newest_others(tmp_path, monkeypa
     removed = jit.prune_caches(keep=1)
     assert sorted(os.path.basename(p) for p in removed) == ['numba-mid', 'numba-old']
     assert sorted(os.listdir(tmp_path)) == ['numba-current', 'numba-new', 'other']
+
+
+@pytest.mark.skipif(not jit.ENABLED, reason='numba is not installed or is disabled')
+def test_the_kernels_that_allocate_nothing_count_no_references():
+    """A kernel that makes no array is compiled without numba's runtime: its reference counts
+    were some 45 % of a period of the compiled loop (jit's docstring). One that makes arrays
+    says so, and keeps the runtime."""
+    from auv_afhsmc.core import control, dynamics, plant, trajectory
+    from auv_afhsmc.core.guidance import dispatch
+    from auv_afhsmc.core.simulation import run_kernel
+    lean = (dynamics.measure_kernel, dynamics.rk4_step_kernel, plant.advance_into_kernel,
+            trajectory.reference_kernel, trajectory.extrapolate_kernel, control.finish_kernel,
+            dispatch.guidance_kernel)
+    assert [k.targetoptions['_nrt'] for k in lean] == [False] * len(lean)
+    assert plant.advance_kernel.targetoptions['_nrt'] and dynamics.rk4_work.targetoptions['_nrt']
+    assert run_kernel.allocates and control.law_kernel(lambda: None).allocates

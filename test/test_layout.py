@@ -57,7 +57,8 @@ def test_the_packed_environment_and_the_measurement_rows_are_their_layouts():
     plant = Plant({'initial_pose': [1.0, 2.0, -3.0, 0.5], 'initial_twist': [0.1, 0.0, 0.0, 0.0]})
     out = plant.output()
     assert out.eta_true.tolist() == [1.0, 2.0, -3.0, 0.5] and out.nu[0] == 0.1
-    assert dynamics.MEASUREMENT.size == 5
+    assert dynamics.MEASUREMENT.names[:5] == ('eta', 'nu', 'applied', 'disturbance', 'eta_true')
+    assert out.applied.shape == out.disturbance.shape == (4,)
 
 
 def test_the_law_state_guidance_output_and_geometry_are_their_layouts():

@@ -91,7 +91,7 @@ def solve_kernel(A: np.ndarray, b: np.ndarray, Aw: np.ndarray, x: np.ndarray) ->
             x[k, j] = acc / A[k, k]
 
 
-@njit
+@njit(allocates=True)
 def allocate_kernel(vp: np.ndarray, nu: np.ndarray, acc_u: float, acc_w: float, acc_S: float,
                     beta: float, py: float, lam: float, sigma_v: float, om_sway: float,
                     sway_actuated: float, cols4: Tuple[int, int, int, int], coast: bool,

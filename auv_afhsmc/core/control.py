@@ -105,7 +105,7 @@ LAW_SIGNATURE = signature(
     LAW_PARAMS_TYPE, FLOATS_RO, FLOATS, GUIDANCE_PARAMS_TYPE, GEOMETRY_TYPE,
     FLOATS, FLOATS_RO, FLOATS, FLOATS, FLOATS, FLOATS, FLOATS, FLOATS, FLOATS)
 LAW_KERNEL = function_type(LAW_SIGNATURE)
-law_kernel = njit_typed(LAW_SIGNATURE)
+law_kernel = njit_typed(LAW_SIGNATURE, allocates=True)
 
 
 @dataclass(frozen=True)

@@ -173,7 +173,7 @@ def nominal_forces_kernel(vp: np.ndarray, nu: np.ndarray, out: np.ndarray) -> No
     out[2] += vp[_Z0]
 
 
-@njit
+@njit(allocates=True)
 def nominal_accel_kernel(vp: np.ndarray, nu: np.ndarray, tau: np.ndarray,
                          out: np.ndarray) -> None:
     """nu_dot of the still-water model M nu_dot = tau + n(nu) (:func:`nominal_forces_kernel`;
@@ -186,7 +186,7 @@ def nominal_accel_kernel(vp: np.ndarray, nu: np.ndarray, tau: np.ndarray,
     _minv_mul(vp, rhs, out, 0)
 
 
-@njit
+@njit(allocates=True)
 def rhs_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, out: np.ndarray) -> None:
     """x_dot of the full plant (module docstring) into ``out``; ``vp`` from :func:`pack_vehicle`.
 
@@ -256,7 +256,7 @@ def command_kernel(wrench: np.ndarray, vp: np.ndarray, u: np.ndarray) -> None:
         u[j] = a
 
 
-@njit
+@njit(allocates=True)
 def rk4_kernel(x: np.ndarray, u: np.ndarray, h: float, vp: np.ndarray) -> np.ndarray:
     """One RK4 step of :func:`rhs_kernel` with the input held (``integrators.rk4_step``)."""
     out = np.empty_like(x)
@@ -264,7 +264,7 @@ def rk4_kernel(x: np.ndarray, u: np.ndarray, h: float, vp: np.ndarray) -> np.nda
     return out
 
 
-@njit
+@njit(allocates=True)
 def rk4_work(m: int) -> np.ndarray:
     """The scratch of :func:`rk4_step_kernel` for a state of ``m`` entries."""
     return np.empty((7, max(m, 4)))
@@ -310,20 +310,24 @@ def plant_rhs(t: float, x: np.ndarray, u: np.ndarray, p: VehicleParams) -> np.nd
 
 @njit
 def _hydro_kernel(vp: np.ndarray, nu: np.ndarray, nuc0: float, nuc1: float, nuc2: float,
-                  out: np.ndarray) -> None:
-    """C_A(nu_r) nu_r + D(nu_r) nu_r [N, N m] (:func:`hydrodynamic`) into ``out``."""
-    w = np.empty(4)
+                  w: np.ndarray, out: np.ndarray) -> None:
+    """C_A(nu_r) nu_r + D(nu_r) nu_r [N, N m] (:func:`hydrodynamic`) into ``out``, the relative
+    velocity nu_r [m/s, rad/s] into ``w``."""
     w[0], w[1], w[2], w[3] = nu[0] - nuc0, nu[1] - nuc1, nu[2] - nuc2, nu[3]
-    neg = np.zeros(4)
-    _sub_coriolis(vp, _MA, w, neg)
-    _sub_damping(vp, w, neg)
     for i in range(4):
-        out[i] = -neg[i]
+        out[i] = 0.0
+    _sub_coriolis(vp, _MA, w, out)
+    _sub_damping(vp, w, out)
+    for i in range(4):
+        out[i] = -out[i]
 
 
-#: Rows of :func:`measure_kernel`'s output (each a 4-vector)
-MEASUREMENT = Layout('measurement rows', ('eta', 'nu', 'applied', 'disturbance', 'eta_true'))
-M_ETA, M_NU, M_APPLIED, M_DISTURBANCE, M_ETA_TRUE = (
+#: Rows of :func:`measure_kernel`'s output (each a 4-vector); the last three are its
+#: working rows: the hydrodynamic forces in still water and in the current, and the velocity
+#: relative to the water
+MEASUREMENT = Layout('measurement rows', ('eta', 'nu', 'applied', 'disturbance', 'eta_true',
+                                          'still', 'moving', 'nu_r'))
+M_ETA, M_NU, M_APPLIED, M_DISTURBANCE, M_ETA_TRUE, _M_STILL, _M_MOVING, _M_NU_R = (
     MEASUREMENT.at(f) for f in MEASUREMENT.names)
 N_MEASUREMENT = MEASUREMENT.size
 
@@ -331,7 +335,7 @@ N_MEASUREMENT = MEASUREMENT.size
 @njit
 def measure_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, noise: np.ndarray,
                    out: np.ndarray) -> None:
-    """What the plant publishes, into the rows of ``out`` (:data:`MEASUREMENT`, 5 x 4).
+    """What the plant publishes, into the rows of ``out`` (:data:`MEASUREMENT`, 8 x 4).
 
     Rows: measured eta (plus ``noise[:4]``, yaw wrapped), measured nu (plus ``noise[4:]``),
     the wrench the actuators produce, the environmental wrench (:func:`disturbance_wrench`)
@@ -355,9 +359,9 @@ def measure_kernel(x: np.ndarray, u: np.ndarray, vp: np.ndarray, noise: np.ndarr
     cs, sn = math.cos(x[3]), math.sin(x[3])
     vc0, vc1, vc2 = u[n], u[n + 1], u[n + 2]
     nuc0, nuc1 = cs * vc0 + sn * vc1, -sn * vc0 + cs * vc1
-    still, moving = np.empty(4), np.empty(4)
-    _hydro_kernel(vp, nu, 0.0, 0.0, 0.0, still)
-    _hydro_kernel(vp, nu, nuc0, nuc1, vc2, moving)
+    still, moving, w = out[_M_STILL], out[_M_MOVING], out[_M_NU_R]
+    _hydro_kernel(vp, nu, 0.0, 0.0, 0.0, w, still)
+    _hydro_kernel(vp, nu, nuc0, nuc1, vc2, w, moving)
     r = nu[3]
     ncd0, ncd1 = r * nuc1, -r * nuc0
     for i in range(4):

@@ -104,7 +104,7 @@ FUSED, HELD, LATE, REJECTED, REFUSED, TOO_LATE = (
     'fused', 'held', 'late', 'rejected', 'refused', 'too late')
 
 
-@njit
+@njit(allocates=True)
 def predict_kernel(s: np.ndarray, P: np.ndarray, a: np.ndarray, cmd: np.ndarray,
                    nominal: bool, vp: np.ndarray, dt: float, q: np.ndarray,
                    s1: np.ndarray, P1: np.ndarray, a1: np.ndarray) -> None:
@@ -168,14 +168,14 @@ def predict_kernel(s: np.ndarray, P: np.ndarray, a: np.ndarray, cmd: np.ndarray,
             P1[j, i] = m
 
 
-@njit
+@njit(allocates=True)
 def gate_kernel(P: np.ndarray, H: np.ndarray, R: np.ndarray, y: np.ndarray, ng: int) -> float:
     """The squared Mahalanobis distance of the innovation's first ``ng`` rows [-]."""
     S = H[:ng] @ P @ H[:ng].T + R[:ng, :ng]
     return float(y[:ng] @ np.linalg.solve(S, y[:ng]))
 
 
-@njit
+@njit(allocates=True)
 def update_kernel(s: np.ndarray, P: np.ndarray, H: np.ndarray, R: np.ndarray, y: np.ndarray,
                   s1: np.ndarray, P1: np.ndarray) -> None:
     """The Kalman update of (s, P) by innovation y (Joseph form), into (s1, P1)."""

@@ -16,6 +16,16 @@ The cache. numba keys a cached function on its own source file only, so a kernel
 kernel of another module (the loop calls the law, the law the guidance) would keep the old
 callee after an edit of that module. Our kernels are therefore cached in a directory named by
 a digest of every source file of the core (:func:`cache_dir`): any edit starts a fresh cache.
+
+Reference counts. numba counts the references to every array a compiled function holds, its
+arguments and the views it takes, with an atomic increment and decrement, about 7 ns each
+here. A period of the compiled loop made about 280 of them, some 45 % of its time (measured
+2026-12-25, ``docs/studies.md``). A kernel that allocates nothing and returns no new array
+needs no counts: :func:`njit` compiles it without numba's runtime (its ``_nrt`` option),
+and its callers keep their arrays alive across the call as before. A kernel that does
+allocate says so (``@njit(allocates=True)``); one that does but does not say so fails to
+compile with numba's "NRT required but not enabled", which the warm-up of ``make venv``
+and the tests would show.
 """
 from __future__ import annotations
 
@@ -84,19 +94,23 @@ def prune_caches(keep: int = 2) -> List[str]:
     return removed
 
 
-def njit(func: Callable[..., Any]) -> Callable[..., Any]:
+def njit(func: Optional[Callable[..., Any]] = None, *, allocates: bool = False) -> Any:
     """Compile ``func`` in nopython mode (cached in :func:`cache_dir`), or return it unchanged
-    without numba."""
-    return func if numba is None else _compile(func)
+    without numba. ``@njit`` for a kernel that allocates no array (compiled without reference
+    counts, module docstring), ``@njit(allocates=True)`` for one that does."""
+    if func is None:
+        return functools.partial(njit, allocates=allocates)
+    return func if numba is None else _compile(func, allocates=allocates)
 
 
-def _compile(func: Callable[..., Any], *sig: Any) -> Any:
-    """numba.njit of ``func`` (for ``sig`` alone when given), cached in :func:`cache_dir`."""
+def _compile(func: Callable[..., Any], *sig: Any, allocates: bool = False) -> Any:
+    """numba.njit of ``func`` (for ``sig`` alone when given), cached in :func:`cache_dir`,
+    with numba's runtime (arrays made, references counted) only when it ``allocates``."""
     # numba picks a function's cache directory when it is decorated, from config.CACHE_DIR
     old = numba.config.CACHE_DIR
     numba.config.CACHE_DIR = cache_dir()
     try:
-        return numba.njit(*sig, cache=True, nogil=True)(func)
+        return numba.njit(*sig, cache=True, nogil=True, _nrt=allocates)(func)
     finally:
         numba.config.CACHE_DIR = old
 
@@ -127,9 +141,10 @@ class TypedKernel:
     module is imported: a process that never runs it (a node that only reads a parameters
     file) pays no compile, and one that does loads it from the cache."""
 
-    def __init__(self, func: Callable[..., Any], sig: Any) -> None:
+    def __init__(self, func: Callable[..., Any], sig: Any, allocates: bool = False) -> None:
         self.py_func = func
         self.signature = sig
+        self.allocates = allocates
         self._compiled: Any = None
         functools.update_wrapper(self, func)
 
@@ -137,19 +152,20 @@ class TypedKernel:
     def dispatcher(self) -> Any:
         """The compiled function: what a kernel taking it as a first-class function gets."""
         if self._compiled is None:
-            self._compiled = _compile(self.py_func, self.signature)
+            self._compiled = _compile(self.py_func, self.signature,
+                                      allocates=self.allocates)
         return self._compiled
 
     def __call__(self, *args: Any) -> Any:
         return self.dispatcher(*args)
 
 
-def njit_typed(sig: Any) -> Callable[[Callable[..., Any]], Any]:
+def njit_typed(sig: Any, allocates: bool = False) -> Callable[[Callable[..., Any]], Any]:
     """:func:`njit` for ``sig`` alone (:func:`signature`), compiled on first use
     (:class:`TypedKernel`); a kernel passed to another as a first-class function needs it.
     Without numba the function is unchanged."""
     def wrap(func: Callable[..., Any]) -> Any:
-        return func if numba is None else TypedKernel(func, sig)
+        return func if numba is None else TypedKernel(func, sig, allocates)
     return wrap
 
 

@@ -34,7 +34,7 @@ class PlantOutput:
     eta_true: np.ndarray      # noise-free eta
 
 
-@njit
+@njit(allocates=True)
 def advance_kernel(x: np.ndarray, u: np.ndarray, t: float, n: int, h: float, vp: np.ndarray,
                    ep: np.ndarray, es: np.ndarray, z: np.ndarray) -> Tuple[np.ndarray, float]:
     """n RK4 steps of h [s] from (x, t) with the command ``u[:n_act]`` held; returns (x, t).
@@ -42,9 +42,19 @@ def advance_kernel(x: np.ndarray, u: np.ndarray, t: float, n: int, h: float, vp:
     The environment (state ``es``, normal draws ``z``, one per step) is sampled at the start of
     each step and at the end, into ``u[n_act:]``. ``x`` is not modified.
     """
-    na = int(vp[_N])
     x = x.copy()
-    work = rk4_work(x.shape[0])
+    t = advance_into_kernel(x, u, t, n, h, vp, ep, es, z, rk4_work(x.shape[0]))
+    return x, t
+
+
+@njit
+def advance_into_kernel(x: np.ndarray, u: np.ndarray, t: float, n: int, h: float,
+                        vp: np.ndarray, ep: np.ndarray, es: np.ndarray, z: np.ndarray,
+                        work: np.ndarray) -> float:
+    """:func:`advance_kernel` in place: ``x`` advanced, with the scratch ``work``
+    (:func:`dynamics.rk4_work`); returns t [s]. The compiled loop's, which allocates nothing
+    per period."""
+    na = int(vp[_N])
     for i in range(n):
         if i > 0:
             env_advance_kernel(ep, es, t, z[i - 1])
@@ -54,7 +64,7 @@ def advance_kernel(x: np.ndarray, u: np.ndarray, t: float, n: int, h: float, vp:
     x[3] = wrap_kernel(x[3])
     env_advance_kernel(ep, es, t, z[n - 1])
     env_input_kernel(ep, es, t, u, na)
-    return x, t
+    return t
 
 
 class Plant:

@@ -181,7 +181,7 @@ COAST_STEP = 0.05
 _STEP_FIXED, _STEP_MOVING = 1.0, 2.0
 
 
-@njit
+@njit(allocates=True)
 def bands_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray,
                  moving: bool = False) -> np.ndarray:
     """The rest band of x, y, z [m] and psi [rad]: ``rest.position`` and ``rest.heading``,
@@ -213,7 +213,7 @@ def bands_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray,
     return out
 
 
-@njit
+@njit(allocates=True)
 def drift_kernel(rp: Any, vp: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
                  applied: np.ndarray, bands: np.ndarray) -> bool:
     """Whether the vehicle, left alone now, stays inside the ``bands`` (x, y, z [m], psi
@@ -279,7 +279,7 @@ def _applied_kernel(rp: Any, st: np.ndarray, x: float, z: float, n: float) -> No
     st[S_APPLIED + 2] += (n - st[S_APPLIED + 2]) * rp.k_n
 
 
-@njit
+@njit(allocates=True)
 def rest_kernel(rp: Any, st: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np.ndarray,
                 eta_d: np.ndarray, eta_d_dot: np.ndarray, wrench: np.ndarray,
                 allowed: bool = True) -> bool:

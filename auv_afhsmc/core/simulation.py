@@ -18,12 +18,12 @@ from .control import ControlLaw, ControlOutput, GEOMETRY_TYPE, GUIDANCE_PARAMS_T
     LAW_PARAMS_TYPE, LAW_SIGNATURE, LawParams, STATE_FIELDS
 from .estimator import Estimator, TOPIC as ESTIMATE_TOPIC
 from .dynamics import M_APPLIED, M_DISTURBANCE, M_ETA, M_ETA_TRUE, M_NU, measure_kernel, \
-    N_MEASUREMENT
+    N_MEASUREMENT, rk4_work
 from .guidance import GuidanceParams, N_OUT
 from .jit import compiled, FLOATS, FLOATS_RO, njit_typed, numba, signature
 from .laws import make_law
 from .layout import Layout
-from .plant import advance_kernel, command_kernel, Plant, PlantOutput
+from .plant import advance_into_kernel, command_kernel, Plant, PlantOutput
 from .sensors import Measurement
 from .trajectory import extrapolate, extrapolate_kernel, reference_kernel, Trajectory
 
@@ -84,7 +84,7 @@ _RUN_SIGNATURE = signature(
     FLOATS, FLOATS, ROWS, ROWS, ROWS, ROWS, ROWS, ROWS, ROWS) if LAW_SIGNATURE else None
 
 
-@njit_typed(_RUN_SIGNATURE)
+@njit_typed(_RUN_SIGNATURE, allocates=True)
 def run_kernel(k0: int, k1: int, period: float, nsub: int, h: float, lp: LawParams,
                lk: np.ndarray, ls: np.ndarray, gp: GuidanceParams, geo: tuple, gs: np.ndarray,
                law_kernel: Callable, vm: np.ndarray, vp: np.ndarray, x: np.ndarray,
@@ -108,6 +108,7 @@ def run_kernel(k0: int, k1: int, period: float, nsub: int, h: float, lp: LawPara
     eta_x = np.empty(4)
     go = np.zeros(N_OUT)
     wrench = np.zeros(4)
+    work = rk4_work(x.shape[0])
     steps = rec_eta.shape[0] - 1
     for k in range(k0, k1):
         t = k * period
@@ -124,9 +125,8 @@ def run_kernel(k0: int, k1: int, period: float, nsub: int, h: float, lp: LawPara
         rec_eta[k], rec_nu[k], rec_eta_d[k] = meas[M_ETA_TRUE], meas[M_NU], eta_d
         rec_wrench[k], rec_applied[k], rec_dist[k] = wrench, meas[M_APPLIED], meas[M_DISTURBANCE]
         if k < steps:
-            xn, loop[_T] = advance_kernel(x, u, loop[_T], nsub, h, vp, ep, es,
-                                          gm_z[k * nsub:(k + 1) * nsub])
-            x[:] = xn
+            loop[_T] = advance_into_kernel(x, u, loop[_T], nsub, h, vp, ep, es,
+                                           gm_z[k * nsub:(k + 1) * nsub], work)
 
 
 def simulate(config: Mapping[str, Mapping[str, Any]], duration: float,

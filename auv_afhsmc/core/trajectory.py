@@ -52,8 +52,9 @@ def reference_kernel(kind: int, fixed: np.ndarray, t: float, eta_d: np.ndarray,
         eta_d_dot[0], eta_d_dot[1] = 3.0 * w * math.cos(w * t), -2.0 * w * math.sin(w * t)
         eta_d_dot[2] = eta_d_dot[3] = 0.0
     else:
-        eta_d[:] = fixed
-        eta_d_dot[:] = 0.0
+        for i in range(4):
+            eta_d[i] = fixed[i]
+            eta_d_dot[i] = 0.0
 
 
 #: how far a set-point message is carried forward by its rate at most [s] (a set-point this much
@@ -65,7 +66,8 @@ HOLD_HORIZON = 1.0
 def extrapolate_kernel(eta_d: np.ndarray, eta_d_dot: np.ndarray, age: float,
                        out: np.ndarray) -> None:
     """:func:`extrapolate` into ``out``."""
-    out[:] = eta_d
+    for i in range(4):
+        out[i] = eta_d[i]
     if age != 0.0 and abs(age) <= HOLD_HORIZON:
         for i in range(4):
             out[i] += eta_d_dot[i] * age

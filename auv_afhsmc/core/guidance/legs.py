@@ -15,7 +15,7 @@ from .model import _pivot_at
 from .params import GuidanceParams
 
 
-@njit
+@njit(allocates=True)
 def _leg_kernel(p: GuidanceParams, px: float, py: float, gs: np.ndarray, psi: float,
                 eta_d: np.ndarray, eta_d_dot: np.ndarray, hx: float, hy: float, vx: float,
                 vy: float, target: np.ndarray) -> None:

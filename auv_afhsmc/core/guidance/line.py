@@ -496,7 +496,7 @@ def _lateral_tol(lc: LineConstants, gs: np.ndarray, eta_d: np.ndarray, chi: floa
     return tol
 
 
-@njit
+@njit(allocates=True)
 def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarray,
                 eta_d: np.ndarray, eta_d_dot: np.ndarray, x_cmd: float,
                 go: np.ndarray) -> None:

@@ -125,7 +125,7 @@ from .params import GuidanceParams, set_output_kernel
 from .tracking import _track_kernel
 
 
-@njit
+@njit(allocates=True)
 def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray,
                   nu: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray, hold: bool,
                   go: np.ndarray) -> None:
@@ -333,7 +333,7 @@ def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray
                       1.0 if coast else 0.0)
 
 
-@njit
+@njit(allocates=True)
 def note_wrench_kernel(gs: np.ndarray, geo: Tuple, vp: np.ndarray, nu: np.ndarray,
                        wrench: np.ndarray) -> None:
     """Tell the guidance the wrench the law commanded this period [N, N, N, N m]: its surge
