@@ -116,16 +116,20 @@ def test_prune_caches_keeps_the_current_and_the_newest_others(tmp_path, monkeypa
 
 
 @pytest.mark.skipif(not jit.ENABLED, reason='numba is not installed or is disabled')
-def test_the_kernels_that_allocate_nothing_count_no_references():
+def test_the_kernels_of_a_period_allocate_nothing_and_count_no_references():
     """A kernel that makes no array is compiled without numba's runtime: its reference counts
-    were some 45 % of a period of the compiled loop (jit's docstring). One that makes arrays
-    says so, and keeps the runtime."""
-    from auv_afhsmc.core import control, dynamics, plant, trajectory
-    from auv_afhsmc.core.guidance import dispatch
+    were some 45 % of a period of the compiled loop (jit's docstring). Every kernel a period
+    of the compiled loop runs is such a kernel; the loop itself makes its arrays once."""
+    from auv_afhsmc.core import allocation, control, dynamics, plant, rest, trajectory
+    from auv_afhsmc.core.guidance import dispatch, legs, line, thrust
+    from auv_afhsmc.core.laws import ismc, pid, sliding
     from auv_afhsmc.core.simulation import run_kernel
     lean = (dynamics.measure_kernel, dynamics.rk4_step_kernel, plant.advance_into_kernel,
             trajectory.reference_kernel, trajectory.extrapolate_kernel, control.finish_kernel,
-            dispatch.guidance_kernel)
+            dispatch.guidance_kernel, thrust.thrust_kernel, thrust.note_wrench_kernel,
+            legs._leg_kernel, line.line_kernel, allocation.allocate_kernel, rest.rest_kernel,
+            rest.bands_kernel)
     assert [k.targetoptions['_nrt'] for k in lean] == [False] * len(lean)
-    assert plant.advance_kernel.targetoptions['_nrt'] and dynamics.rk4_work.targetoptions['_nrt']
-    assert run_kernel.allocates and control.law_kernel(lambda: None).allocates
+    assert [k.allocates for k in (sliding.sliding_kernel, pid.pid_kernel, ismc.ismc_kernel)] \
+        == [False] * 3
+    assert plant.advance_kernel.targetoptions['_nrt'] and run_kernel.allocates

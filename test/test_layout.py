@@ -91,5 +91,9 @@ def test_each_guidance_mode_names_its_own_fields_and_they_tile_the_state():
             i = getattr(gl, '_' + f.upper())
             assert at.start <= i < at.stop and i not in seen, (mode, f)
             seen.add(i)
+    for f in gl.WORK.names:                     # a period's working rows, 4 floats each
+        i, at = getattr(gl, '_W_' + f.upper()), gl.STATE.slice('work')
+        assert at.start <= i and i + 4 <= at.stop and not seen & set(range(i, i + 4)), f
+        seen.update(range(i, i + 4))
     assert seen == set(range(gl.STATE.at('line'))) and gl._LINE == len(seen)
     assert gl._INT_Y == gl._INT_X + 1            # the integral is read as one slice

@@ -91,11 +91,18 @@ def solve_kernel(A: np.ndarray, b: np.ndarray, Aw: np.ndarray, x: np.ndarray) ->
             x[k, j] = acc / A[k, k]
 
 
-@njit(allocates=True)
+@njit
+def work_size(n: int) -> int:
+    """The floats of :func:`allocate_kernel`'s workspace for ``n`` actuators."""
+    m = 4 + n
+    return 2 * m * m + 4 * m + 4 + 3 * n
+
+
+@njit
 def allocate_kernel(vp: np.ndarray, nu: np.ndarray, acc_u: float, acc_w: float, acc_S: float,
                     beta: float, py: float, lam: float, sigma_v: float, om_sway: float,
                     sway_actuated: float, cols4: Tuple[int, int, int, int], coast: bool,
-                    a_out: np.ndarray, limited: np.ndarray) -> None:
+                    a_out: np.ndarray, limited: np.ndarray, work: np.ndarray) -> None:
     """Solve the nominal model and the surface-rate equations for the actuator commands.
 
     Unknowns z = [nu_dot (4), a (n)]: M nu_dot - B a = n(nu) and one equation per channel.
@@ -106,13 +113,16 @@ def allocate_kernel(vp: np.ndarray, nu: np.ndarray, acc_u: float, acc_w: float, 
     pivot's body y [m]), w_dot = acc_w, lam r_dot + beta sigma_v v_dot = acc_S, and with a sway
     input v_dot = -om_sway v. ``cols4`` are the actuator columns of X, Z, N and Y
     (:func:`actuator_columns`). Writes the commands into ``a_out`` and the limited flags of X,
-    Z, N into ``limited``.
+    Z, N into ``limited`` (1.0 limited, 0.0 not). ``work``: at least :func:`work_size` floats of
+    scratch, so that a period allocates nothing.
     """
     n = int(vp[_N])
     m = 4 + n
     # one workspace for every array of the solve: A, its right-hand side, the elimination's
     # copies of both, the nominal forces, the commands, and the channel rows and fixed flags
-    ws = np.zeros(2 * m * m + 4 * m + 4 + 3 * n)
+    ws = work[:work_size(n)]
+    for i in range(ws.shape[0]):
+        ws[i] = 0.0
     A = ws[:m * m].reshape((m, m))
     rhs = ws[m * m:m * m + 2 * m].reshape((m, 2))
     Aw = ws[m * m + 2 * m:2 * m * m + 2 * m].reshape((m, m))
@@ -196,8 +206,9 @@ def allocate_kernel(vp: np.ndarray, nu: np.ndarray, acc_u: float, acc_w: float, 
         a_out[j] = min(max(a[j], -lim), lim)
     for i in range(3):
         c = cols[i]
-        limited[i] = fixed[c] != 0.0 or abs(a[c] - a_out[c]) > 1e-9
-    limited[0] = limited[0] or abs(au - acc_u) > 1e-9
+        limited[i] = 1.0 if fixed[c] != 0.0 or abs(a[c] - a_out[c]) > 1e-9 else 0.0
+    if abs(au - acc_u) > 1e-9:
+        limited[0] = 1.0
 
 
 @njit

@@ -15,6 +15,7 @@ from typing import Any, Dict, Mapping, NamedTuple, Optional, Tuple
 import numpy as np
 
 from . import schema
+from .allocation import work_size
 from .dynamics import pack_vehicle
 from .guidance import floats, guidance_params, GuidanceParams, line_constants, LineConstants, \
     may_rest_kernel, note_wrench_kernel, PARAMETERS as GUIDANCE_PARAMETERS, pivot_point, \
@@ -90,9 +91,10 @@ class _LawFields(NamedTuple):
 LawParams = namedtuple('LawParams', _LawFields._fields + RestParams._fields)  # type: ignore
 
 
-#: The signature every law's kernel has: ``kernel(lp, lk, ls, gp, geo, gs, vp, eta, nu, eta_d,
-#: eta_d_dot, go, wrench, diag)`` - the shared constants, the law's own (its
-#: :attr:`ControlLaw.CONSTANTS`, read only) and its state, the guidance's gains, geometry and
+#: The signature every law's kernel has: ``kernel(lp, lk, ls, lw, gp, geo, gs, vp, eta, nu,
+#: eta_d, eta_d_dot, go, wrench, diag)`` - the shared constants, the law's own (its
+#: :attr:`ControlLaw.CONSTANTS`, read only), its state and its workspace (:data:`W_A`), the
+#: guidance's gains, geometry and
 #: state, the packed nominal model (read only), the state and reference, and out the guidance
 #: output, the wrench and the diagnostics. A law's kernel is compiled for it alone
 #: (:data:`law_kernel`), so the compiled loop takes any law's as an argument (:data:`LAW_KERNEL`)
@@ -102,10 +104,20 @@ LAW_PARAMS_TYPE, GUIDANCE_PARAMS_TYPE, GEOMETRY_TYPE = (typeof(v) for v in (
     Geometry(*([0.0] * (len(Geometry._fields) - 1)),
              LineConstants(*(float(v) for v in LineConstants())))))
 LAW_SIGNATURE = signature(
-    LAW_PARAMS_TYPE, FLOATS_RO, FLOATS, GUIDANCE_PARAMS_TYPE, GEOMETRY_TYPE,
+    LAW_PARAMS_TYPE, FLOATS_RO, FLOATS, FLOATS, GUIDANCE_PARAMS_TYPE, GEOMETRY_TYPE,
     FLOATS, FLOATS_RO, FLOATS, FLOATS, FLOATS, FLOATS, FLOATS, FLOATS, FLOATS)
 LAW_KERNEL = function_type(LAW_SIGNATURE)
-law_kernel = njit_typed(LAW_SIGNATURE, allocates=True)
+law_kernel = njit_typed(LAW_SIGNATURE)
+
+#: A law's workspace ``lw``, so that a period allocates nothing: its own small vectors before
+#: :data:`W_LIMITED`, the limited flags of X, Z, N there, the actuator commands at :data:`W_A`
+#: (n floats) and :func:`allocation.allocate_kernel`'s scratch after them
+W_LIMITED, W_A = 24, 32
+
+
+def law_work_size(n: int) -> int:
+    """The floats of a law's workspace for ``n`` actuators."""
+    return W_A + n + work_size(n)
 
 
 @dataclass(frozen=True)
@@ -267,6 +279,8 @@ class ControlLaw:
         self.constants.setflags(write=False)
         self._wrench = np.zeros(4)
         self._diag = np.zeros(len(STATE_FIELDS))
+        #: the kernel's scratch (:data:`W_A`): no state, nothing carried between periods
+        self.work = np.zeros(law_work_size(model.B.shape[1]))
         self.reset()
 
     def parameter(self, name: str) -> float:
@@ -310,7 +324,7 @@ class ControlLaw:
         band = self.state[L_REST + S_NU_BAND:L_REST + S_NU_BAND + 4]
         band[:] = self.sigma_band * np.asarray(sigma[4:8]) if has_nu else 0.0
         g.state[_V_BAND] = max(band[0], band[1])     # the horizontal velocity's [m/s]
-        self.kernel(self.params, self.constants, self.state, g.p, g.geo, g.state,
+        self.kernel(self.params, self.constants, self.state, self.work, g.p, g.geo, g.state,
                     self.model_packed,
                     floats(eta), floats(nu), floats(eta_d), floats(eta_d_dot), g.out,
                     self._wrench, self._diag)

@@ -179,7 +179,13 @@ def nominal_accel_kernel(vp: np.ndarray, nu: np.ndarray, tau: np.ndarray,
     """nu_dot of the still-water model M nu_dot = tau + n(nu) (:func:`nominal_forces_kernel`;
     no actuator lag) into ``out``: what a controller expects its wrench tau [N, N, N, N m] to
     do, for ``vp`` of :func:`pack_vehicle`."""
-    rhs = np.empty(4)
+    nominal_accel_into(vp, nu, tau, out, np.empty(4))
+
+
+@njit
+def nominal_accel_into(vp: np.ndarray, nu: np.ndarray, tau: np.ndarray, out: np.ndarray,
+                       rhs: np.ndarray) -> None:
+    """:func:`nominal_accel_kernel` with the scratch ``rhs`` (4 floats): no allocation."""
     nominal_forces_kernel(vp, nu, rhs)
     for i in range(4):
         rhs[i] += tau[i]

@@ -136,9 +136,10 @@ REST_STATE = Layout('rest state', (
     ('step_key', 5),       # 0 none yet, 1 fixed, 2 moving; and the set-point of the step
     ('step_from', 4),      # where the vehicle was when that set-point came [m, rad]
     ('bands', 4),          # this period's rest band of x, y, z [m] and psi [rad]
+    ('nu_judged', 4),      # the velocity judged this period: inside nu_band taken as none
 ))
-S_RESTING, S_CMD, S_SETPOINT, S_APPLIED, S_NU_BAND, S_STEP_KEY, S_STEP_FROM, S_BANDS = (
-    REST_STATE.at(f) for f in REST_STATE.names)
+(S_RESTING, S_CMD, S_SETPOINT, S_APPLIED, S_NU_BAND, S_STEP_KEY, S_STEP_FROM, S_BANDS,
+ S_NU_JUDGED) = (REST_STATE.at(f) for f in REST_STATE.names)
 N_REST_STATE = REST_STATE.size
 
 
@@ -181,36 +182,42 @@ COAST_STEP = 0.05
 _STEP_FIXED, _STEP_MOVING = 1.0, 2.0
 
 
-@njit(allocates=True)
+@njit
 def bands_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray,
-                 moving: bool = False) -> np.ndarray:
+                 moving: bool = False) -> None:
     """The rest band of x, y, z [m] and psi [rad]: ``rest.position`` and ``rest.heading``,
     each at most its settling band over ``rest.exit`` (module docstring). A fixed set-point
     not seen before starts a step from ``eta``, and so does a set-point that starts to move
     (``moving``); one that stops keeps the step its motion began, as a run's step is from
     its start to the set-point where the trajectory ends. Written into the rest state's
-    ``bands`` (no array made each period) and returned as a view of it."""
+    ``bands`` (no array made each period)."""
     key = st[S_STEP_KEY:S_STEP_KEY + 5]
     changed = eta_d[0] != key[1] or eta_d[1] != key[2] or eta_d[2] != key[3] or \
         eta_d[3] != key[4]
     if moving:
         if key[0] != _STEP_MOVING:
-            st[S_STEP_FROM:S_STEP_FROM + 4] = eta[:4]
+            _copy4(eta, st, S_STEP_FROM)
         key[0] = _STEP_MOVING
-        key[1:5] = eta_d[:4]
+        _copy4(eta_d, key, 1)
     elif key[0] == 0.0 or (key[0] == _STEP_FIXED and changed):
         key[0] = _STEP_FIXED
-        key[1:5] = eta_d[:4]
-        st[S_STEP_FROM:S_STEP_FROM + 4] = eta[:4]
+        _copy4(eta_d, key, 1)
+        _copy4(eta, st, S_STEP_FROM)
     elif key[0] == _STEP_MOVING:
         key[0] = _STEP_FIXED                # stopped: the step its motion began
-        key[1:5] = eta_d[:4]
+        _copy4(eta_d, key, 1)
     start = st[S_STEP_FROM:S_STEP_FROM + 4]
     out = st[S_BANDS:S_BANDS + 4]
     for i in range(4):
         step = wrap_kernel(eta_d[i] - start[i]) if i == 3 else eta_d[i] - start[i]
         out[i] = min(rp.band_psi if i == 3 else rp.band, settling_band(step) / rp.exit)
-    return out
+
+
+@njit
+def _copy4(src: np.ndarray, dst: np.ndarray, at: int) -> None:
+    """dst[at:at + 4] = src[:4], without the copy numba makes of a slice's source."""
+    for i in range(4):
+        dst[at + i] = src[i]
 
 
 @njit(allocates=True)
@@ -257,7 +264,8 @@ def resting_kernel(rp: Any, st: np.ndarray, eta: np.ndarray, eta_d: np.ndarray,
     if st[S_RESTING] == 0.0:
         return False
     moving = moving_kernel(eta_d_dot)
-    b = bands_kernel(rp, st, eta, eta_d, moving)
+    bands_kernel(rp, st, eta, eta_d, moving)
+    b = st[S_BANDS:S_BANDS + 4]
     far = abs(eta[0] - eta_d[0]) > rp.exit * b[0] or abs(eta[1] - eta_d[1]) > rp.exit * b[1] or \
         abs(eta[2] - eta_d[2]) > rp.exit * b[2] or \
         abs(wrap_kernel(eta[3] - eta_d[3])) > rp.exit * b[3]
@@ -279,7 +287,7 @@ def _applied_kernel(rp: Any, st: np.ndarray, x: float, z: float, n: float) -> No
     st[S_APPLIED + 2] += (n - st[S_APPLIED + 2]) * rp.k_n
 
 
-@njit(allocates=True)
+@njit
 def rest_kernel(rp: Any, st: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np.ndarray,
                 eta_d: np.ndarray, eta_d_dot: np.ndarray, wrench: np.ndarray,
                 allowed: bool = True) -> bool:
@@ -294,7 +302,8 @@ def rest_kernel(rp: Any, st: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np
     st[S_CMD + 1] += (abs(wrench[2]) - st[S_CMD + 1]) * k
     st[S_CMD + 2] += (abs(wrench[3]) - st[S_CMD + 2]) * k
     moving = moving_kernel(eta_d_dot)
-    b = bands_kernel(rp, st, eta, eta_d, moving)   # every period: a new set-point starts a step
+    bands_kernel(rp, st, eta, eta_d, moving)   # every period: a new set-point starts a step
+    b = st[S_BANDS:S_BANDS + 4]
     if rp.band <= 0.0 or not allowed or moving:
         _applied_kernel(rp, st, wrench[0], wrench[2], wrench[3])
         return False
@@ -304,9 +313,10 @@ def rest_kernel(rp: Any, st: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np
     band = st[S_NU_BAND:S_NU_BAND + 4]
     if band[0] + band[1] + band[2] + band[3] > 0.0:
         # an estimate's velocity within its uncertainty tells no coast from none
-        nu = nu.copy()
+        judged = st[S_NU_JUDGED:S_NU_JUDGED + 4]
         for i in range(4):
-            nu[i] = dead_band(nu[i], band[i])
+            judged[i] = dead_band(nu[i], band[i])
+        nu = judged
     c_xy = coast_kernel(nu[0], rp.m_u, rp.d_u, rp.q_u, h) + \
         coast_kernel(nu[1], rp.m_v, rp.d_v, rp.q_v, h)
     near = abs(ex) + c_xy <= b[0] and abs(ey) + c_xy <= b[1] and \
@@ -321,6 +331,7 @@ def rest_kernel(rp: Any, st: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np
         return False
     _applied_kernel(rp, st, 0.0, 0.0, 0.0)
     st[S_RESTING] = 1.0
-    st[S_SETPOINT:S_SETPOINT + 4] = eta_d[:4]
-    wrench[:] = 0.0
+    _copy4(eta_d, st, S_SETPOINT)
+    for i in range(4):
+        wrench[i] = 0.0
     return True

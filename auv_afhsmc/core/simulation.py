@@ -78,7 +78,7 @@ class SimResult:
 
 #: :func:`run_kernel`'s signature: compiled once for every law, whose kernel is an argument
 _RUN_SIGNATURE = signature(
-    int64, int64, float64, int64, float64, LAW_PARAMS_TYPE, FLOATS_RO, FLOATS,
+    int64, int64, float64, int64, float64, LAW_PARAMS_TYPE, FLOATS_RO, FLOATS, FLOATS,
     GUIDANCE_PARAMS_TYPE, GEOMETRY_TYPE, FLOATS, LAW_KERNEL, FLOATS_RO, FLOATS_RO,
     FLOATS, FLOATS, FLOATS_RO, FLOATS, FLOATS_RO, ROWS_RO, int64, FLOATS_RO, float64, FLOATS,
     FLOATS, FLOATS, ROWS, ROWS, ROWS, ROWS, ROWS, ROWS, ROWS) if LAW_SIGNATURE else None
@@ -86,8 +86,8 @@ _RUN_SIGNATURE = signature(
 
 @njit_typed(_RUN_SIGNATURE, allocates=True)
 def run_kernel(k0: int, k1: int, period: float, nsub: int, h: float, lp: LawParams,
-               lk: np.ndarray, ls: np.ndarray, gp: GuidanceParams, geo: tuple, gs: np.ndarray,
-               law_kernel: Callable, vm: np.ndarray, vp: np.ndarray, x: np.ndarray,
+               lk: np.ndarray, ls: np.ndarray, lw: np.ndarray, gp: GuidanceParams, geo: tuple,
+               gs: np.ndarray, law_kernel: Callable, vm: np.ndarray, vp: np.ndarray, x: np.ndarray,
                u: np.ndarray, ep: np.ndarray, es: np.ndarray,
                gm_z: np.ndarray, noise: np.ndarray, ref_kind: int, ref_fixed: np.ndarray,
                ref_period: float, loop: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray,
@@ -119,8 +119,8 @@ def run_kernel(k0: int, k1: int, period: float, nsub: int, h: float, lp: LawPara
             loop[_NEXT_REF] += ref_period
             loop[_T_REF] = t
         extrapolate_kernel(eta_d, eta_d_dot, t - loop[_T_REF], eta_x)
-        law_kernel(lp, lk, ls, gp, geo, gs, vm, meas[M_ETA], meas[M_NU], eta_x, eta_d_dot, go,
-                   wrench, rec_diag[k])
+        law_kernel(lp, lk, ls, lw, gp, geo, gs, vm, meas[M_ETA], meas[M_NU], eta_x, eta_d_dot,
+                   go, wrench, rec_diag[k])
         command_kernel(wrench, vp, u)
         rec_eta[k], rec_nu[k], rec_eta_d[k] = meas[M_ETA_TRUE], meas[M_NU], eta_d
         rec_wrench[k], rec_applied[k], rec_dist[k] = wrench, meas[M_APPLIED], meas[M_DISTURBANCE]
@@ -180,9 +180,9 @@ def _simulate_compiled(config, plant: Plant, law: ControlLaw, traj: Trajectory, 
     chunk = 500 if progress is not None else n
     for k0 in range(0, n, chunk):
         k1 = min(n, k0 + chunk)
-        run_kernel(k0, k1, period, nsub, h, law.params, law.constants, law.state, g.p, g.geo,
-                   g.state, compiled(law.kernel), law.model_packed, plant.packed, x, plant._u,
-                   env.packed, env.state, gm_z, noise, kind[0], kind[1],
+        run_kernel(k0, k1, period, nsub, h, law.params, law.constants, law.state, law.work,
+                   g.p, g.geo, g.state, compiled(law.kernel), law.model_packed, plant.packed,
+                   x, plant._u, env.packed, env.state, gm_z, noise, kind[0], kind[1],
                    1.0 / float(traj.params['rate']), loop, eta_d, eta_d_dot, rec['eta'],
                    rec['nu'], rec['eta_d'], rec['wrench'], rec['applied'], rec['disturbance'],
                    rec['diagnostics'])

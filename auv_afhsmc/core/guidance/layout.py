@@ -72,11 +72,16 @@ TRACK = Layout('tracking', (
     't_arx', 't_ary',       # the set-point's acceleration, low-passed [m/s^2]
 ))
 
+#: working rows of a period, nothing carried over (so that a period allocates nothing): the
+#: leg's target pose [m, m, m, rad] (legs.py), the nominal model's acceleration of the law's
+#: command [m/s^2, rad/s^2] and its forces [N, N m] (thrust.note_wrench_kernel)
+WORK = Layout('thrust direction, working', (('target', 4), ('accel', 4), ('forces', 4)))
 #: Layout of the guidance state vector (``ThrustDirectionGuidance.state``): the modes' fields,
 #: then the line-of-sight guidance's (line.STATE)
 STATE = Layout('thrust-direction guidance state', (
     ('shared', SHARED.size), ('legs', LEGS.size), ('keep', KEEP.size),
-    ('current', CURRENT.size), ('track', TRACK.size), ('line', line.N_STATE)))
+    ('current', CURRENT.size), ('track', TRACK.size), ('work', WORK.size),
+    ('line', line.N_STATE)))
 
 
 def _placed(mode: str, fields: Layout) -> Dict[str, int]:
@@ -94,6 +99,7 @@ _AT = {**_placed('shared', SHARED), **_placed('legs', LEGS), **_placed('keep', K
  _VANE, _THR) = (_AT[f] for f in CURRENT.names)
 (_TRACK, _TF_X, _TF_Y, _TF_VX, _TF_VY, _T_IC, _T_IS, _T_PH, _T_VDX, _T_VDY, _T_TIME, _T_ARX,
  _T_ARY) = (_AT[f] for f in TRACK.names)
+_W_TARGET, _W_ACCEL, _W_FORCES = (STATE.at('work') + WORK.at(f) for f in WORK.names)
 _LINE = STATE.at('line')
 N_STATE = STATE.size
 #: time constant of the tracked set-point's acceleration estimate [s]: a generator's rate held

@@ -15,7 +15,7 @@ from .model import _pivot_at
 from .params import GuidanceParams
 
 
-@njit(allocates=True)
+@njit
 def _leg_kernel(p: GuidanceParams, px: float, py: float, gs: np.ndarray, psi: float,
                 eta_d: np.ndarray, eta_d_dot: np.ndarray, hx: float, hy: float, vx: float,
                 vy: float, target: np.ndarray) -> None:
@@ -80,7 +80,8 @@ def _leg_kernel(p: GuidanceParams, px: float, py: float, gs: np.ndarray, psi: fl
                 brg = math.atan2(wy - hy, wx - hx)
                 gs[_WP_SET], gs[_WP_X], gs[_WP_Y] = 1.0, wx, wy
                 gs[_WP_ASTERN] = 1.0 if abs(wrap_kernel(brg - psi)) > 0.5 * math.pi else 0.0
-    target[:] = eta_d
+    for i in range(4):
+        target[i] = eta_d[i]
     if gs[_WP_SET] == 0.0:
         return
     wx, wy = gs[_WP_X], gs[_WP_Y]

@@ -151,11 +151,13 @@ FIELDS = ('key_set', 'key_x', 'key_y', 'key_psi', 'phase', 'wp_x', 'wp_y', 'u_re
           'u_ref_set', 'n_re', 'goal_s', 'arrived', 'x_lp', 'cur_x', 'cur_y', 'cur_on',
           'cur_t', 'u_prev', 'udot_lp', 'line_psi', 'braking', 'sd_u', 'from_x', 'from_y',
           'cur_thr', 'hold_x', 'hold_y', 'c_last', 'v_prev', 'vdot_lp')
-STATE = Layout('line guidance state', FIELDS)
+#: and a working field, nothing carried over: the set-point moved upstream for a re-approach
+#: into the current [m, m, m, rad]
+STATE = Layout('line guidance state', FIELDS + (('upstream', 4),))
 (KEY_SET, KEY_X, KEY_Y, KEY_PSI, PHASE, WP_X, WP_Y, UREF, UREF_SET, N_RE,
  GOAL_S, ARRIVED, X_LP, CUR_X, CUR_Y, CUR_ON, CUR_T, U_PREV, UDOT_LP,
  LINE_PSI, BRAKING, SD_U, FROM_X, FROM_Y, CUR_THR, HOLD_X,
- HOLD_Y, C_LAST, V_PREV, VDOT_LP) = (STATE.at(f) for f in STATE.names)
+ HOLD_Y, C_LAST, V_PREV, VDOT_LP, UPSTREAM) = (STATE.at(f) for f in STATE.names)
 N_STATE = STATE.size
 #: phases
 APPROACH, FINAL, PURSUIT = 0.0, 1.0, 2.0
@@ -496,7 +498,7 @@ def _lateral_tol(lc: LineConstants, gs: np.ndarray, eta_d: np.ndarray, chi: floa
     return tol
 
 
-@njit(allocates=True)
+@njit
 def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarray,
                 eta_d: np.ndarray, eta_d_dot: np.ndarray, x_cmd: float,
                 go: np.ndarray) -> None:
@@ -544,8 +546,8 @@ def line_kernel(lc: LineConstants, gs: np.ndarray, eta: np.ndarray, nu: np.ndarr
         gs[GOAL_S] = 0.0
         if not near:
             # pushed away: approach again, into the current along the upstream line
-            up = eta_d.copy()
-            up[3] = psid
+            up = gs[UPSTREAM:UPSTREAM + 4]
+            up[0], up[1], up[2], up[3] = eta_d[0], eta_d[1], eta_d[2], psid
             _plan(lc, gs, x, y, up, False)
             weathervane = gs[PHASE] == FINAL
     # the line L: along the final heading, or the bearing the plan took

@@ -112,20 +112,21 @@ from typing import Tuple
 
 import numpy as np
 
-from ..dynamics import nominal_accel_kernel, wrap_kernel
+from ..dynamics import nominal_accel_into, wrap_kernel
 from ..jit import njit
 from ..rest import dead_band
 from .current import _current_kernel
 from .layout import (_A_PRED, _CUR, _INT_X, _INT_Y, _KEEP, _KEEP_TH0, _KEPT, _KEY_KIND,
                      _KEY_MOVING, _KEY_STATIC, _OBS_SET, _PHASE, _REVERSE, _TRACK, _TURN_TIME,
-                     _TURNING, _UREF, _UREF_SET, _V_BAND, _VANE, _WP_SET, _X_CMD, _X_LP)
+                     _TURNING, _UREF, _UREF_SET, _V_BAND, _VANE, _W_ACCEL, _W_FORCES,
+                     _W_TARGET, _WP_SET, _X_CMD, _X_LP)
 from .legs import _leg_kernel
 from .model import _pivot_at
 from .params import GuidanceParams, set_output_kernel
 from .tracking import _track_kernel
 
 
-@njit(allocates=True)
+@njit
 def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray,
                   nu: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray, hold: bool,
                   go: np.ndarray) -> None:
@@ -146,7 +147,7 @@ def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray
     vx = u_p * cp - (v + r * px) * sp                # pivot velocity, world frame [m/s]
     vy = u_p * sp + (v + r * px) * cp
     hx, hy = _pivot_at(px, py, eta[0], eta[1], psi)  # pivot position, world frame [m]
-    tgt = np.empty(4)
+    tgt = gs[_W_TARGET:_W_TARGET + 4]
     _leg_kernel(p, px, py, gs, psi, eta_d, eta_d_dot, hx, hy, vx, vy, tgt)
     psid = tgt[3]
     if gs[_CUR] != 0.0 and gs[_WP_SET] == 0.0:
@@ -333,7 +334,7 @@ def thrust_kernel(p: GuidanceParams, geo: Tuple, gs: np.ndarray, eta: np.ndarray
                       1.0 if coast else 0.0)
 
 
-@njit(allocates=True)
+@njit
 def note_wrench_kernel(gs: np.ndarray, geo: Tuple, vp: np.ndarray, nu: np.ndarray,
                        wrench: np.ndarray) -> None:
     """Tell the guidance the wrench the law commanded this period [N, N, N, N m]: its surge
@@ -344,8 +345,8 @@ def note_wrench_kernel(gs: np.ndarray, geo: Tuple, vp: np.ndarray, nu: np.ndarra
     if gs[_KEEP] == 0.0:
         return                  # only station keeping estimates the current
     px, py = geo.px, geo.py
-    nd = np.empty(4)
-    nominal_accel_kernel(vp, nu, wrench, nd)
+    nd = gs[_W_ACCEL:_W_ACCEL + 4]
+    nominal_accel_into(vp, nu, wrench, nd, gs[_W_FORCES:_W_FORCES + 4])
     # the world acceleration of the pivot across the bow: its body sway rate plus r u_P
     gs[_A_PRED] = nd[1] + px * nd[3] + nu[3] * (nu[0] - nu[3] * py)
 

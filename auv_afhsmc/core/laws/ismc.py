@@ -33,7 +33,7 @@ from .. import schema
 from ..allocation import ACTUATOR_FIELDS, actuator_constants, allocate_kernel, wrench_kernel
 from ..control import ControlLaw, D_S_R, D_S_U, D_S_Z, D_SAT_X, D_SN, D_SX, D_SZ, depth_rate, \
     finish_kernel, L_INT_R, L_INT_U, L_LIMITED, L_PREV_R, L_PREV_SET, law_kernel, LawParams, \
-    N_LAW_STATE, rest_start_kernel
+    N_LAW_STATE, rest_start_kernel, W_A, W_LIMITED
 from ..dynamics import _N
 from ..guidance import guidance_kernel, GuidanceParams
 from ..guidance.params import O_COAST, O_R_REF, O_U_DOT_REF, O_U_REF
@@ -62,8 +62,9 @@ _IE_U, _IE_R, _IE_Z = (N_LAW_STATE + STATE.at(f) for f in STATE.names)
 
 
 @law_kernel
-def ismc_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, gp: GuidanceParams, geo: Tuple,
-                gs: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np.ndarray,
+def ismc_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, lw: np.ndarray,
+                gp: GuidanceParams, geo: Tuple, gs: np.ndarray, vp: np.ndarray,
+                eta: np.ndarray, nu: np.ndarray,
                 eta_d: np.ndarray, eta_d_dot: np.ndarray, go: np.ndarray, wrench: np.ndarray,
                 diag: np.ndarray) -> None:
     """One period of the integral SMC (module docstring) into ``wrench`` and ``diag``."""
@@ -83,27 +84,26 @@ def ismc_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, gp: GuidanceParam
     e_u, e_r = ls[L_INT_U], ls[L_INT_R]
     e_z, de_z = eta[2] - eta_d[2], w - eta_d_dot[2]
     th = math.tanh(2.0 * lam_z * e_z / W)
-    sig = np.array([de_u + 2.0 * lam * e_u + lam * lam * ls[_IE_U],
-                    de_z + W * th + lam_z * lam_z * ls[_IE_Z],
-                    de_r + 2.0 * lam * e_r + lam * lam * ls[_IE_R]])
+    # in the workspace (control.W_A): sigma, its rate and whether inside the layer
+    sig, sdot, inside = lw[0:3], lw[3:6], lw[6:9]
+    sig[0] = de_u + 2.0 * lam * e_u + lam * lam * ls[_IE_U]
+    sig[1] = de_z + W * th + lam_z * lam_z * ls[_IE_Z]
+    sig[2] = de_r + 2.0 * lam * e_r + lam * lam * ls[_IE_R]
     om = (lp.om_x, lp.om_z, lp.om_n)
-    sdot = np.empty(3)
-    inside = np.empty(3, dtype=np.bool_)
     for j in range(3):
         sw = min(1.0, max(-1.0, sig[j] / phi))
-        inside[j] = abs(sig[j]) < phi
+        inside[j] = 1.0 if abs(sig[j]) < phi else 0.0
         sdot[j] = -om[j] * ((1.0 - lp.share) * sig[j] + lp.share * phi * sw)
     # the accelerations for which sigma_dot is that: e_ddot = sigma_dot - 2 lam e_dot - lam^2 e
     acc_u = du_r + sdot[0] - 2.0 * lam * de_u - lam * lam * e_u
     acc_w = sdot[1] - 2.0 * lam_z * (1.0 - th * th) * de_z - lam_z * lam_z * e_z
     acc_r = dr_r + sdot[2] - 2.0 * lam * de_r - lam * lam * e_r
     n = int(vp[_N])
-    a = np.empty(n)
-    limited = np.zeros(3, dtype=np.bool_)
+    a, limited = lw[W_A:W_A + n], lw[W_LIMITED:W_LIMITED + 3]
     allocate_kernel(vp, nu, acc_u, acc_w, acc_r, 0.0, lp.py, 1.0, lk[_SIGMA_V], lp.om_x,
                     lk[_SWAY], (int(lk[_COL_X]), int(lk[_COL_Z]), int(lk[_COL_N]),
-                                int(lk[_COL_Y])), go[O_COAST] != 0.0, a, limited)
-    ls[L_LIMITED] = 1.0 if limited[0] else 0.0
+                                int(lk[_COL_Y])), go[O_COAST] != 0.0, a, limited, lw[W_A + n:])
+    ls[L_LIMITED] = limited[0]
     # the integrals, frozen while a channel is limited; those of e only inside the layer
     if not limited[0]:
         ls[L_INT_U] += de_u * dt

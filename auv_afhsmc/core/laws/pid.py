@@ -32,8 +32,9 @@ _KP_U, _KP_Z, _KP_R, _KI_U, _KI_Z, _KI_R, _KD_Z = (CONSTANTS.at(f) for f in CONS
 
 
 @law_kernel
-def pid_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, gp: GuidanceParams, geo: Tuple,
-               gs: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np.ndarray, eta_d: np.ndarray,
+def pid_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, lw: np.ndarray,
+               gp: GuidanceParams, geo: Tuple, gs: np.ndarray, vp: np.ndarray, eta: np.ndarray,
+               nu: np.ndarray, eta_d: np.ndarray,
                eta_d_dot: np.ndarray, go: np.ndarray, wrench: np.ndarray,
                diag: np.ndarray) -> None:
     """One period of the PID baseline (:class:`PidLaw`) into ``wrench`` and ``diag``."""
@@ -50,7 +51,7 @@ def pid_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, gp: GuidanceParams
     ff = (lp.m_u * go[O_U_DOT_REF], 0.0, lp.m_r * r_dot)         # the nominal M_11, M_44
     kp, ki = (lk[_KP_U], lk[_KP_Z], lk[_KP_R]), (lk[_KI_U], lk[_KI_Z], lk[_KI_R])
     lim = (lp.lim_x, lp.lim_z, lp.lim_n)
-    out = np.empty(3)
+    out = lw[0:3]                   # the workspace's (control.W_A)
     diag[:] = 0.0
     for i in range(3):
         raw = kp[i] * err[i] + ki[i] * ls[L_PID_INT + i] + derr[i] + ff[i]

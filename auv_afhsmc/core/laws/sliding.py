@@ -39,7 +39,8 @@ import numpy as np
 from .. import schema
 from ..control import ControlLaw, D_ADAPTIVE_NORM, D_FUZZY_K, D_S_R, D_S_U, D_S_V, D_S_Z, \
     D_SAT_X, D_SN, D_SX, D_SZ, depth_rate, finish_kernel, L_INT_R, L_INT_U, L_KF, L_LIMITED, \
-    L_PREV_E, L_PREV_R, L_PREV_SET, L_THETA, law_kernel, LawParams, rest_start_kernel
+    L_PREV_E, L_PREV_R, L_PREV_SET, L_THETA, law_kernel, LawParams, rest_start_kernel, W_A, \
+    W_LIMITED
 from ..allocation import ACTUATOR_FIELDS, actuator_constants, allocate_kernel, wrench_kernel
 from ..dynamics import _N, wrap_kernel
 from ..fuzzy import basis_kernel, layer_weight_kernel
@@ -92,14 +93,16 @@ _K1, _K2, _LAM, _C_V, _K_FIXED, _W_MAX, _E_SCALE, _EDOT_SCALE, _GAMMA, _SIGMA, _
 
 
 @law_kernel
-def sliding_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, gp: GuidanceParams, geo: Tuple,
-                   gs: np.ndarray, vp: np.ndarray, eta: np.ndarray, nu: np.ndarray,
+def sliding_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, lw: np.ndarray,
+                   gp: GuidanceParams, geo: Tuple, gs: np.ndarray, vp: np.ndarray,
+                   eta: np.ndarray, nu: np.ndarray,
                    eta_d: np.ndarray, eta_d_dot: np.ndarray, go: np.ndarray, wrench: np.ndarray,
                    diag: np.ndarray) -> None:
     """One period of the sliding laws (module docstring) into ``wrench`` and ``diag``.
 
     ``lk`` are the law's own constants (:data:`CONSTANTS`), ``ls`` the law state (layout in
-    ``control.py``), ``vp`` the packed nominal model.
+    ``control.py``), ``lw`` its workspace (:data:`control.W_A`), ``vp`` the packed nominal
+    model.
     """
     if rest_start_kernel(lp, ls, eta, eta_d, eta_d_dot, wrench, diag):
         return
@@ -134,20 +137,19 @@ def sliding_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, gp: GuidancePa
             ls[L_KF] = layer_weight_kernel(e_psi / lk[_E_SCALE], de_psi / lk[_EDOT_SCALE])
         beta = ls[L_KF] * lk[_LAM] * lk[_C_V]
     n = int(vp[_N])
-    # one workspace: the surfaces, their basis functions and rates, and the commands
-    ws = np.empty(15 + n)
-    S, S_dot, a = ws[:3], ws[12:15], ws[15:]
-    xi = ws[3:12].reshape((3, 3))
+    # in the workspace: the surfaces, their basis functions and rates, and the commands
+    S, S_dot, a = lw[:3], lw[12:15], lw[W_A:W_A + n]
+    xi = lw[3:12]                           # row j: the basis of S_j
     S[0], S[1], S[2] = s_u, s_z, lk[_LAM] * s_r + beta * s_v
     # reaching law in force units, plus the adaptive estimate
     scale = (1.0, 1.0, lk[_LAM])
     om = (lp.om_x, lp.om_z, lp.om_n)
     for j in range(3):
-        basis_kernel(S[j] / lk[_A_SCALE], xi[j])
+        basis_kernel(S[j] / lk[_A_SCALE], xi[3 * j:3 * j + 3])
         d_hat = 0.0
         if lk[_ADAPTIVE] != 0.0:
             for i in range(3):
-                d_hat += ls[L_THETA + 3 * j + i] * xi[j, i]
+                d_hat += ls[L_THETA + 3 * j + i] * xi[3 * j + i]
         if lk[_SGN] != 0.0:
             sw = 1.0 if S[j] > 0.0 else (-1.0 if S[j] < 0.0 else 0.0)
         else:
@@ -157,11 +159,12 @@ def sliding_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, gp: GuidancePa
     acc_u = S_dot[0] + du_r - lk[_K1] * (u_p - u_ref)
     acc_w = S_dot[1] - lk[_K2] * (1.0 - th * th) * ez_dot
     acc_S = S_dot[2] + lk[_LAM] * (dr_r - lk[_K1] * (r - r_ref))
-    limited = np.zeros(3, dtype=np.bool_)
+    limited = lw[W_LIMITED:W_LIMITED + 3]
     allocate_kernel(vp, nu, acc_u, acc_w, acc_S, beta, lp.py, lk[_LAM], lk[_SIGMA_V], lp.om_x,
                     lk[_SWAY_ACTUATED], (int(lk[_COL_X]), int(lk[_COL_Z]), int(lk[_COL_N]),
-                                         int(lk[_COL_Y])), go[O_COAST] != 0.0, a, limited)
-    ls[L_LIMITED] = 1.0 if limited[0] else 0.0
+                                         int(lk[_COL_Y])), go[O_COAST] != 0.0, a, limited,
+                    lw[W_A + n:])
+    ls[L_LIMITED] = limited[0]
     # integrals and adaptation, frozen while a channel is limited (no wind-up)
     if not limited[0]:
         ls[L_INT_U] += (u_p - u_ref) * dt
@@ -172,7 +175,7 @@ def sliding_kernel(lp: LawParams, lk: np.ndarray, ls: np.ndarray, gp: GuidancePa
         for i in range(3):
             k = L_THETA + 3 * j + i
             if lk[_ADAPTIVE] != 0.0 and not limited[j]:
-                ls[k] += dt * (lk[_GAMMA] * S[j] * xi[j, i] - lk[_SIGMA] * ls[k])
+                ls[k] += dt * (lk[_GAMMA] * S[j] * xi[3 * j + i] - lk[_SIGMA] * ls[k])
             norm2 += ls[k] * ls[k]
     wrench_kernel(vp, a, wrench)
     diag[:] = 0.0
