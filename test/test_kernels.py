@@ -133,3 +133,32 @@ def test_the_kernels_of_a_period_allocate_nothing_and_count_no_references():
     assert [k.allocates for k in (sliding.sliding_kernel, pid.pid_kernel, ismc.ismc_kernel)] \
         == [False] * 3
     assert plant.advance_kernel.targetoptions['_nrt'] and run_kernel.allocates
+
+
+@pytest.mark.skipif(not jit.ENABLED, reason='numba is not installed or is disabled')
+def test_a_period_of_the_compiled_loop_makes_no_array():
+    """numba's own count of the arrays made: a run of 50 s makes as many as one of 5 s, give
+    or take the rest's coast checks, which integrate the model on arrays of their own (a
+    period that made one array would make 4500 more)."""
+    code = '''
+from numba.core.runtime import rtsys
+from auv_afhsmc.core.config import run_config
+from auv_afhsmc.core.simulation import simulate
+for law in ('afhsmc', 'ismc', 'pid'):
+    for vehicle in ('paper', 'remus100'):
+        cfg = run_config('case1', overrides={'controller': {'law': law}}, vehicle=vehicle)
+        simulate(cfg, 1.0)
+        made = []
+        for duration in (5.0, 50.0):
+            before = rtsys.get_allocation_stats().alloc
+            simulate(cfg, duration)
+            made.append(rtsys.get_allocation_stats().alloc - before)
+        print(law, vehicle, made[0], made[1])
+'''
+    env = dict(os.environ, NUMBA_NRT_STATS='1')
+    out = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True, text=True,
+                         timeout=600, check=True).stdout.split('\n')
+    rows = [line.split() for line in out if line]
+    assert len(rows) == 6
+    for law, vehicle, short, long in rows:
+        assert int(long) - int(short) <= 10, (law, vehicle, short, long)
