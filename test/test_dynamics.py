@@ -229,11 +229,12 @@ def test_the_published_forces_agree_with_the_matrix_form(veh):
     for _ in range(50):
         x = np.concatenate((rng.normal(0, 3, 4), rng.normal(0, 1, 4), rng.normal(0, 10, 3)))
         u = np.concatenate((rng.normal(0, 30, 3), rng.normal(0, 0.3, 3), rng.normal(0, 2, 4)))
-        out = np.empty((5, 4))
+        out = np.empty((dyn.N_MEASUREMENT, 4))      # every row: the kernel checks no bounds
         dyn.measure_kernel(x, u, vp, np.zeros(8), out)
-        assert np.allclose(out[2], veh.B @ dyn.actuator_output(x[8:], u[:3], veh))
-        assert np.allclose(out[3], dyn.disturbance_wrench(x, u, veh), rtol=1e-10, atol=1e-10)
-        assert np.allclose(out[4], x[:4]) and np.allclose(out[1], x[4:8])
+        assert np.allclose(out[dyn.M_APPLIED], veh.B @ dyn.actuator_output(x[8:], u[:3], veh))
+        assert np.allclose(out[dyn.M_DISTURBANCE], dyn.disturbance_wrench(x, u, veh),
+                           rtol=1e-10, atol=1e-10)
+        assert np.allclose(out[dyn.M_ETA_TRUE], x[:4]) and np.allclose(out[dyn.M_NU], x[4:8])
 
 
 def test_the_vehicle_is_a_puck_turning_at_speed_does_not_turn_the_velocity():
