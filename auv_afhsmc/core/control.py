@@ -109,15 +109,16 @@ LAW_SIGNATURE = signature(
 LAW_KERNEL = function_type(LAW_SIGNATURE)
 law_kernel = njit_typed(LAW_SIGNATURE)
 
-#: A law's workspace ``lw``, so that a period allocates nothing: its own small vectors before
-#: :data:`W_LIMITED`, the limited flags of X, Z, N there, the actuator commands at :data:`W_A`
-#: (n floats) and :func:`allocation.allocate_kernel`'s scratch after them
-W_LIMITED, W_A = 24, 32
+#: A law's workspace ``lw``, so that a period allocates nothing: its own small vectors, the
+#: limited flags of X, Z, N (1.0 limited), then the actuator commands (n floats) and
+#: :func:`allocation.allocate_kernel`'s scratch after them; nothing is carried over
+LAW_WORK = Layout('law workspace', (('own', 24), ('limited', 3), ('commands', -1)))
+W_LIMITED, W_A = LAW_WORK.at('limited'), LAW_WORK.at('commands')
 
 
 def law_work_size(n: int) -> int:
     """The floats of a law's workspace for ``n`` actuators."""
-    return W_A + n + work_size(n)
+    return LAW_WORK.size + n + work_size(n)
 
 
 @dataclass(frozen=True)
