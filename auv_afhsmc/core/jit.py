@@ -21,11 +21,11 @@ Reference counts. numba counts the references to every array a compiled function
 arguments and the views it takes, with an atomic increment and decrement, about 7 ns each
 here. A period of the compiled loop made about 280 of them, some 45 % of its time (measured
 2026-12-25, ``docs/studies.md``). A kernel that allocates nothing and returns no new array
-needs no counts: :func:`njit` compiles it without numba's runtime (its ``_nrt`` option),
-and its callers keep their arrays alive across the call as before. A kernel that does
-allocate says so (``@njit(allocates=True)``); one that does but does not say so fails to
-compile with numba's "NRT required but not enabled", which the warm-up of ``make venv``
-and the tests would show.
+needs no counts: :func:`njit` compiles it without numba's runtime (its ``_nrt`` option,
+:func:`_runtime`), and its callers keep their arrays alive across the call as before. A
+kernel that does allocate says so (``@njit(allocates=True)``); one that does but does not
+say so fails to compile with numba's "NRT required but not enabled", which the warm-up of
+``make venv`` and the tests would show.
 """
 from __future__ import annotations
 
@@ -110,9 +110,17 @@ def _compile(func: Callable[..., Any], *sig: Any, allocates: bool = False) -> An
     old = numba.config.CACHE_DIR
     numba.config.CACHE_DIR = cache_dir()
     try:
-        return numba.njit(*sig, cache=True, nogil=True, _nrt=allocates)(func)
+        return numba.njit(*sig, cache=True, nogil=True, **_runtime(allocates))(func)
     finally:
         numba.config.CACHE_DIR = old
+
+
+def _runtime(allocates: bool) -> dict:
+    """numba's option for its runtime: off for a kernel that makes no array, where this numba
+    has the option (``_nrt``, which it has had since 0.2x; requirements.txt pins 0.68.1); else
+    none, and every kernel counts its references as before, only slower."""
+    from numba.core.cpu import CPUTargetOptions
+    return {'_nrt': allocates} if hasattr(CPUTargetOptions, '_nrt') else {}
 
 
 def signature(*args: Any) -> Any:
