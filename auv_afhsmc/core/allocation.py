@@ -12,7 +12,7 @@ from typing import Dict, Tuple
 
 import numpy as np
 
-from .dynamics import _A_LIMITS, _B, _M, _N, nominal_forces_kernel
+from .dynamics import _A_LIMITS, _B, _MINV, _N, nominal_forces_kernel
 from .jit import njit
 from .vehicle import VehicleParams
 
@@ -56,7 +56,7 @@ def actuator_columns(model: VehicleParams, who: str = 'this law'
 def solve_kernel(A: np.ndarray, b: np.ndarray, Aw: np.ndarray, x: np.ndarray) -> None:
     """x of A x = b (b with several columns) by Gaussian elimination with partial pivoting,
     with ``Aw`` (A's shape) as the elimination's scratch: A and b are not modified, nothing
-    is allocated. The systems here are 7 x 7 or 8 x 8 and well conditioned."""
+    is allocated. The systems here are 3 x 3 or 4 x 4 and well conditioned."""
     m = A.shape[0]
     for i in range(m):
         for j in range(m):
@@ -94,8 +94,7 @@ def solve_kernel(A: np.ndarray, b: np.ndarray, Aw: np.ndarray, x: np.ndarray) ->
 @njit
 def work_size(n: int) -> int:
     """The floats of :func:`allocate_kernel`'s workspace for ``n`` actuators."""
-    m = 4 + n
-    return 2 * m * m + 4 * m + 4 + 3 * n
+    return 2 * n * n + 11 * n + 8
 
 
 @njit
@@ -105,7 +104,7 @@ def allocate_kernel(vp: np.ndarray, nu: np.ndarray, acc_u: float, acc_w: float, 
                     a_out: np.ndarray, limited: np.ndarray, work: np.ndarray) -> None:
     """Solve the nominal model and the surface-rate equations for the actuator commands.
 
-    Unknowns z = [nu_dot (4), a (n)]: M nu_dot - B a = n(nu) and one equation per channel.
+    Unknowns [nu_dot (4), a (n)]: M nu_dot - B a = n(nu) and one equation per channel.
     The commands are affine in the surge demand; when an input would exceed its limit the
     surge demand is moved to the nearest value that keeps every input feasible. ``coast``
     (the guidance turns on the spot) replaces the surge equation by X = 0.
@@ -115,58 +114,68 @@ def allocate_kernel(vp: np.ndarray, nu: np.ndarray, acc_u: float, acc_w: float, 
     (:func:`actuator_columns`). Writes the commands into ``a_out`` and the limited flags of X,
     Z, N into ``limited`` (1.0 limited, 0.0 not). ``work``: at least :func:`work_size` floats of
     scratch, so that a period allocates nothing.
+
+    The model's rows are eliminated first (its Schur complement): nu_dot = M^-1 (n(nu) + B a),
+    so each channel equation c . nu_dot + e . a = rhs becomes (c M^-1 B + e) a =
+    rhs - c M^-1 n(nu), an n x n system in the commands alone, solved again for each input
+    that meets its limit (its row then says a_j = +-limit).
     """
     n = int(vp[_N])
-    m = 4 + n
-    # one workspace for every array of the solve: A, its right-hand side, the elimination's
-    # copies of both, the nominal forces, the commands, and the channel rows and fixed flags
     ws = work[:work_size(n)]
     for i in range(ws.shape[0]):
         ws[i] = 0.0
-    A = ws[:m * m].reshape((m, m))
-    rhs = ws[m * m:m * m + 2 * m].reshape((m, 2))
-    Aw = ws[m * m + 2 * m:2 * m * m + 2 * m].reshape((m, m))
-    sol = ws[2 * m * m + 2 * m:2 * m * m + 4 * m].reshape((m, 2))
-    w0 = 2 * m * m + 4 * m
-    nom = ws[w0:w0 + 4]
-    a = ws[w0 + 4:w0 + 4 + n]
-    rows = ws[w0 + 4 + n:w0 + 4 + 2 * n]
-    fixed = ws[w0 + 4 + 2 * n:w0 + 4 + 3 * n]
-    for i in range(4):
-        for j in range(4):
-            A[i, j] = vp[_M + 4 * i + j]
-        for j in range(n):
-            A[i, 4 + j] = -vp[_B + i * n + j]
-    A[4, 0] = 1.0                                  # u_p_dot = u_dot - y_P r_dot
-    A[4, 3] = -py
-    A[5, 2] = 1.0                                  # w_dot
-    A[6, 3] = lam                               # lambda r_dot + beta sigma v_dot
-    A[6, 1] = beta * sigma_v
-    # n(nu) of M nu_dot = B a + n(nu), the nominal model (no current knowledge)
+    A = ws[:n * n].reshape((n, n))
+    Aw = ws[n * n:2 * n * n].reshape((n, n))
+    o = 2 * n * n
+    rhs = ws[o:o + 2 * n].reshape((n, 2))
+    sol = ws[o + 2 * n:o + 4 * n].reshape((n, 2))
+    o += 4 * n
+    G = ws[o:o + 4 * n].reshape((4, n))                # M^-1 B
+    q = ws[o + 4 * n:o + 4 * n + 4]                    # M^-1 n(nu)
+    nom = ws[o + 4 * n + 4:o + 4 * n + 8]
+    o += 4 * n + 8
+    a = ws[o:o + n]
+    rows = ws[o + n:o + 2 * n]
+    fixed = ws[o + 2 * n:o + 3 * n]
     nominal_forces_kernel(vp, nu, nom)
     for i in range(4):
-        rhs[i, 0] = nom[i]
-    rhs[5, 0] = acc_w
-    rhs[6, 0] = acc_S
-    rhs[4, 1] = 1.0                                # sensitivity to the surge demand
+        acc = 0.0
+        for k in range(4):
+            acc += vp[_MINV + 4 * i + k] * nom[k]
+        q[i] = acc
+        for j in range(n):
+            acc = 0.0
+            for k in range(4):
+                acc += vp[_MINV + 4 * i + k] * vp[_B + k * n + j]
+            G[i, j] = acc
     cols = (cols4[0], cols4[1], cols4[2])
+    # the channel rows as c . nu_dot = rhs, c a combination of nu_dot's components
+    for j in range(n):
+        A[0, j] = G[0, j] - py * G[3, j]               # u_p_dot = u_dot - y_P r_dot
+        A[1, j] = G[2, j]                              # w_dot
+        A[2, j] = lam * G[3, j] + beta * sigma_v * G[1, j]   # lambda r_dot + beta sigma v_dot
+    rhs[0, 0] = -(q[0] - py * q[3])                # the surge demand: its own column
+    rhs[0, 1] = 1.0                                    # sensitivity to the surge demand
+    rhs[1, 0] = acc_w - q[2]
+    rhs[2, 0] = acc_S - (lam * q[3] + beta * sigma_v * q[1])
     if sway_actuated != 0.0:
-        A[7, 1] = 1.0
-        rhs[7, 0] = -om_sway * nu[1]               # sway: damp it (v_ref = 0)
+        for j in range(n):
+            A[3, j] = G[1, j]
+        rhs[3, 0] = -om_sway * nu[1] - q[1]            # sway: damp it (v_ref = 0)
     if coast:
-        for j in range(m):
-            A[4, j] = 0.0
-        A[4, 4 + cols[0]] = 1.0                    # the propeller off
-        rhs[4, 0] = rhs[4, 1] = 0.0
+        for j in range(n):
+            A[0, j] = 0.0
+        A[0, cols[0]] = 1.0                            # the propeller off
+        rhs[0, 0] = rhs[0, 1] = 0.0
     solve_kernel(A, rhs, Aw, sol)
     lim0 = _B + _A_LIMITS * n
     lo, hi = -math.inf, math.inf
     for j in range(n):
-        a1 = sol[4 + j, 1]
+        a1 = sol[j, 1]
         if abs(a1) > 1e-12:
             lim = vp[lim0 + j]
-            b1 = (-lim - sol[4 + j, 0]) / a1
-            b2 = (lim - sol[4 + j, 0]) / a1
+            b1 = (-lim - sol[j, 0]) / a1
+            b2 = (lim - sol[j, 0]) / a1
             lo, hi = max(lo, min(b1, b2)), min(hi, max(b1, b2))
     au = acc_u
     if lo <= hi:
@@ -174,15 +183,15 @@ def allocate_kernel(vp: np.ndarray, nu: np.ndarray, acc_u: float, acc_w: float, 
     # the surge demand may be reduced to zero for the other channels, never reversed
     au = min(max(au, min(0.0, acc_u)), max(0.0, acc_u))
     for j in range(n):
-        a[j] = sol[4 + j, 0] + sol[4 + j, 1] * au
+        a[j] = sol[j, 0] + sol[j, 1] * au
     # an input still beyond its limit is held there and its channel equation dropped, so
     # the other inputs are solved for the force it really gives (no hidden cancellation)
     for j in range(n):
         rows[j] = -1.0
     for i in range(3):
-        rows[cols[i]] = 4 + i
+        rows[cols[i]] = i
     if sway_actuated != 0.0:
-        rows[cols4[3]] = 7
+        rows[cols4[3]] = 3
     for _ in range(n):
         worst, ratio = -1, 0.0
         for j in range(n):
@@ -193,14 +202,14 @@ def allocate_kernel(vp: np.ndarray, nu: np.ndarray, acc_u: float, acc_w: float, 
             break
         fixed[worst] = 1.0
         row = int(rows[worst])
-        for j in range(m):
+        for j in range(n):
             A[row, j] = 0.0
-        A[row, 4 + worst] = 1.0
+        A[row, worst] = 1.0
         rhs[row, 0] = math.copysign(vp[lim0 + worst], a[worst])
         rhs[row, 1] = 0.0
         solve_kernel(A, rhs, Aw, sol)
         for j in range(n):
-            a[j] = sol[4 + j, 0] + sol[4 + j, 1] * au
+            a[j] = sol[j, 0] + sol[j, 1] * au
     for j in range(n):
         lim = vp[lim0 + j]
         a_out[j] = min(max(a[j], -lim), lim)
