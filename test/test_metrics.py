@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from auv_afhsmc.core.metrics import criteria, FINAL_WINDOW, run_metrics
+from auv_afhsmc.core.metrics import criteria, FINAL_WINDOW, hold, run_metrics
 
 CHECKER = Path(__file__).resolve().parents[2] / 'shared' / 'tools' / 'mcap_metrics.py'
 
@@ -117,3 +117,29 @@ def test_the_wave_band_keeps_the_fast_motion_and_drops_the_slow():
                          + 3.0, np.zeros_like(t)])
     rms = wave_band_rms(t, e)
     assert rms[0] == pytest.approx(1.0 / np.sqrt(2.0), rel=1e-3) and rms[1] == 0.0
+
+
+def test_the_command_statistics_are_numpys_to_the_last_bit():
+    rng = np.random.default_rng(3)
+    t = np.arange(3001) * 0.01
+    for w in (rng.normal(size=(3001, 4)) * [40.0, 0.0, 40.0, 10.0],
+              np.cumsum(rng.normal(size=(3001, 4)), axis=0)):
+        m = run_metrics(t, w, t, w, t, w)
+        tv = np.sum(np.abs(np.diff(w, axis=0)), axis=0) / 30.0
+        assert list(m['chattering_per_s'].values()) == list(tv)
+        assert m['chattering_total_per_s'] == float(np.sum(tv))
+        assert list(m['wrench_max_abs'].values()) == list(np.max(np.abs(w), axis=0))
+    w[100, 2] = np.nan
+    m = run_metrics(t, w, t, w, t, w)
+    assert np.isnan(m['wrench_max_abs']['Z']) and np.isnan(m['chattering_per_s']['Z'])
+    assert np.isfinite(m['wrench_max_abs']['N'])
+
+
+def test_the_hold_of_rows_at_their_own_times_is_the_rows():
+    t = np.array([0.0, 0.1, 0.2, 0.3])
+    ref = np.arange(8.0).reshape(4, 2)
+    assert hold(t, ref, t) is ref
+    np.testing.assert_array_equal(hold(t, ref, np.array([0.05, 0.25, 0.3])), ref[[0, 2, 3]])
+    # repeated times are not a row per sample: the last row of a time holds
+    tr = np.array([0.0, 0.1, 0.1, 0.3])
+    np.testing.assert_array_equal(hold(tr, ref, tr), ref[[0, 2, 2, 3]])

@@ -22,7 +22,10 @@ FINAL_WINDOW = 5.0
 
 
 def hold(t_ref: np.ndarray, ref: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Zero-order hold of reference rows at times t (the first row before its time)."""
+    """Zero-order hold of reference rows at times t (the first row before its time); the
+    rows themselves when they were taken at the strictly increasing times t."""
+    if t_ref is t and len(t) == len(ref) and (len(t) < 2 or bool(np.all(t[1:] > t[:-1]))):
+        return ref
     idx = np.searchsorted(t_ref, t, side='right') - 1
     return ref[np.clip(idx, 0, len(ref) - 1)]
 
@@ -71,6 +74,24 @@ def dof_metrics(t: np.ndarray, y: np.ndarray, r: np.ndarray, is_angle: bool,
     return out
 
 
+@njit
+def command_stats_kernel(wrench: np.ndarray, tv: np.ndarray, peak: np.ndarray) -> None:
+    """Per column of ``wrench`` (rows in time): the total variation sum |w[k+1] - w[k]| into
+    ``tv`` and the largest |w| into ``peak``, summed in row order as numpy's reduction over
+    rows sums them (the same floats)."""
+    m = wrench.shape[1]
+    for j in range(m):
+        tv[j] = 0.0
+        peak[j] = abs(wrench[0, j]) if wrench.shape[0] > 0 else 0.0
+    for k in range(1, wrench.shape[0]):
+        for j in range(m):
+            tv[j] += abs(wrench[k, j] - wrench[k - 1, j])
+            a = abs(wrench[k, j])
+            if a > peak[j] or a != a:
+                peak[j] = a
+    return
+
+
 def wave_band_rms(t: np.ndarray, e: np.ndarray, max_period: float = 30.0) -> np.ndarray:
     """RMS per column of the parts of ``e`` (rows at the evenly spaced times ``t`` [s]) with
     periods under ``max_period`` [s]: the wave-frequency motion, its mean and slow parts
@@ -91,11 +112,14 @@ def run_metrics(t: np.ndarray, eta: np.ndarray, t_ref: np.ndarray, eta_d: np.nda
         res[name] = dof_metrics(t, eta[:, i], r[:, i], name == 'psi', window)
     if t_cmd is not None and wrench is not None and len(t_cmd) > 1:
         dur = max(float(t_cmd[-1] - t_cmd[0]), 1e-9)
-        tv = np.sum(np.abs(np.diff(wrench, axis=0)), axis=0) / dur
-        res['effort'] = float(np.sum(np.sum(wrench[1:] ** 2, axis=1) * np.diff(t_cmd)))
+        w = np.ascontiguousarray(wrench, dtype=float)
+        tv, peak = np.zeros(w.shape[1]), np.zeros(w.shape[1])
+        command_stats_kernel(w, tv, peak)
+        tv /= dur
+        res['effort'] = float(np.sum(np.sum(w[1:] ** 2, axis=1) * np.diff(t_cmd)))
         res['chattering_per_s'] = _per_axis(tv)
         res['chattering_total_per_s'] = float(np.sum(tv))
-        res['wrench_max_abs'] = _per_axis(np.max(np.abs(wrench), axis=0))
+        res['wrench_max_abs'] = _per_axis(peak)
         m = None if window is None else (t_cmd >= window[0]) & (t_cmd <= window[1])
         if m is not None and np.count_nonzero(m) > 1:
             # the commands inside the window: how quiet the vehicle is once it should rest

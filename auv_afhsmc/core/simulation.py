@@ -26,6 +26,7 @@ from .layout import Layout
 from .plant import advance_into_kernel, command_kernel, Plant, PlantOutput
 from .sensors import Measurement
 from .trajectory import extrapolate, extrapolate_kernel, reference_kernel, Trajectory
+from .vehicle import VehicleParams
 
 StepHook = Callable[['StepRecord'], None]
 if numba is not None:
@@ -74,6 +75,8 @@ class SimResult:
     estimate: Optional[np.ndarray] = None
     #: ... and the estimator's counts per sensor (fused, late, rejected, refused, too late)
     estimator_counts: Optional[Dict[str, Dict[str, int]]] = None
+    #: the plant's vehicle (its actuator limits [N, N m], for one)
+    vehicle: Optional[VehicleParams] = None
 
 
 #: :func:`run_kernel`'s signature: compiled once for every law, whose kernel is an argument
@@ -189,7 +192,8 @@ def _simulate_compiled(config, plant: Plant, law: ControlLaw, traj: Trajectory, 
         if progress is not None:
             progress(k0 * period)
     plant.x, plant.t = x, loop[_T]
-    return SimResult(t=np.arange(n) * period, config=dict(config), **rec)
+    return SimResult(t=np.arange(n) * period, config=dict(config), vehicle=plant.vehicle,
+                     **rec)
 
 
 def _simulate_python(config, plant: Plant, law: ControlLaw, traj: Trajectory, period: float,
@@ -243,5 +247,6 @@ def _simulate_python(config, plant: Plant, law: ControlLaw, traj: Trajectory, pe
     arrays = {k: np.array(v) for k, v in rows.items()}
     if est is None:
         arrays['estimate'] = None
-    return SimResult(config=dict(config), estimator_counts=None if est is None else est.counts,
+    return SimResult(config=dict(config), vehicle=plant.vehicle,
+                     estimator_counts=None if est is None else est.counts,
                      **arrays)

@@ -13,15 +13,17 @@ from .jit import cache_dir, ENABLED, prune_caches
 
 def warm() -> float:
     """Compile (or load from the cache) every kernel by running a short closed loop of every
-    law, compiled and stepped from Python [s] (the imports counted)."""
+    law, compiled and stepped from Python, and measuring it [s] (the imports counted)."""
     t0 = time.perf_counter()
     from .config import run_config
     from .laws import LAWS
+    from .metrics import run_metrics
     from .simulation import simulate
     for law in LAWS:
-        simulate(run_config('case1', overrides={'controller': {'law': law}}), 0.05)
+        r = simulate(run_config('case1', overrides={'controller': {'law': law}}), 0.05)
         simulate(run_config('case1', overrides={'controller': {'law': law}}), 0.05,
                  hook=lambda rec: None)
+    run_metrics(r.t, r.eta, r.t, r.eta_d, r.t, r.wrench)
     return time.perf_counter() - t0
 
 

@@ -9,7 +9,7 @@ import gc
 import math
 from typing import Any, Dict, List, Sequence, Tuple
 
-from ..core.config import plant_vehicle, run_config
+from ..core.config import run_config
 from ..core.metrics import criteria, DOFS, run_metrics
 from ..core.simulation import simulate
 
@@ -70,7 +70,7 @@ def evaluate(run: Dict[str, Any], law: str) -> Dict[str, Any]:
                      vehicle=run['vehicle'])
     r = simulate(cfg, run['duration'])
     m = run_metrics(r.t, r.eta, r.t, r.eta_d, r.t, r.wrench)
-    c = criteria(r.t, r.eta, r.eta_d, r.wrench, plant_vehicle(cfg).limits,
+    c = criteria(r.t, r.eta, r.eta_d, r.wrench, r.vehicle.limits,
                  overshoot=run['case1'], dofs=m)
     row: Dict[str, Any] = dict(run['inputs'], run=run['run'], law=law,
                                mass=float(cfg['plant']['vehicle.m']), duration=run['duration'])
