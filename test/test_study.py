@@ -151,6 +151,22 @@ def test_in_process_a_two_worker_local_cluster_and_a_cluster_address_give_one_ta
     assert all(len(p) == 2 and p['afhsmc'] != p['pid'] for p in pairs.values())
 
 
+def _environ(name):
+    """A variable of a Dask worker's environment (for ``Client.run``)."""
+    return os.environ.get(name)
+
+
+def test_local_workers_keep_glibc_s_own_memory_thresholds(monkeypatch):
+    # Dask's nanny sets MALLOC_TRIM_THRESHOLD_, which made every run map and fault in its
+    # recording again (engine.LOCAL_CONFIG); its other settings stay. A nanny of Dask's
+    # defaults leaves the variable in the environment of the process that started it (as a
+    # test above does), and a variable in the environment is passed on, as Dask passes it
+    monkeypatch.delenv('MALLOC_TRIM_THRESHOLD_', raising=False)
+    with engine._client('local', 1) as client:
+        assert set(client.run(_environ, 'MALLOC_TRIM_THRESHOLD_').values()) == {None}
+        assert set(client.run(_environ, 'OMP_NUM_THREADS').values()) == {'1'}
+
+
 def _parts(out):
     d = os.path.join(out, 'parts')
     return [n for n in os.listdir(d) if n.endswith('.parquet')] if os.path.isdir(d) else []

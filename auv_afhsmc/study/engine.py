@@ -37,14 +37,21 @@ def check_scheduler(name: str) -> str:
                      'tcp://HOST:8786')
 
 
-#: the local workers' Dask settings: the statistical profiler off, since its sampling (every
-#: 10 ms) makes a run 5-15 % slower (56-61 ms in a worker against 54 ms, docs/studies.md)
-LOCAL_CONFIG = {'distributed.worker.profile.enabled': False}
+#: the local workers' Dask settings:
+#: - the statistical profiler off, since its sampling (every 10 ms) makes a run 5-15 % slower
+#:   (56-61 ms in a worker against 54 ms, docs/studies.md);
+#: - no ``MALLOC_TRIM_THRESHOLD_`` in their environment (Dask's nanny sets 65536 by default,
+#:   and any value turns glibc's dynamic mmap threshold off). A run's recording arrays, a few
+#:   MB, were then mapped and unmapped, and their pages faulted in again, every run: 4.8-5.0 s
+#:   of system time in 1000 runs against 0.6-0.7 s without it (docs/studies.md, "Speed").
+LOCAL_CONFIG = {'distributed.worker.profile.enabled': False,
+                'distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_': None}
 
 
 def local_cluster(workers: int) -> Any:
     """A LocalCluster of ``workers`` single-threaded processes (the Python between a run's
-    compiled loops holds the GIL), no dashboard, the profiler off (:data:`LOCAL_CONFIG`)."""
+    compiled loops holds the GIL), no dashboard, the profiler off and glibc's own memory
+    thresholds (:data:`LOCAL_CONFIG`)."""
     import dask
     from dask.distributed import LocalCluster
     with dask.config.set(LOCAL_CONFIG):
