@@ -66,7 +66,11 @@ def run_study(study: Study, out: str, scheduler: str = 'none', workers: int = 1,
         bar = tqdm(total=study.n_runs * len(study.laws), initial=before * len(study.laws),
                    unit='run', desc=study.name, file=sys.stderr, dynamic_ncols=True)
 
+    preload: List[object] = []
+
     def finished(batch: int, rows: List[dict]) -> None:
+        if outputs and not preload:       # the engine is up: matplotlib meanwhile
+            preload.append(table.preload_plots())
         table.write_part(out, batch, rows)
         if bar is not None:
             bar.update(len(rows))

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import os
+import threading
 from typing import Any, Dict, Iterable, List, Sequence, Set
 
 import numpy as np
@@ -140,12 +141,27 @@ def summary(table: pa.Table) -> str:
     return '\n'.join(lines)
 
 
-def plots(table: pa.Table, out: str) -> List[str]:
-    """Histograms per law (settling, overshoot, final error, commands at rest) and the share
-    meeting vehicles.md's criteria per law and vehicle (PNG); the paths written."""
+def _pyplot() -> Any:
+    """matplotlib's pyplot on the Agg backend (no display)."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
+    return plt
+
+
+def preload_plots() -> threading.Thread:
+    """Import matplotlib in a thread while the study's tasks run: the import is about 1 s of
+    the end of a study (docs/studies.md, "Speed"), and the process only waits on its workers
+    meanwhile. :func:`plots` then finds it imported (or waits for the import to finish)."""
+    thread = threading.Thread(target=_pyplot, name='preload-matplotlib', daemon=True)
+    thread.start()
+    return thread
+
+
+def plots(table: pa.Table, out: str) -> List[str]:
+    """Histograms per law (settling, overshoot, final error, commands at rest) and the share
+    meeting vehicles.md's criteria per law and vehicle (PNG); the paths written."""
+    plt = _pyplot()
     rows = table.to_pylist()
     laws = sorted({r['law'] for r in rows})
     files = []
@@ -160,7 +176,7 @@ def plots(table: pa.Table, out: str) -> List[str]:
             for law in laws:
                 vals = [abs(r[col]) for r in rows if r['law'] == law and r[col] is not None]
                 if vals:
-                    ax.hist(vals, bins=20, alpha=0.5, label=law)
+                    ax.hist(vals, bins=20, alpha=0.5, label=law, histtype='stepfilled')
             ax.set_title(title)
             ax.grid(True, alpha=0.3)
         labelled = [ax for ax in axes if ax.get_legend_handles_labels()[0]]
