@@ -42,8 +42,9 @@ def check_scheduler(name: str) -> str:
 #:   (56-61 ms in a worker against 54 ms, docs/studies.md);
 #: - no ``MALLOC_TRIM_THRESHOLD_`` in their environment (Dask's nanny sets 65536 by default,
 #:   and any value turns glibc's dynamic mmap threshold off). A run's recording arrays, a few
-#:   MB, were then mapped and unmapped, and their pages faulted in again, every run: 4.8-5.0 s
-#:   of system time in 1000 runs against 0.6-0.7 s without it (docs/studies.md, "Speed").
+#:   MB, were then mapped and unmapped, and their pages faulted in again, every run: 5.0-5.5 s
+#:   of system time in a 1000-run sweep against 1.2-1.4 s without it (docs/studies.md,
+#:   "Speed").
 LOCAL_CONFIG = {'distributed.worker.profile.enabled': False,
                 'distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_': None}
 
